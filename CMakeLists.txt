@@ -1,0 +1,92 @@
+cmake_minimum_required(VERSION 3.20)
+project(frugal VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+option(FRUGAL_NATIVE "Tune for this CPU (-march=native)" ON)
+if(FRUGAL_NATIVE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(mujoco REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
+find_package(PNG REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where the robot models and the shared test data live, compiled in as defaults
+# (both can be overridden at run time: --robot, FRUGAL_TESTDATA).
+set(FRUGAL_MODELS_DIR "${CMAKE_SOURCE_DIR}/models")
+set(FRUGAL_TESTDATA_DIR "${CMAKE_SOURCE_DIR}/../shared/testdata")
+
+# One library per layer; dependencies point one way:
+#   qp (Eigen only)   model (MuJoCo)   sim (MuJoCo, model's description)
+#   control -> qp, model      experiment -> control, sim
+function(frugal_layer name)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
+  add_library(frugal_${name} STATIC ${srcs})
+  target_include_directories(frugal_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src)
+  target_compile_definitions(frugal_${name} PUBLIC
+    FRUGAL_MODELS_DIR="${FRUGAL_MODELS_DIR}" FRUGAL_TESTDATA_DIR="${FRUGAL_TESTDATA_DIR}")
+endfunction()
+
+frugal_layer(qp)
+target_link_libraries(frugal_qp PUBLIC Eigen3::Eigen)
+
+frugal_layer(model)
+target_link_libraries(frugal_model PUBLIC Eigen3::Eigen PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json)
+
+frugal_layer(sim)
+target_link_libraries(frugal_sim PUBLIC frugal_model Eigen3::Eigen
+  PRIVATE mujoco::mujoco OpenGL::EGL OpenGL::OpenGL PNG::PNG)
+
+frugal_layer(control)
+target_link_libraries(frugal_control PUBLIC frugal_qp frugal_model Eigen3::Eigen)
+
+frugal_layer(experiment)
+target_link_libraries(frugal_experiment PUBLIC frugal_control frugal_sim nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+
+# The command-line tool: build/frugal
+file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/frugal/*.cpp)
+add_executable(frugal ${app_srcs})
+target_link_libraries(frugal PRIVATE frugal_experiment CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+set_target_properties(frugal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# Tests mirror src/: tests/<layer>/*.cpp -> test_<layer>
+enable_testing()
+include(GoogleTest)
+foreach(layer qp model sim control experiment)
+  file(GLOB tsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*.cpp)
+  if(tsrcs)
+    add_executable(test_${layer} ${tsrcs})
+    # Each layer's tests link that layer only, so a layer can be built and tested on its own.
+    target_link_libraries(test_${layer} PRIVATE frugal_${layer} GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
+    target_compile_definitions(test_${layer} PRIVATE
+      FRUGAL_BINARY_DIR="${CMAKE_BINARY_DIR}" FRUGAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    gtest_discover_tests(test_${layer} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
+  endif()
+endforeach()
+
+# Benchmarks: bench/bench_<name>.cpp -> bench_<name>
+file(GLOB bsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.cpp)
+foreach(b ${bsrcs})
+  get_filename_component(bname ${b} NAME_WE)
+  add_executable(${bname} ${b})
+  string(REPLACE "bench_" "frugal_" blib ${bname})
+  if(NOT TARGET ${blib})
+    set(blib frugal_experiment)
+  endif()
+  target_link_libraries(${bname} PRIVATE ${blib} benchmark::benchmark)
+  set_target_properties(${bname} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endforeach()

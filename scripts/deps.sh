@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs the Debian packages frugal needs, only when one is missing.
+# Quiet when there is nothing to do; `apt-get update` runs once, before the first install.
+set -euo pipefail
+PKGS=(cmake g++ make pkg-config
+      libeigen3-dev libmujoco-dev libqhull-dev
+      libgl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libglx-mesa0
+      libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libfmt-dev libpng-dev
+      gnuplot-nox python3-cvxopt python3-numpy)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+echo "frugal: installing missing Debian packages: ${missing[*]}"
+SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,97 @@
+#pragma once
+// frugal::control — the whole-body QP controller of the paper's section II:
+// x = [v̇ (nv); f_c (3·8)], tasks with critically damped PD targets ë* = −k e − 2√k ė, the
+// floating-base equations of motion, feet held by acceleration equalities, friction pyramids,
+// joint acceleration limits with velocity dampers, torque limits; then the double integration
+// of v̇ into the servo references (q^u, q̇^u). Knows nothing of the simulator.
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "model/model.hpp"
+#include "qp/solver.hpp"
+
+namespace frugal::control {
+
+struct ControllerConfig {
+  double control_frequency_hz = 200;
+  // Left hand (pose task); gain per Table III, weights per Table II.
+  double hand_gain = 18000;              // k [1/s²]
+  double hand_position_weight = 2000;
+  double hand_orientation_weight = 5000;
+  // CoM held at its initial point above the support polygon.
+  double com_gain = 100;
+  double com_weight_xy = 1000;
+  double com_weight_z = 200;
+  // Posture toward the nominal configuration.
+  double posture_gain = 50;
+  double posture_weight_left_arm = 1;
+  double posture_weight_other = 5000;
+  // Contact-force regularization toward weight sharing.
+  double force_weight = 0.01;
+  // Feet acceleration equalities: PD on the foot pose error.
+  double foot_gain = 100;
+  double friction_coefficient = 0.7;
+  // Velocity damper for joint limits (Vaillant et al.): influence distance [rad] and safety margin [rad].
+  double damper_influence_rad = 0.1;
+  double damper_security_rad = 0.01;
+  double damper_xi = 1.0;
+  // Update ratio r: G and C (and their factorization) refreshed every r-th control period.
+  int update_ratio = 1;
+  bool warm_start = false;               // warm start the QP from the previous period's active set
+  qp::Settings qp;                       // solver settings (iteration cap, tolerances)
+  // Uniform noise U(−I, +I) added to every component of the QP solution (paper Fig. 2b).
+  double noise = 0;
+  std::uint64_t seed = 0;
+  bool feedforward_torque = false;       // also output τ from equation (12) for the servos
+};
+
+// Desired left-hand motion at one instant (world frame).
+struct HandReference {
+  model::Pose pose;
+  model::Vector6 velocity = model::Vector6::Zero();      // [ṗ (m/s); ω (rad/s)]
+  model::Vector6 acceleration = model::Vector6::Zero();  // [p̈; ω̇]
+};
+
+struct StepOutput {
+  Eigen::VectorXd q_ref;       // servo position references for the nj joints [rad]
+  Eigen::VectorXd v_ref;       // servo velocity references for the nj joints [rad/s]
+  Eigen::VectorXd tau_ff;      // feed-forward torques [N·m] (zeros unless feedforward_torque)
+  Eigen::VectorXd qdd;         // the (possibly noisy) v̇ that was integrated
+  qp::Status status = qp::Status::Optimal;
+  bool qp_failed = false;      // status != Optimal: the previous good v̇ was reused, damped (see README)
+  bool refactorized = false;   // this period refreshed G, C and the factorization
+  int qp_iterations = 0;
+  double qp_solve_us = 0;      // time inside the solver: factorization (when refreshed) + solve
+  double controller_us = 0;    // the whole period: model terms, assembly, solve, integration
+};
+
+struct ControllerImpl;
+
+class WholeBodyController {
+ public:
+  WholeBodyController(const model::Model& model, const ControllerConfig& config);
+  WholeBodyController(WholeBodyController&&) noexcept;
+  ~WholeBodyController();
+  // Starts from a measured state: feet and CoM targets are taken from it, the integrator is anchored to it.
+  void reset(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v);
+  // One control period at time t [s] from the measured state. No heap allocation.
+  const StepOutput& step(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
+                         const Eigen::Ref<const Eigen::VectorXd>& v, const HandReference& hand);
+  const ControllerConfig& config() const;
+  model::Pose hand_pose_at_reset() const;
+  Eigen::Vector3d com_target() const;    // m, world
+  // The QP of the last period in canonical form (for recording, KKT checks and tests).
+  const Eigen::MatrixXd& G() const;
+  const Eigen::VectorXd& a() const;
+  const Eigen::MatrixXd& C() const;
+  const Eigen::VectorXd& l() const;
+  const Eigen::VectorXd& u() const;
+  const Eigen::VectorXd& xl() const;
+  const Eigen::VectorXd& xu() const;
+  const qp::Solver& solver() const;
+
+ private:
+  std::unique_ptr<ControllerImpl> impl_;
+};
+
+}  // namespace frugal::control

@@ -1,0 +1,58 @@
+#pragma once
+// frugal::experiment — the scenario (left hand tracking a vertical square) in closed loop with the
+// simulation, its accuracy measures (paper Table I) and effort measures.
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "control/controller.hpp"
+#include "sim/simulator.hpp"
+
+namespace frugal::experiment {
+
+struct SquareConfig {
+  double side_m = 0.15;        // in the world y–z plane, starting at the hand's initial pose
+  double lap_s = 4.0;          // one lap; each side a smooth rest-to-rest profile
+  bool sharp = false;          // sharp-cornered variant: constant speed along each side
+};
+
+struct RunConfig {
+  std::string robot;           // robot description file; empty: the default humanoid
+  control::ControllerConfig controller;
+  sim::Settings sim;
+  SquareConfig square;
+  double duration_s = 8.0;
+  std::optional<sim::Push> push;
+  std::string record_qp_dir;   // when set, each period's QP is written there as NNNNNN.qp
+};
+RunConfig run_config_from_json(const nlohmann::json& j);   // throws std::runtime_error naming the bad key
+nlohmann::json to_json(const RunConfig& c);
+
+// Table I thresholds.
+inline constexpr double kHandPositionThreshold_m = 1e-3;
+inline constexpr double kHandOrientationThreshold_rad = 1e-3;
+inline constexpr double kComThreshold_m = 1e-2;
+inline constexpr double kPostureThreshold_m = 1e-2;
+
+struct Stat { double mean = 0, max = 0; };
+struct RunSummary {
+  bool fell = false;
+  double fall_time_s = -1;
+  double duration_s = 0;
+  double control_frequency_hz = 0, hand_gain = 0, noise = 0;
+  int update_ratio = 1;
+  std::uint64_t seed = 0;
+  Stat hand_position_m, hand_orientation_rad, com_m, posture_m;
+  bool meets_accuracy = false;  // not fallen, no QP failure, and every max below its Table I threshold
+  double qp_solve_ms_per_s = 0, controller_ms_per_s = 0, qp_iterations_mean = 0;
+  int qp_failures = 0;
+  int control_periods = 0;
+};
+nlohmann::json to_json(const RunSummary& s);     // the summary.json layout of the README
+RunSummary summary_from_json(const nlohmann::json& j);
+
+// Runs the closed loop. When out_dir is non-empty writes out_dir/trajectory.csv and
+// out_dir/summary.json (atomically). Throws for bad configuration; a fall is a result, not an error.
+RunSummary run_simulation(const RunConfig& config, const std::string& out_dir = "");
+
+}  // namespace frugal::experiment

@@ -1,0 +1,123 @@
+#pragma once
+// frugal::model — the controller's view of the robot: an immutable Model plus per-thread Data,
+// and free functions f(const Model&, Data&, …). MuJoCo is used underneath but never shows here.
+//
+// Conventions (frugal's own, used everywhere above this layer):
+//   q  ∈ SE(3) × R^nj, size nq = 7 + nj:  [p_base (world, m); quat_base (w, x, y, z), base→world; joints (rad)]
+//   v  ∈ R^(6+nj),     size nv = 6 + nj:  [v_base (world frame, m/s); ω_base (base frame, rad/s); q̇_joints (rad/s)]
+//   (this is MuJoCo's free-joint layout; conventions.hpp holds the conversions and their tests)
+//   Frame Jacobians J (6×nv) map v to [ṗ_frame (world, m/s); ω_frame (world, rad/s)],
+//   and drifts are J̇v in the same rows, so that [p̈; ω̇] = J v̇ + J̇v (p̈ is the classical acceleration
+//   of the frame origin). Poses are frame→world.
+//   Joint order: the order of the actuated joints in the MJCF; joint j has q index 7+j and v index 6+j.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "model/robot_description.hpp"
+
+namespace frugal::model {
+
+using Matrix6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+using Matrix3X = Eigen::Matrix<double, 3, Eigen::Dynamic>;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+struct Pose {                        // frame → world
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();  // m
+};
+
+struct Joint {
+  std::string name;
+  int q_index = 0, v_index = 0;      // into q and v
+  double lower = 0, upper = 0;       // position limits [rad]
+  double velocity_limit = 0;         // [rad/s]
+  double torque_limit = 0;           // [N·m]
+  double kp = 0, kv = 0;             // low-level servo gains
+  double armature = 0;               // [kg·m²]
+};
+
+using FrameId = int;                 // index of a frame (an MJCF site), from Model::frame()
+
+struct ModelImpl;                    // MuJoCo model, hidden
+
+class Model {
+ public:
+  // Loads the robot description file and its MJCF. Throws std::runtime_error with a clear message.
+  static Model load(const std::string& robot_description_path = default_robot_path());
+  Model(Model&&) noexcept;
+  Model& operator=(Model&&) noexcept;
+  ~Model();
+
+  int nq() const;
+  int nv() const;
+  int nj() const;
+  const RobotDescription& description() const;
+  const std::vector<Joint>& joints() const;
+  int joint_index(std::string_view name) const;          // throws std::invalid_argument if unknown
+  std::vector<int> group(std::string_view group) const;  // joint indices of a joint group; throws if unknown
+  FrameId frame(std::string_view site_name) const;       // throws std::invalid_argument if unknown
+  FrameId left_hand() const, right_hand() const, left_foot() const, right_foot() const;
+  const std::vector<FrameId>& contact_points() const;    // 8 sole corners: left foot's 4, then right foot's 4
+  const Eigen::VectorXd& nominal_q() const;              // nominal standing configuration (nq)
+  double total_mass() const;                             // kg
+  Eigen::Vector3d gravity() const;                       // m/s², world
+  const ModelImpl& impl() const { return *impl_; }
+
+ private:
+  Model() = default;
+  std::unique_ptr<ModelImpl> impl_;
+};
+
+struct DataImpl;
+
+// Per-thread scratch and results. All buffers are allocated in the constructor.
+class Data {
+ public:
+  explicit Data(const Model& model);
+  Data(Data&&) noexcept;
+  ~Data();
+  // Results of compute_terms():
+  Eigen::MatrixXd M;                 // nv×nv joint-space inertia, symmetric positive definite
+  Eigen::VectorXd h;                 // nv, nonlinear effects (Coriolis, centrifugal, gravity, passive)
+  Eigen::Vector3d com;               // m, world
+  Matrix3X J_com;                    // 3×nv
+  Eigen::Vector3d com_drift;         // J̇_com v, m/s²
+  DataImpl& impl() { return *impl_; }
+  const DataImpl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<DataImpl> impl_;
+};
+
+// Everything the controller needs at one state: kinematics, M, h, CoM with Jacobian and drift,
+// and what frame_jacobian/frame_drift read. No heap allocation.
+void compute_terms(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                   const Eigen::Ref<const Eigen::VectorXd>& v);
+
+// Valid after compute_terms() on the same state. No heap allocation.
+Pose frame_pose(const Model& model, const Data& data, FrameId frame);
+void frame_jacobian(const Model& model, Data& data, FrameId frame, Eigen::Ref<Matrix6X> J);  // J is 6×nv
+Vector6 frame_velocity(const Model& model, Data& data, FrameId frame);                        // J v
+Vector6 frame_drift(const Model& model, Data& data, FrameId frame);                           // J̇ v
+// World positions of the joint centers (anchors) of all actuated joints, 3×nj. For the posture measure.
+void joint_positions(const Model& model, const Data& data, Eigen::Ref<Matrix3X> out);
+
+// Split of the equations of motion M v̇ + h = Sᵀτ + J_cᵀ f into floating-base rows (first 6) and joint rows.
+inline auto base_rows(const Eigen::MatrixXd& M) { return M.topRows(6); }
+inline auto joint_rows(const Eigen::MatrixXd& M) { return M.bottomRows(M.rows() - 6); }
+
+// Configuration space: q1 = q0 ⊕ v·dt (SE(3) × R^nj), and v = (q1 ⊖ q0)/dt. No heap allocation.
+void integrate(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q0,
+               const Eigen::Ref<const Eigen::VectorXd>& v, double dt, Eigen::Ref<Eigen::VectorXd> q1);
+void difference(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q0,
+                const Eigen::Ref<const Eigen::VectorXd>& q1, double dt, Eigen::Ref<Eigen::VectorXd> v);
+
+// Small SO(3) helpers used by tasks and measures (radians).
+Eigen::Vector3d log3(const Eigen::Matrix3d& R);  // rotation vector of R
+Eigen::Matrix3d exp3(const Eigen::Vector3d& w);
+
+}  // namespace frugal::model

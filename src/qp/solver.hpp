@@ -1,0 +1,126 @@
+#pragma once
+// frugal::qp — a dense Goldfarb–Idnani dual active-set QP solver whose O(n³)/O(mn²)
+// factorizations can be kept over several solves while the vectors change.
+//
+// Canonical form (the only one in frugal):
+//
+//     minimize    ½ xᵀ G x + aᵀ x
+//     subject to  l  ≤ C x ≤ u          C is m×n; row i is an equality when l[i] == u[i]
+//                 xl ≤   x ≤ xu         variable j is fixed when xl[j] == xu[j]
+//
+// G must be symmetric positive definite (or use Settings::proximal for PSD G).
+// Infinite bounds (±inf) are allowed. Two-sided rows are stored once; all-zero rows
+// are skipped; consistent linearly dependent equalities are tolerated.
+//
+// Lifecycle (as in OSQP/DAQP):
+//     Solver s;  s.setup(n, m, settings);      // allocates; nothing else does
+//     s.factorize(G, C);                        // Cholesky of G, J = L⁻ᵀ, Cᵀ scaled into J-space
+//     s.solve(a, l, u, xl, xu);                 // reuses the factorization, no heap allocation
+//     s.solve(a, l, u, xl, xu, &warm_set);      // warm start from a given active set
+// update_G(G) or update_C(C) refresh one matrix only.
+//
+// Misuse (sizes that disagree with setup, NaN/Inf in G, C or a, l > u, calling solve
+// before factorize) throws std::invalid_argument with a clear message. Outcomes of a
+// well-posed call are Status values; the returned x never contains NaN.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+namespace frugal::qp {
+
+enum class Status {
+  Optimal,           // KKT conditions hold within the tolerances
+  Infeasible,        // the constraints admit no point (dual unbounded step)
+  MaxIterations,     // Settings::max_iterations reached; x is the last primal iterate
+  NonConvex,         // G not positive definite (Cholesky failed)
+  NumericalFailure,  // lost precision (e.g. degenerate active set), x is the last finite iterate
+};
+std::string_view to_string(Status s);  // "optimal", "infeasible", "max_iterations", "non_convex", "numerical_failure"
+
+struct Settings {
+  int max_iterations = 1000;        // active-set changes (adds + drops) per solve
+  double feasibility_tol = 1e-9;    // a constraint counts as violated above this (scaled by row norm)
+  double zero_row_tol = 1e-14;      // rows of C with a smaller norm are skipped
+  double dependency_tol = 1e-12;    // |d| below this in the add step counts as linear dependence
+  // Proximal mode for PSD G: solves with G + εI and outer iterations x_{k+1} = argmin ... + ε/2‖x − x_k‖²
+  bool proximal = false;
+  double proximal_epsilon = 1e-6;
+  int proximal_max_outer = 200;
+  double proximal_tol = 1e-10;      // stop outer iterations when ‖x_{k+1} − x_k‖∞ is below this
+};
+
+// Identifies one constraint: general row i of C (kind Row) or variable bound j (kind Bound),
+// and which side is active (Lower/Upper; equalities and fixed variables use Equal).
+struct ActiveConstraint {
+  enum class Kind : std::uint8_t { Row, Bound } kind;
+  enum class Side : std::uint8_t { Lower, Upper, Equal } side;
+  int index;
+  double multiplier;  // ≥ 0 for inequalities at the optimum (sign convention: λ ≥ 0 means the bound pushes inward)
+};
+
+struct KKTResiduals {
+  double stationarity = 0;      // ‖G x + a − Cᵀ y − z‖∞ with y, z the signed multipliers
+  double primal = 0;            // max violation of l ≤ Cx ≤ u and xl ≤ x ≤ xu
+  double complementarity = 0;   // max |λ_i · slack_i| over active constraints
+  double dual_sign = 0;         // max violation of the sign of the multipliers (0 when all signs are right)
+};
+
+struct Info {
+  Status status = Status::Optimal;
+  int iterations = 0;           // active-set changes in the last solve
+  int active_set_size = 0;
+  double factorize_time_us = 0; // wall time of the last factorize/update
+  double solve_time_us = 0;     // wall time of the last solve
+  double objective = 0;         // ½xᵀGx + aᵀx (without any constant)
+  KKTResiduals kkt;             // computed by every solve (cheap: O(mn))
+};
+
+class Solver {
+ public:
+  Solver() = default;
+  // Allocates every buffer for n variables and m general rows. May be called again to resize.
+  void setup(int n, int m, const Settings& settings = {});
+  Settings& settings() { return settings_; }
+  const Settings& settings() const { return settings_; }
+
+  // O(n³ + mn²): G = LLᵀ, J = L⁻ᵀ and the products with C that the iterations use.
+  // Returns false (and sets info().status = NonConvex) when G is not positive definite.
+  bool factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C);
+  bool update_G(const Eigen::Ref<const Eigen::MatrixXd>& G);  // keep C, refactor G (and the products)
+  void update_C(const Eigen::Ref<const Eigen::MatrixXd>& C);  // keep the Cholesky of G, redo the products
+
+  // Solves with the current factorization. Pass warm to start from that active set
+  // (constraints that are no longer consistent are dropped); nullptr is a cold start.
+  Status solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& l,
+               const Eigen::Ref<const Eigen::VectorXd>& u, const Eigen::Ref<const Eigen::VectorXd>& xl,
+               const Eigen::Ref<const Eigen::VectorXd>& xu, const std::vector<ActiveConstraint>* warm = nullptr);
+
+  const Eigen::VectorXd& x() const { return x_; }
+  const Info& info() const { return info_; }
+  // The active set of the last solve, with multipliers; preallocated, valid until the next solve.
+  const std::vector<ActiveConstraint>& active_set() const { return active_out_; }
+  int n() const { return n_; }
+  int m() const { return m_; }
+  bool factorized() const { return factorized_; }
+
+ private:
+  // All buffers are sized in setup().
+  Settings settings_;
+  int n_ = 0, m_ = 0;
+  bool factorized_ = false;
+  Eigen::VectorXd x_;
+  Info info_;
+  std::vector<ActiveConstraint> active_out_;
+  // (further private members: the implementation's workspace)
+};
+
+// Convenience: KKT residuals of (x, active set) for the problem, independent of the solver's internals.
+KKTResiduals kkt_residuals(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::VectorXd>& a,
+                           const Eigen::Ref<const Eigen::MatrixXd>& C, const Eigen::Ref<const Eigen::VectorXd>& l,
+                           const Eigen::Ref<const Eigen::VectorXd>& u, const Eigen::Ref<const Eigen::VectorXd>& xl,
+                           const Eigen::Ref<const Eigen::VectorXd>& xu, const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const std::vector<ActiveConstraint>& active);
+
+}  // namespace frugal::qp

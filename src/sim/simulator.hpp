@@ -1,0 +1,74 @@
+#pragma once
+// frugal::sim — the dynamic simulation: the robot on a flat floor, every joint servoed by its
+// low-level controller τ = clamp(kp (q^u − q) + kv (q̇^u − q̇) + τ_ff, ±τ_max). Owns its own MuJoCo
+// model and data (never shared with the controller's). States are in frugal's convention (model.hpp).
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "model/robot_description.hpp"
+
+namespace frugal::sim {
+
+struct Settings {
+  double timestep_s = 0.001;   // physics step (1 kHz)
+  double friction = 0.9;       // foot–floor sliding friction of the simulated contact
+};
+
+struct Push {                  // external force on a body, applied at its center of mass
+  Eigen::Vector3d force_world_N = Eigen::Vector3d::Zero();
+  double start_s = 0, duration_s = 0;
+  std::string body;            // empty: the description's torso_body
+};
+
+struct SimImpl;
+
+class Simulator {
+ public:
+  explicit Simulator(const model::RobotDescription& robot, const Settings& settings = {});
+  Simulator(Simulator&&) noexcept;
+  ~Simulator();
+
+  int nq() const;
+  int nv() const;
+  int nj() const;
+  // Sets the state (frugal convention) and the servo references to it; time restarts at 0.
+  void reset(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v);
+  // The nominal standing state: keyframe posture, feet flat on the floor, zero velocity.
+  void reset_to_nominal();
+  // Servo references for the nj joints (rad, rad/s) and an optional feed-forward torque (N·m).
+  void set_references(const Eigen::Ref<const Eigen::VectorXd>& q_ref, const Eigen::Ref<const Eigen::VectorXd>& v_ref);
+  void set_feedforward(const Eigen::Ref<const Eigen::VectorXd>& tau);
+  void add_push(const Push& push);
+  void step();                 // one physics step; no heap allocation
+  double time() const;         // s
+  double timestep() const;     // s
+  const Eigen::VectorXd& q() const;   // measured configuration (nq)
+  const Eigen::VectorXd& v() const;   // measured velocity (nv)
+  const Eigen::VectorXd& applied_torque() const;  // last servo torques (nj), after clamping
+  // True once the base fell below the description's fall height or a body other than a foot touched the floor.
+  bool fallen() const;
+  // World positions of the sole-corner sites, in description order (left 4, right 4).
+  std::vector<Eigen::Vector3d> contact_points() const;
+  const SimImpl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<SimImpl> impl_;
+};
+
+// Headless snapshot (EGL surfaceless, Mesa) of the robot at configuration q (frugal convention),
+// with an optional polyline in world coordinates (m) drawn over it, written to a PNG.
+struct RenderOptions {
+  int width = 960, height = 720;
+  double azimuth_deg = 150, elevation_deg = -15, distance_m = 3.0;
+  Eigen::Vector3d lookat = Eigen::Vector3d(0, 0, 0.9);
+  std::vector<Eigen::Vector3d> polyline;   // e.g. the square the hand should track
+  std::vector<Eigen::Vector3d> trace;      // e.g. the hand's measured path
+};
+// Throws std::runtime_error with a clear message when EGL or the file fails.
+void render_png(const model::RobotDescription& robot, const Eigen::Ref<const Eigen::VectorXd>& q,
+                const RenderOptions& options, const std::string& png_path);
+
+}  // namespace frugal::sim
