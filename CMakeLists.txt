@@ -13,6 +13,9 @@ if(FRUGAL_NATIVE)
   add_compile_options(-march=native)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Lets tests forbid heap allocation in Eigen (Eigen::internal::set_is_malloc_allowed(false));
+# costs one flag check per allocation, which hot paths do not make anyway.
+add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
@@ -72,6 +75,7 @@ foreach(layer qp model sim control experiment)
     add_executable(test_${layer} ${tsrcs})
     # Each layer's tests link that layer only, so a layer can be built and tested on its own.
     target_link_libraries(test_${layer} PRIVATE frugal_${layer} GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
+    target_include_directories(test_${layer} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
     target_compile_definitions(test_${layer} PRIVATE
       FRUGAL_BINARY_DIR="${CMAKE_BINARY_DIR}" FRUGAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     gtest_discover_tests(test_${layer} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
