@@ -25,8 +25,15 @@ struct ParseError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Throws ParseError for a malformed file (the first problem found: truncation, wrong keyword or
+// count, bad or NaN number, ±inf outside the bounds, index out of range, duplicate or unsorted
+// triplet, asymmetric G, trailing tokens) and std::runtime_error when the file cannot be read.
+// Comment lines ('#') are allowed at the top only; every record sits on its own line.
 Problem read_qp_file(const std::string& path);
-// Writes exactly (shortest round-trip decimals), atomically (temporary file + rename).
+// Writes exactly (shortest round-trip decimals), atomically (temporary file + rename): only the
+// nonzero entries of G and C, row-major; each line of comment becomes a '#' line at the top.
+// Throws std::invalid_argument for inconsistent sizes, NaN, non-finite G/C/a/c0 or an asymmetric G
+// (so that whatever it writes reads back), std::runtime_error when the file cannot be written.
 void write_qp_file(const std::string& path, const Problem& p, const std::string& comment = "");
 
 }  // namespace frugal::qp
