@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "control/controller.hpp"
 #include "sim/simulator.hpp"
@@ -47,6 +48,8 @@ struct RunSummary {
   double qp_solve_ms_per_s = 0, controller_ms_per_s = 0, qp_iterations_mean = 0;
   int qp_failures = 0;
   int control_periods = 0;
+  // Added: wall time of the loop itself (controller, physics, measures; not setup, not file writing) [s].
+  double wall_time_s = 0;
 };
 nlohmann::json to_json(const RunSummary& s);     // the summary.json layout of the README
 RunSummary summary_from_json(const nlohmann::json& j);
@@ -54,5 +57,34 @@ RunSummary summary_from_json(const nlohmann::json& j);
 // Runs the closed loop. When out_dir is non-empty writes out_dir/trajectory.csv and
 // out_dir/summary.json (atomically). Throws for bad configuration; a fall is a result, not an error.
 RunSummary run_simulation(const RunConfig& config, const std::string& out_dir = "");
+
+// ---- additions to the interface above -----------------------------------------------------------
+
+// Throws std::invalid_argument with a clear message for a configuration run_simulation cannot run:
+// frequency not in (0, 1000] Hz, hand gain ≤ 0, update ratio < 1, noise < 0, duration ≤ 0,
+// square side or lap ≤ 0, physics timestep ≤ 0, a push with negative duration or start.
+void validate(const RunConfig& config);
+
+// Physics steps per control period, N = max(1, round(1 / (f · dt_nominal))), and the physics
+// timestep actually used, 1 / (f · N): control periods then hold a whole number of physics steps
+// exactly (at 200 Hz over 1 kHz nominal: N = 5, dt = 1 ms; at 150 Hz: N = 7, dt ≈ 0.952 ms).
+int physics_steps_per_period(double control_frequency_hz, double nominal_timestep_s);
+
+// One row of DIR/trajectory.csv: the state at the start of a control period, before its step.
+struct TrajectorySample {
+  double t_s = 0;
+  Eigen::Vector3d hand_reference_m = Eigen::Vector3d::Zero(), hand_m = Eigen::Vector3d::Zero(),
+                  com_m = Eigen::Vector3d::Zero();
+  double e_hand_position_m = 0, e_hand_orientation_rad = 0, e_com_m = 0, e_posture_m = 0;
+  qp::Status qp_status = qp::Status::Optimal;
+  bool qp_failed = false, refactorized = false;
+  int qp_iterations = 0;
+  double qp_solve_us = 0, controller_us = 0;
+};
+// As above, and also hands back the time series (when trajectory is non-null).
+RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
+                          std::vector<TrajectorySample>* trajectory);
+// The CSV text of a time series (header + one line per sample, shortest round-trip decimals).
+std::string trajectory_csv(const std::vector<TrajectorySample>& samples);
 
 }  // namespace frugal::experiment

@@ -1,0 +1,317 @@
+// JSON forms of RunConfig (the --config file, also echoed as "config" in summary.json) and of
+// RunSummary (summary.json). One field list per struct serves both directions, so a field added to
+// a config struct needs one line here to be readable and written.
+#include <cmath>
+#include <limits>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include "experiment/run.hpp"
+
+namespace frugal::experiment {
+
+using nlohmann::json;
+
+namespace {
+
+std::string type_name(const json& j) { return j.type_name(); }
+
+// Reads the fields of one JSON object into a struct; every key must be consumed (finish()).
+class Reader {
+ public:
+  Reader(const json& j, std::string path) : j_(j), path_(std::move(path)) {
+    if (!j.is_object())
+      throw std::runtime_error("config " + where() + ": expected an object, got " + type_name(j));
+  }
+  void operator()(const char* key, double& out) {
+    if (const json* v = find(key)) {
+      if (!v->is_number()) throw bad(key, "a number", *v);
+      out = v->get<double>();
+    }
+  }
+  void operator()(const char* key, int& out) {
+    if (const json* v = find(key)) {
+      if (!v->is_number() || v->get<double>() != std::floor(v->get<double>()) ||
+          std::abs(v->get<double>()) > std::numeric_limits<int>::max())
+        throw bad(key, "an integer", *v);
+      out = static_cast<int>(v->get<double>());
+    }
+  }
+  void operator()(const char* key, std::uint64_t& out) {
+    if (const json* v = find(key)) {
+      if (v->is_number_unsigned()) out = v->get<std::uint64_t>();
+      else if (v->is_number_integer() && v->get<std::int64_t>() >= 0) out = static_cast<std::uint64_t>(v->get<std::int64_t>());
+      else throw bad(key, "a non-negative integer", *v);
+    }
+  }
+  void operator()(const char* key, bool& out) {
+    if (const json* v = find(key)) {
+      if (!v->is_boolean()) throw bad(key, "true or false", *v);
+      out = v->get<bool>();
+    }
+  }
+  void operator()(const char* key, std::string& out) {
+    if (const json* v = find(key)) {
+      if (!v->is_string()) throw bad(key, "a string", *v);
+      out = v->get<std::string>();
+    }
+  }
+  void operator()(const char* key, Eigen::Vector3d& out) {
+    if (const json* v = find(key)) {
+      if (!v->is_array() || v->size() != 3) throw bad(key, "an array of 3 numbers", *v);
+      for (int i = 0; i < 3; ++i) {
+        if (!(*v)[static_cast<std::size_t>(i)].is_number()) throw bad(key, "an array of 3 numbers", *v);
+        out[i] = (*v)[static_cast<std::size_t>(i)].get<double>();
+      }
+    }
+  }
+  void operator()(const char* key, control::ControllerConfig::Anchor& out) {
+    if (const json* v = find(key)) {
+      if (v->is_string() && v->get<std::string>() == "reference") out = control::ControllerConfig::Anchor::Reference;
+      else if (v->is_string() && v->get<std::string>() == "measured") out = control::ControllerConfig::Anchor::Measured;
+      else throw bad(key, "\"reference\" or \"measured\"", *v);
+    }
+  }
+  // A nested object read with its own field list.
+  template <class T, class F>
+  void object(const char* key, T& out, F&& fields) {
+    if (const json* v = find(key)) {
+      Reader r(*v, child(key));
+      fields(r, out);
+      r.finish();
+    }
+  }
+  const json* find(const char* key) {
+    known_.insert(key);
+    auto it = j_.find(key);
+    return it == j_.end() ? nullptr : &*it;
+  }
+  void finish() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it) {
+      if (known_.count(it.key())) continue;
+      std::string keys;
+      for (const auto& k : known_) keys += (keys.empty() ? "" : ", ") + k;
+      throw std::runtime_error("config: unknown key '" + child(it.key()) + "' (known keys" +
+                               (path_.empty() ? "" : " of '" + path_ + "'") + ": " + keys + ")");
+    }
+  }
+  std::string child(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+ private:
+  std::string where() const { return path_.empty() ? "(top level)" : "'" + path_ + "'"; }
+  std::runtime_error bad(const char* key, const char* expected, const json& v) const {
+    return std::runtime_error("config key '" + child(key) + "': expected " + expected + ", got " + type_name(v) +
+                              " " + v.dump());
+  }
+  const json& j_;
+  std::string path_;
+  std::set<std::string> known_;
+};
+
+// Writes the same field lists into a JSON object.
+class Writer {
+ public:
+  explicit Writer(json& j) : j_(j) { j_ = json::object(); }
+  template <class T>
+  void operator()(const char* key, const T& value) { j_[key] = value; }
+  void operator()(const char* key, const Eigen::Vector3d& v) { j_[key] = json::array({v.x(), v.y(), v.z()}); }
+  void operator()(const char* key, const control::ControllerConfig::Anchor& a) {
+    j_[key] = a == control::ControllerConfig::Anchor::Reference ? "reference" : "measured";
+  }
+  template <class T, class F>
+  void object(const char* key, const T& value, F&& fields) {
+    json sub;
+    Writer w(sub);
+    fields(w, value);
+    j_[key] = std::move(sub);
+  }
+
+ private:
+  json& j_;
+};
+
+// Field lists. C is the struct, const or not; V is a Reader or a Writer.
+template <class V, class C>
+void qp_fields(V& v, C& s) {
+  v("max_iterations", s.max_iterations);
+  v("feasibility_tol", s.feasibility_tol);
+  v("zero_row_tol", s.zero_row_tol);
+  v("dependency_tol", s.dependency_tol);
+  v("proximal", s.proximal);
+  v("proximal_epsilon", s.proximal_epsilon);
+  v("proximal_max_outer", s.proximal_max_outer);
+  v("proximal_tol", s.proximal_tol);
+}
+
+template <class V, class C>
+void controller_fields(V& v, C& c) {
+  v("control_frequency_hz", c.control_frequency_hz);
+  v("hand_gain", c.hand_gain);
+  v("hand_position_weight", c.hand_position_weight);
+  v("hand_orientation_weight", c.hand_orientation_weight);
+  v("com_gain", c.com_gain);
+  v("com_weight_xy", c.com_weight_xy);
+  v("com_weight_z", c.com_weight_z);
+  v("posture_gain", c.posture_gain);
+  v("posture_weight_left_arm", c.posture_weight_left_arm);
+  v("posture_weight_other", c.posture_weight_other);
+  v("force_weight", c.force_weight);
+  v("foot_gain", c.foot_gain);
+  v("friction_coefficient", c.friction_coefficient);
+  v("damper_influence_rad", c.damper_influence_rad);
+  v("damper_security_rad", c.damper_security_rad);
+  v("damper_xi", c.damper_xi);
+  v("update_ratio", c.update_ratio);
+  v("warm_start", c.warm_start);
+  v.object("qp", c.qp, [](auto& w, auto& s) { qp_fields(w, s); });
+  v("noise", c.noise);
+  v("seed", c.seed);
+  v("feedforward_torque", c.feedforward_torque);
+  v("integration_anchor", c.integration_anchor);
+}
+
+template <class V, class C>
+void sim_fields(V& v, C& s) {
+  v("timestep_s", s.timestep_s);
+  v("friction", s.friction);
+}
+
+template <class V, class C>
+void square_fields(V& v, C& s) {
+  v("side_m", s.side_m);
+  v("lap_s", s.lap_s);
+  v("sharp", s.sharp);
+}
+
+template <class V, class C>
+void push_fields(V& v, C& p) {
+  v("force_world_N", p.force_world_N);
+  v("start_s", p.start_s);
+  v("duration_s", p.duration_s);
+  v("body", p.body);
+}
+
+// NaN is written as null by nlohmann::json; read it back as NaN.
+double number_or_nan(const json& j, const std::string& key) {
+  if (j.is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (!j.is_number()) throw std::runtime_error("summary key '" + key + "': expected a number, got " + type_name(j));
+  return j.get<double>();
+}
+
+const json& at(const json& j, const std::string& key, const std::string& path) {
+  if (!j.is_object()) throw std::runtime_error("summary '" + path + "': expected an object");
+  auto it = j.find(key);
+  if (it == j.end()) throw std::runtime_error("summary: missing key '" + (path.empty() ? key : path + "." + key) + "'");
+  return *it;
+}
+
+json stat_json(const Stat& s) { return {{"mean", s.mean}, {"max", s.max}}; }
+Stat stat_from(const json& errors, const char* key) {
+  const json& s = at(errors, key, "errors");
+  const std::string p = std::string("errors.") + key;
+  return {number_or_nan(at(s, "mean", p), p + ".mean"), number_or_nan(at(s, "max", p), p + ".max")};
+}
+
+}  // namespace
+
+RunConfig run_config_from_json(const json& j) {
+  RunConfig c;
+  Reader r(j, "");
+  r("robot", c.robot);
+  r.object("controller", c.controller, [](auto& v, auto& s) { controller_fields(v, s); });
+  r.object("sim", c.sim, [](auto& v, auto& s) { sim_fields(v, s); });
+  r.object("square", c.square, [](auto& v, auto& s) { square_fields(v, s); });
+  r("duration_s", c.duration_s);
+  if (const json* p = r.find("push"); p && !p->is_null()) {
+    sim::Push push;
+    Reader pr(*p, "push");
+    push_fields(pr, push);
+    pr.finish();
+    c.push = push;
+  }
+  r("record_qp_dir", c.record_qp_dir);
+  r.finish();
+  return c;
+}
+
+json to_json(const RunConfig& c) {
+  json j;
+  Writer w(j);
+  w("robot", c.robot);
+  w.object("controller", c.controller, [](auto& v, const auto& s) { controller_fields(v, s); });
+  w.object("sim", c.sim, [](auto& v, const auto& s) { sim_fields(v, s); });
+  w.object("square", c.square, [](auto& v, const auto& s) { square_fields(v, s); });
+  w("duration_s", c.duration_s);
+  if (c.push) w.object("push", *c.push, [](auto& v, const auto& s) { push_fields(v, s); });
+  else j["push"] = nullptr;
+  w("record_qp_dir", c.record_qp_dir);
+  return j;
+}
+
+json to_json(const RunSummary& s) {
+  json j;
+  j["fell"] = s.fell;
+  j["fall_time_s"] = s.fell ? json(s.fall_time_s) : json(nullptr);
+  j["duration_s"] = s.duration_s;
+  j["control_frequency_hz"] = s.control_frequency_hz;
+  j["hand_gain"] = s.hand_gain;
+  j["update_ratio"] = s.update_ratio;
+  j["noise"] = s.noise;
+  j["seed"] = s.seed;
+  j["errors"] = {{"hand_position_m", stat_json(s.hand_position_m)},
+                 {"hand_orientation_rad", stat_json(s.hand_orientation_rad)},
+                 {"com_m", stat_json(s.com_m)},
+                 {"posture_m", stat_json(s.posture_m)}};
+  j["thresholds"] = {{"hand_position_m", kHandPositionThreshold_m},
+                     {"hand_orientation_rad", kHandOrientationThreshold_rad},
+                     {"com_m", kComThreshold_m},
+                     {"posture_m", kPostureThreshold_m}};
+  j["meets_accuracy"] = s.meets_accuracy;
+  j["effort"] = {{"qp_solve_ms_per_s", s.qp_solve_ms_per_s},
+                 {"controller_ms_per_s", s.controller_ms_per_s},
+                 {"qp_iterations_mean", s.qp_iterations_mean}};
+  j["qp_failures"] = s.qp_failures;
+  j["control_periods"] = s.control_periods;
+  j["wall_time_s"] = s.wall_time_s;
+  return j;
+}
+
+RunSummary summary_from_json(const json& j) {
+  RunSummary s;
+  auto bool_at = [&](const char* key) {
+    const json& v = at(j, key, "");
+    if (!v.is_boolean()) throw std::runtime_error(std::string("summary key '") + key + "': expected true or false");
+    return v.get<bool>();
+  };
+  auto int_at = [&](const char* key) {
+    const json& v = at(j, key, "");
+    if (!v.is_number_integer()) throw std::runtime_error(std::string("summary key '") + key + "': expected an integer");
+    return v.get<long long>();
+  };
+  s.fell = bool_at("fell");
+  const json& ft = at(j, "fall_time_s", "");
+  s.fall_time_s = ft.is_null() ? -1.0 : number_or_nan(ft, "fall_time_s");
+  s.duration_s = number_or_nan(at(j, "duration_s", ""), "duration_s");
+  s.control_frequency_hz = number_or_nan(at(j, "control_frequency_hz", ""), "control_frequency_hz");
+  s.hand_gain = number_or_nan(at(j, "hand_gain", ""), "hand_gain");
+  s.update_ratio = static_cast<int>(int_at("update_ratio"));
+  s.noise = number_or_nan(at(j, "noise", ""), "noise");
+  s.seed = static_cast<std::uint64_t>(int_at("seed"));
+  const json& e = at(j, "errors", "");
+  s.hand_position_m = stat_from(e, "hand_position_m");
+  s.hand_orientation_rad = stat_from(e, "hand_orientation_rad");
+  s.com_m = stat_from(e, "com_m");
+  s.posture_m = stat_from(e, "posture_m");
+  s.meets_accuracy = bool_at("meets_accuracy");
+  const json& f = at(j, "effort", "");
+  s.qp_solve_ms_per_s = number_or_nan(at(f, "qp_solve_ms_per_s", "effort"), "effort.qp_solve_ms_per_s");
+  s.controller_ms_per_s = number_or_nan(at(f, "controller_ms_per_s", "effort"), "effort.controller_ms_per_s");
+  s.qp_iterations_mean = number_or_nan(at(f, "qp_iterations_mean", "effort"), "effort.qp_iterations_mean");
+  s.qp_failures = static_cast<int>(int_at("qp_failures"));
+  s.control_periods = static_cast<int>(int_at("control_periods"));
+  if (auto it = j.find("wall_time_s"); it != j.end()) s.wall_time_s = number_or_nan(*it, "wall_time_s");
+  return s;
+}
+
+}  // namespace frugal::experiment
