@@ -41,13 +41,15 @@ class Simulator {
   // Servo references for the nj joints (rad, rad/s) and an optional feed-forward torque (N·m).
   void set_references(const Eigen::Ref<const Eigen::VectorXd>& q_ref, const Eigen::Ref<const Eigen::VectorXd>& v_ref);
   void set_feedforward(const Eigen::Ref<const Eigen::VectorXd>& tau);
-  void add_push(const Push& push);
+  void add_push(const Push& push);   // kept across reset(); pushes are scheduled in simulated time
+  void clear_pushes();
   void step();                 // one physics step; no heap allocation
   double time() const;         // s
   double timestep() const;     // s
   const Eigen::VectorXd& q() const;   // measured configuration (nq)
   const Eigen::VectorXd& v() const;   // measured velocity (nv)
   const Eigen::VectorXd& applied_torque() const;  // last servo torques (nj), after clamping
+  const Eigen::VectorXd& nominal_q() const;       // what reset_to_nominal() starts from (nq)
   // True once the base fell below the description's fall height or a body other than a foot touched the floor.
   bool fallen() const;
   // World positions of the sole-corner sites, in description order (left 4, right 4).
