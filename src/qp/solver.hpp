@@ -106,6 +106,26 @@ class Solver {
   bool factorized() const { return factorized_; }
 
  private:
+  // Internal constraint ids: 0..m-1 are the rows of C, m..m+n-1 the bounds of x_0..x_{n-1}.
+  // An active constraint k has id act_id_[k] and orientation act_sign_[k] (+1: normal +c, bound
+  // from below; -1: normal -c, bound from above), so that it reads  act_sign·cᵀx ≥ b  (or = b).
+  enum class Start { Cold, FromList, FromState };
+  Status run(const Eigen::VectorXd& a, Start start, const std::vector<ActiveConstraint>* warm);
+  void reset_state();                                 // J = L⁻ᵀ, empty active set
+  void mark_targets(Start start, const std::vector<ActiveConstraint>* warm);
+  bool warm_phase(const Eigen::VectorXd& a);          // false when the iteration cap was hit
+  void solve_on_active_set(const Eigen::VectorXd& a); // x, u of the equality-constrained QP on the active set
+  Status dual_loop();                                 // Goldfarb–Idnani iterations
+  void compute_d(int id, int sign);                   // d = Jᵀ n
+  bool add_constraint(int id, int sign, bool eq, double multiplier);  // false when dependent
+  void drop_constraint(int k);
+  double normal_dot(int id, int sign, const Eigen::VectorXd& v) const;
+  double rhs(int id, int sign, bool eq) const;
+  void finish(Status st, const Eigen::VectorXd& a_orig);
+  bool factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G);
+  void products_C(const Eigen::Ref<const Eigen::MatrixXd>& C);
+  void check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, int cols, const char* name) const;
+
   // All buffers are sized in setup().
   Settings settings_;
   int n_ = 0, m_ = 0;
@@ -113,7 +133,29 @@ class Solver {
   Eigen::VectorXd x_;
   Info info_;
   std::vector<ActiveConstraint> active_out_;
-  // (further private members: the implementation's workspace)
+
+  // Data kept from factorize (copies, so that callers may pass temporaries).
+  Eigen::MatrixXd G_;        // n×n, the user's G (without any proximal ε)
+  Eigen::MatrixXd Ct_;       // n×m, Cᵀ: column i is row i of C, contiguous
+  Eigen::MatrixXd L_;        // n×n, Cholesky factor of G (+εI) in its lower triangle
+  Eigen::MatrixXd J0_;       // n×n, L⁻ᵀ (upper triangular)
+  Eigen::VectorXd row_norm_; // m, ‖row i of C‖₂ (0 marks a skipped all-zero row)
+  // Problem vectors of the current solve.
+  Eigen::VectorXd a_, l_, u_, xl_, xu_, a_eff_, xk_;
+  // Goldfarb–Idnani state: J = L⁻ᵀQ, JᵀN_A = [R; 0]; it survives a solve so that the next warm
+  // start from (nearly) the same active set costs a few O(n²) operations.
+  Eigen::MatrixXd J_, R_;
+  Eigen::VectorXd mult_;     // q multipliers of the active set (≥ 0 for inequalities)
+  std::vector<int> act_id_;
+  std::vector<signed char> act_sign_, act_eq_;
+  std::vector<int> active_pos_;      // m+n, position in the active set or -1
+  std::vector<signed char> target_;  // m+n, the warm target side (0 none, ±1, 2 equality)
+  int q_ = 0;
+  bool state_valid_ = false;         // J_, R_ match the current factorization
+  int changes_since_reset_ = 0;      // rounding drift guard: rebuild J from L⁻ᵀ now and then
+  int iterations_ = 0;
+  // Workspace.
+  Eigen::VectorXd d_, z_, r_, w_, y_, xprev_, Cx_, Gx_, bA_, tmp_;
 };
 
 // Convenience: KKT residuals of (x, active set) for the problem, independent of the solver's internals.

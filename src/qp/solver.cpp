@@ -1,0 +1,610 @@
+// Goldfarb–Idnani dual active-set method in its numerically stable form (Goldfarb & Idnani 1983,
+// "A numerically stable dual method for solving strictly convex quadratic programs").
+//
+// Notation. Every constraint is written as  nᵀx ≥ b  (inequality) or  nᵀx = b  (equality): row i of
+// C from below is (cᵢ, lᵢ), from above (−cᵢ, −uᵢ); bound j from below (e_j, xl_j), from above
+// (−e_j, −xu_j). With G = LLᵀ the solver keeps J = L⁻ᵀQ (Q orthogonal) and an upper-triangular R
+// such that JᵀN_A = [R; 0] for the q active normals N_A. Then, with d = Jᵀn = [d₁; d₂]:
+//   z = J₂d₂    the primal step direction (it keeps the active constraints tight),
+//   r = R⁻¹d₁   the rate at which the active multipliers decrease.
+// Adding a constraint reflects d₂ onto its first axis (one Householder reflection applied to the
+// columns of J₂: it does the work of the n−q−1 Givens rotations of the original paper with 2/3 of the
+// flops and as a BLAS-2 rank-1 update); dropping one restores R's triangular form with Givens
+// rotations applied to R's rows and J's columns. Both are O(n²).
+//
+// Warm start. The state (J, R, active set) survives a solve. A warm solve first turns the stored
+// active set into the requested one (drops and adds, O(n²) each, nothing when they agree), then
+// solves the equality-constrained QP on that set in closed form (y₁ = R⁻ᵀb, y₂ = −J₂ᵀa, x = Jy,
+// u = R⁻¹(y₁ + J₁ᵀa)), drops the inequalities whose multiplier came out negative until the pair
+// (x, A) is dual feasible — the invariant of the dual method — and continues with the normal
+// iterations. A cold solve starts from the unconstrained minimum with the equalities added.
+#include "qp/solver.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace frugal::qp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr signed char kEq = 2;
+
+using Clock = std::chrono::steady_clock;
+double micros_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+}
+
+[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("frugal::qp::Solver: " + what); }
+
+void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int size, const char* name, bool allow_inf) {
+  if (v.size() != size)
+    fail(std::string(name) + " has size " + std::to_string(v.size()) + ", expected " + std::to_string(size));
+  for (int i = 0; i < size; ++i) {
+    const double e = v[i];
+    if (std::isnan(e) || (!allow_inf && !std::isfinite(e)))
+      fail(std::string(name) + "[" + std::to_string(i) + "] is " + std::to_string(e) +
+           (allow_inf ? " (NaN is not allowed)" : " (must be finite)"));
+  }
+}
+
+}  // namespace
+
+std::string_view to_string(Status s) {
+  switch (s) {
+    case Status::Optimal: return "optimal";
+    case Status::Infeasible: return "infeasible";
+    case Status::MaxIterations: return "max_iterations";
+    case Status::NonConvex: return "non_convex";
+    case Status::NumericalFailure: return "numerical_failure";
+  }
+  return "unknown";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Lifecycle
+
+void Solver::setup(int n, int m, const Settings& settings) {
+  if (n <= 0) fail("setup: n must be positive, got " + std::to_string(n));
+  if (m < 0) fail("setup: m must be non-negative, got " + std::to_string(m));
+  settings_ = settings;
+  n_ = n;
+  m_ = m;
+  factorized_ = false;
+  state_valid_ = false;
+  q_ = 0;
+  x_.setZero(n);
+  info_ = Info{};
+  active_out_.clear();
+  active_out_.reserve(n);
+  G_.setZero(n, n);
+  Ct_.setZero(n, m);
+  L_.setZero(n, n);
+  J0_.setZero(n, n);
+  row_norm_.setZero(m);
+  a_.setZero(n);
+  l_.setZero(m);
+  u_.setZero(m);
+  xl_.setZero(n);
+  xu_.setZero(n);
+  a_eff_.setZero(n);
+  xk_.setZero(n);
+  J_.setZero(n, n);
+  R_.setZero(n, n);
+  mult_.setZero(n);
+  act_id_.assign(n, -1);
+  act_sign_.assign(n, 0);
+  act_eq_.assign(n, 0);
+  active_pos_.assign(n + m, -1);
+  target_.assign(n + m, 0);
+  d_.setZero(n);
+  z_.setZero(n);
+  r_.setZero(n);
+  w_.setZero(n);
+  y_.setZero(n);
+  xprev_.setZero(n);
+  Cx_.setZero(m);
+  Gx_.setZero(n);
+  bA_.setZero(n);
+  tmp_.setZero(n);
+}
+
+void Solver::check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, int cols, const char* name) const {
+  if (n_ == 0) fail("factorize called before setup");
+  if (M.rows() != rows || M.cols() != cols)
+    fail(std::string(name) + " is " + std::to_string(M.rows()) + "×" + std::to_string(M.cols()) + ", expected " +
+         std::to_string(rows) + "×" + std::to_string(cols));
+  for (Eigen::Index j = 0; j < M.cols(); ++j)
+    for (Eigen::Index i = 0; i < M.rows(); ++i)
+      if (!std::isfinite(M(i, j)))
+        fail(std::string(name) + "(" + std::to_string(i) + "," + std::to_string(j) + ") is not finite");
+}
+
+bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
+  G_ = G;
+  L_ = G;
+  if (settings_.proximal) L_.diagonal().array() += settings_.proximal_epsilon;
+  // In place on preallocated storage: no allocation after setup.
+  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(L_);
+  if (llt.info() != Eigen::Success) return false;
+  // A Cholesky that "succeeds" on a numerically singular G gives a useless J; reject it.
+  const double dmax = L_.diagonal().maxCoeff(), dmin = L_.diagonal().minCoeff();
+  if (!(dmin > 0) || dmin < 1e-12 * dmax) return false;
+  J0_.setIdentity();
+  L_.triangularView<Eigen::Lower>().transpose().solveInPlace(J0_);  // Lᵀ J0 = I
+  J0_.triangularView<Eigen::StrictlyLower>().setZero();
+  return J0_.allFinite();
+}
+
+void Solver::products_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
+  Ct_ = C.transpose();
+  for (int i = 0; i < m_; ++i) {
+    const double nrm = Ct_.col(i).norm();
+    row_norm_[i] = nrm > settings_.zero_row_tol ? nrm : 0.0;
+  }
+}
+
+bool Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C) {
+  check_matrix(G, n_, n_, "G");
+  check_matrix(C, m_, n_, "C");
+  const auto t0 = Clock::now();
+  state_valid_ = false;
+  factorized_ = factorize_G(G);
+  products_C(C);
+  info_.factorize_time_us = micros_since(t0);
+  if (!factorized_) info_.status = Status::NonConvex;
+  return factorized_;
+}
+
+bool Solver::update_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
+  check_matrix(G, n_, n_, "G");
+  const auto t0 = Clock::now();
+  state_valid_ = false;
+  factorized_ = factorize_G(G);
+  info_.factorize_time_us = micros_since(t0);
+  if (!factorized_) info_.status = Status::NonConvex;
+  return factorized_;
+}
+
+void Solver::update_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
+  check_matrix(C, m_, n_, "C");
+  const auto t0 = Clock::now();
+  state_valid_ = false;
+  products_C(C);
+  info_.factorize_time_us = micros_since(t0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Constraint helpers
+
+double Solver::normal_dot(int id, int sign, const Eigen::VectorXd& v) const {
+  const double dot = id < m_ ? Ct_.col(id).dot(v) : v[id - m_];
+  return sign > 0 ? dot : -dot;
+}
+
+double Solver::rhs(int id, int sign, bool eq) const {
+  const double lo = id < m_ ? l_[id] : xl_[id - m_];
+  const double hi = id < m_ ? u_[id] : xu_[id - m_];
+  if (eq) return sign > 0 ? lo : -lo;
+  return sign > 0 ? lo : -hi;
+}
+
+void Solver::compute_d(int id, int sign) {
+  if (id < m_) {
+    d_.noalias() = J_.transpose() * Ct_.col(id);
+  } else {
+    d_ = J_.row(id - m_).transpose();  // Jᵀe_j is row j of J: O(n)
+  }
+  if (sign < 0) d_ = -d_;
+}
+
+void Solver::reset_state() {
+  J_ = J0_;
+  for (int k = 0; k < q_; ++k) active_pos_[act_id_[k]] = -1;
+  q_ = 0;
+  changes_since_reset_ = 0;
+  state_valid_ = true;
+}
+
+// d_ must hold Jᵀn for this constraint. Returns false (and changes nothing) when n depends
+// linearly on the active normals.
+bool Solver::add_constraint(int id, int sign, bool eq, double multiplier) {
+  const int q = q_, nq = n_ - q;
+  if (nq <= 0) return false;
+  auto d2 = d_.tail(nq);
+  const double d2n = d2.norm();
+  if (!(d2n > settings_.dependency_tol * std::max(1.0, d_.norm()))) return false;
+  double alpha = d2[0];
+  if (nq > 1) {
+    // Householder H = I − β v vᵀ with H d₂ = α e₁, v = d₂ − α e₁, α = −sign(d₂[0])‖d₂‖.
+    alpha = d2[0] >= 0 ? -d2n : d2n;
+    const double beta = 1.0 / (d2n * (d2n + std::abs(d2[0])));
+    auto v = tmp_.head(nq);
+    v = d2;
+    v[0] -= alpha;
+    auto J2 = J_.rightCols(nq);
+    w_.noalias() = J2 * v;
+    J2.noalias() -= (beta * w_) * v.transpose();
+  }
+  R_.col(q).head(q) = d_.head(q);
+  R_(q, q) = alpha;
+  act_id_[q] = id;
+  act_sign_[q] = static_cast<signed char>(sign);
+  act_eq_[q] = eq ? 1 : 0;
+  mult_[q] = multiplier;
+  active_pos_[id] = q;
+  ++q_;
+  ++changes_since_reset_;
+  return true;
+}
+
+void Solver::drop_constraint(int k) {
+  const int q = q_;
+  active_pos_[act_id_[k]] = -1;
+  for (int j = k; j + 1 < q; ++j) {
+    R_.col(j).head(j + 2) = R_.col(j + 1).head(j + 2);
+    act_id_[j] = act_id_[j + 1];
+    act_sign_[j] = act_sign_[j + 1];
+    act_eq_[j] = act_eq_[j + 1];
+    mult_[j] = mult_[j + 1];
+    active_pos_[act_id_[j]] = j;
+  }
+  // R is now upper Hessenberg in columns k..q-2: rotate rows (j, j+1) to clear R(j+1, j).
+  for (int j = k; j + 1 < q; ++j) {
+    const double a = R_(j, j), b = R_(j + 1, j);
+    const double h = std::hypot(a, b);
+    if (h == 0.0) continue;
+    const double c = a / h, s = b / h;
+    R_(j, j) = h;
+    R_(j + 1, j) = 0.0;
+    for (int col = j + 1; col + 1 < q; ++col) {
+      const double r0 = R_(j, col), r1 = R_(j + 1, col);
+      R_(j, col) = c * r0 + s * r1;
+      R_(j + 1, col) = -s * r0 + c * r1;
+    }
+    double* __restrict j0 = J_.col(j).data();
+    double* __restrict j1 = J_.col(j + 1).data();
+    for (int i = 0; i < n_; ++i) {
+      const double v0 = j0[i], v1 = j1[i];
+      j0[i] = c * v0 + s * v1;
+      j1[i] = -s * v0 + c * v1;
+    }
+  }
+  R_.col(q - 1).head(q).setZero();
+  --q_;
+  ++changes_since_reset_;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Solve
+
+void Solver::solve_on_active_set(const Eigen::VectorXd& a) {
+  const int q = q_, nq = n_ - q;
+  for (int k = 0; k < q; ++k) bA_[k] = rhs(act_id_[k], act_sign_[k], act_eq_[k] != 0);
+  w_.noalias() = J_.transpose() * a;
+  auto R = R_.topLeftCorner(q, q).triangularView<Eigen::Upper>();
+  y_.head(q) = bA_.head(q);
+  R.transpose().solveInPlace(y_.head(q));
+  y_.tail(nq) = -w_.tail(nq);
+  x_.noalias() = J_ * y_;
+  mult_.head(q) = y_.head(q) + w_.head(q);
+  R.solveInPlace(mult_.head(q));
+}
+
+void Solver::mark_targets(Start start, const std::vector<ActiveConstraint>* warm) {
+  // Equalities and fixed variables are always wanted; all-zero rows never.
+  for (int i = 0; i < m_; ++i) target_[i] = (row_norm_[i] > 0 && l_[i] == u_[i]) ? kEq : 0;
+  for (int j = 0; j < n_; ++j) target_[m_ + j] = xl_[j] == xu_[j] ? kEq : 0;
+  auto want = [&](int id, int sign) {
+    if (target_[id] == kEq) return;
+    if (id < m_ && row_norm_[id] == 0) return;
+    const double lo = id < m_ ? l_[id] : xl_[id - m_];
+    const double hi = id < m_ ? u_[id] : xu_[id - m_];
+    if ((sign > 0 && std::isfinite(lo)) || (sign < 0 && std::isfinite(hi))) target_[id] = static_cast<signed char>(sign);
+  };
+  if (start == Start::FromList) {
+    for (const ActiveConstraint& c : *warm) {
+      const bool row = c.kind == ActiveConstraint::Kind::Row;
+      if (c.index < 0 || c.index >= (row ? m_ : n_)) fail("warm start: constraint index " + std::to_string(c.index) + " out of range");
+      if (c.side == ActiveConstraint::Side::Equal) continue;  // equalities follow l == u, not the list
+      want(row ? c.index : m_ + c.index, c.side == ActiveConstraint::Side::Lower ? 1 : -1);
+    }
+  } else if (start == Start::FromState) {
+    for (int k = 0; k < q_; ++k)
+      if (!act_eq_[k]) want(act_id_[k], act_sign_[k]);
+  }
+}
+
+bool Solver::warm_phase(const Eigen::VectorXd& a) {
+  // Keep what matches the target, drop the rest (from the end: cheapest), add what is missing.
+  for (int k = q_ - 1; k >= 0; --k) {
+    const int id = act_id_[k];
+    const bool keep = act_eq_[k] ? target_[id] == kEq : target_[id] == act_sign_[k];
+    if (!keep) {
+      if (iterations_ >= settings_.max_iterations) return false;
+      drop_constraint(k);
+      ++iterations_;
+    }
+  }
+  for (int pass = 0; pass < 2; ++pass) {  // equalities first: they are never dropped
+    for (int id = 0; id < m_ + n_; ++id) {
+      const signed char t = target_[id];
+      if (t == 0 || active_pos_[id] >= 0 || (pass == 0) != (t == kEq)) continue;
+      if (iterations_ >= settings_.max_iterations) return false;
+      const int sign = t == kEq ? 1 : t;
+      compute_d(id, sign);
+      // A dependent one is skipped; the dual loop revisits it if it turns out violated.
+      if (add_constraint(id, sign, t == kEq, 0.0)) ++iterations_;
+    }
+  }
+  // Dual feasibility: drop the inequality with the most negative multiplier until none is left.
+  for (;;) {
+    solve_on_active_set(a);
+    int worst = -1;
+    double most = 0;
+    double scale = 1.0;
+    for (int k = 0; k < q_; ++k) scale = std::max(scale, std::abs(mult_[k]));
+    for (int k = 0; k < q_; ++k) {
+      if (act_eq_[k]) continue;
+      if (mult_[k] < most) {
+        most = mult_[k];
+        worst = k;
+      }
+    }
+    if (worst < 0 || most > -1e-14 * scale) break;
+    if (iterations_ >= settings_.max_iterations) return false;
+    drop_constraint(worst);
+    ++iterations_;
+  }
+  for (int k = 0; k < q_; ++k)
+    if (!act_eq_[k]) mult_[k] = std::max(mult_[k], 0.0);
+  return true;
+}
+
+Status Solver::dual_loop() {
+  const double tol = settings_.feasibility_tol;
+  for (;;) {
+    // Step 1: the most violated constraint (violation scaled by the row norm).
+    Cx_.noalias() = Ct_.transpose() * x_;
+    int p = -1, psign = 0;
+    double best = tol;
+    for (int i = 0; i < m_; ++i) {
+      const double nrm = row_norm_[i];
+      if (nrm == 0 || active_pos_[i] >= 0) continue;
+      const double vlo = (l_[i] - Cx_[i]) / nrm, vhi = (Cx_[i] - u_[i]) / nrm;
+      if (vlo > best) best = vlo, p = i, psign = 1;
+      if (vhi > best) best = vhi, p = i, psign = -1;
+    }
+    for (int j = 0; j < n_; ++j) {
+      if (active_pos_[m_ + j] >= 0) continue;
+      const double vlo = xl_[j] - x_[j], vhi = x_[j] - xu_[j];
+      if (vlo > best) best = vlo, p = m_ + j, psign = 1;
+      if (vhi > best) best = vhi, p = m_ + j, psign = -1;
+    }
+    if (p < 0) return Status::Optimal;
+    const bool peq = p < m_ ? l_[p] == u_[p] : xl_[p - m_] == xu_[p - m_];
+    const double bp = rhs(p, psign, peq);
+    double up = 0.0;  // multiplier of p while it is being added
+    // Step 2: move along the primal and dual directions until p is tight (full step) or an active
+    // multiplier reaches zero (partial step: drop that constraint, recompute the directions).
+    for (;;) {
+      const int q = q_, nq = n_ - q;
+      compute_d(p, psign);
+      const double d2n = nq > 0 ? d_.tail(nq).norm() : 0.0;
+      bool dependent = !(d2n > settings_.dependency_tol * std::max(1.0, d_.norm()));
+      double ztn = 0;
+      if (!dependent) {
+        z_.noalias() = J_.rightCols(nq) * d_.tail(nq);
+        ztn = normal_dot(p, psign, z_);
+        dependent = !(ztn > 0);
+      }
+      r_.head(q) = d_.head(q);
+      R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r_.head(q));
+      double t1 = kInf;
+      int k = -1;
+      for (int j = 0; j < q; ++j) {
+        if (act_eq_[j] || !(r_[j] > 0)) continue;
+        const double ratio = mult_[j] / r_[j];
+        if (ratio < t1) t1 = ratio, k = j;
+      }
+      const double sp = normal_dot(p, psign, x_) - bp;
+      const double t2 = dependent ? kInf : std::max(0.0, -sp / ztn);
+      if (t1 == kInf && t2 == kInf) return Status::Infeasible;
+      if (iterations_ >= settings_.max_iterations) return Status::MaxIterations;
+      const double t = std::min(t1, t2);
+      if (!std::isfinite(t)) return Status::NumericalFailure;
+      if (!dependent) {
+        xprev_ = x_;
+        x_.noalias() += t * z_;
+        if (!x_.allFinite()) {
+          x_ = xprev_;
+          return Status::NumericalFailure;
+        }
+      }
+      mult_.head(q).noalias() -= t * r_.head(q);
+      up += t;
+      ++iterations_;
+      if (!dependent && t2 <= t1) {
+        // d_ still holds Jᵀn_p for the unchanged J.
+        add_constraint(p, psign, peq, up);
+        break;
+      }
+      drop_constraint(k);
+    }
+  }
+}
+
+Status Solver::run(const Eigen::VectorXd& a, Start start, const std::vector<ActiveConstraint>* warm) {
+  // The targets are read from the stored active set (FromState) before any reset.
+  mark_targets(start, warm);
+  // Drift guard: J is rebuilt from L⁻ᵀ after many rank-one changes.
+  if (!state_valid_ || start == Start::Cold || changes_since_reset_ > 20 * n_) reset_state();
+  if (!warm_phase(a)) {
+    solve_on_active_set(a);
+    for (int k = 0; k < q_; ++k)
+      if (!act_eq_[k]) mult_[k] = std::max(mult_[k], 0.0);
+    return Status::MaxIterations;
+  }
+  return dual_loop();
+}
+
+Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& l,
+                     const Eigen::Ref<const Eigen::VectorXd>& u, const Eigen::Ref<const Eigen::VectorXd>& xl,
+                     const Eigen::Ref<const Eigen::VectorXd>& xu, const std::vector<ActiveConstraint>* warm) {
+  if (n_ == 0) fail("solve called before setup");
+  if (!factorized_) fail("solve called before a successful factorize");
+  check_vector(a, n_, "a", false);
+  check_vector(l, m_, "l", true);
+  check_vector(u, m_, "u", true);
+  check_vector(xl, n_, "xl", true);
+  check_vector(xu, n_, "xu", true);
+  for (int i = 0; i < m_; ++i) {
+    if (l[i] > u[i]) fail("l[" + std::to_string(i) + "] = " + std::to_string(l[i]) + " > u[" + std::to_string(i) + "] = " + std::to_string(u[i]));
+    if (l[i] == kInf || u[i] == -kInf) fail("row " + std::to_string(i) + " has an infinite bound on the wrong side");
+  }
+  for (int j = 0; j < n_; ++j) {
+    if (xl[j] > xu[j]) fail("xl[" + std::to_string(j) + "] = " + std::to_string(xl[j]) + " > xu[" + std::to_string(j) + "] = " + std::to_string(xu[j]));
+    if (xl[j] == kInf || xu[j] == -kInf) fail("variable " + std::to_string(j) + " has an infinite bound on the wrong side");
+  }
+  const auto t0 = Clock::now();
+  a_ = a;
+  l_ = l;
+  u_ = u;
+  xl_ = xl;
+  xu_ = xu;
+  iterations_ = 0;
+
+  Status st = Status::Optimal;
+  // An all-zero row constrains nothing unless its bounds exclude 0.
+  for (int i = 0; i < m_; ++i)
+    if (row_norm_[i] == 0 && (l_[i] > settings_.feasibility_tol || u_[i] < -settings_.feasibility_tol)) st = Status::Infeasible;
+
+  if (st == Status::Optimal) {
+    const Start first = warm ? Start::FromList : Start::Cold;
+    if (!settings_.proximal) {
+      st = run(a_, first, warm);
+    } else {
+      // Proximal point: x_{k+1} = argmin f(x) + ε/2‖x − x_k‖², i.e. G + εI (factorized) and a − εx_k.
+      const double eps = settings_.proximal_epsilon;
+      xk_.setZero();
+      st = Status::MaxIterations;
+      for (int outer = 0; outer < settings_.proximal_max_outer; ++outer) {
+        a_eff_ = a_ - eps * xk_;
+        const Status inner = run(a_eff_, outer == 0 ? first : Start::FromState, warm);
+        if (inner != Status::Optimal) {
+          st = inner;
+          break;
+        }
+        const double step = (x_ - xk_).lpNorm<Eigen::Infinity>();
+        xk_ = x_;
+        if (outer > 0 && step <= settings_.proximal_tol * std::max(1.0, x_.lpNorm<Eigen::Infinity>())) {
+          st = Status::Optimal;
+          break;
+        }
+      }
+    }
+  }
+  finish(st, a_);
+  info_.solve_time_us = micros_since(t0);
+  return st;
+}
+
+void Solver::finish(Status st, const Eigen::VectorXd& a) {
+  if (!x_.allFinite()) {
+    x_.setZero();
+    st = Status::NumericalFailure;
+  }
+  if (st == Status::NumericalFailure) state_valid_ = false;
+  info_.status = st;
+  info_.iterations = iterations_;
+  info_.active_set_size = q_;
+  active_out_.clear();
+  for (int k = 0; k < q_; ++k) {
+    const int id = act_id_[k];
+    ActiveConstraint c;
+    c.kind = id < m_ ? ActiveConstraint::Kind::Row : ActiveConstraint::Kind::Bound;
+    c.index = id < m_ ? id : id - m_;
+    if (act_eq_[k]) {
+      c.side = ActiveConstraint::Side::Equal;
+      c.multiplier = act_sign_[k] * mult_[k];
+    } else {
+      c.side = act_sign_[k] > 0 ? ActiveConstraint::Side::Lower : ActiveConstraint::Side::Upper;
+      c.multiplier = mult_[k];
+    }
+    active_out_.push_back(c);
+  }
+  // Objective and KKT residuals of the returned (x, active set), with the user's G (no ε).
+  Gx_.noalias() = G_ * x_;
+  info_.objective = x_.dot(0.5 * Gx_ + a);
+  tmp_ = Gx_ + a;
+  KKTResiduals& kkt = info_.kkt;
+  kkt = KKTResiduals{};
+  for (int k = 0; k < q_; ++k) {
+    const int id = act_id_[k];
+    const double lam = act_sign_[k] * mult_[k];
+    if (id < m_) tmp_.noalias() -= lam * Ct_.col(id);
+    else tmp_[id - m_] -= lam;
+    const double slack = normal_dot(id, act_sign_[k], x_) - rhs(id, act_sign_[k], act_eq_[k] != 0);
+    kkt.complementarity = std::max(kkt.complementarity, std::abs(mult_[k] * slack));
+    if (!act_eq_[k]) kkt.dual_sign = std::max(kkt.dual_sign, -mult_[k]);
+  }
+  kkt.stationarity = tmp_.lpNorm<Eigen::Infinity>();
+  Cx_.noalias() = Ct_.transpose() * x_;
+  for (int i = 0; i < m_; ++i)
+    kkt.primal = std::max({kkt.primal, l_[i] - Cx_[i], Cx_[i] - u_[i]});
+  for (int j = 0; j < n_; ++j) kkt.primal = std::max({kkt.primal, xl_[j] - x_[j], x_[j] - xu_[j]});
+}
+
+// ---------------------------------------------------------------------------------------------
+
+KKTResiduals kkt_residuals(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::VectorXd>& a,
+                           const Eigen::Ref<const Eigen::MatrixXd>& C, const Eigen::Ref<const Eigen::VectorXd>& l,
+                           const Eigen::Ref<const Eigen::VectorXd>& u, const Eigen::Ref<const Eigen::VectorXd>& xl,
+                           const Eigen::Ref<const Eigen::VectorXd>& xu, const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const std::vector<ActiveConstraint>& active) {
+  const Eigen::Index n = x.size(), m = C.rows();
+  if (G.rows() != n || G.cols() != n || a.size() != n || C.cols() != n || l.size() != m || u.size() != m ||
+      xl.size() != n || xu.size() != n)
+    throw std::invalid_argument("frugal::qp::kkt_residuals: inconsistent sizes");
+  KKTResiduals r;
+  // Signed multipliers: Lower and Equal contribute +λ·n, Upper −λ·n (n = row of C or e_j).
+  auto signed_mult = [](const ActiveConstraint& c) {
+    return c.side == ActiveConstraint::Side::Upper ? -c.multiplier : c.multiplier;
+  };
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double s = a[j];
+    for (Eigen::Index k = 0; k < n; ++k) s += G(j, k) * x[k];
+    for (const ActiveConstraint& c : active) {
+      if (c.kind == ActiveConstraint::Kind::Row) s -= signed_mult(c) * C(c.index, j);
+      else if (c.index == j) s -= signed_mult(c);
+    }
+    r.stationarity = std::max(r.stationarity, std::abs(s));
+  }
+  auto row_value = [&](const ActiveConstraint& c) {
+    if (c.kind == ActiveConstraint::Kind::Bound) return x[c.index];
+    double v = 0;
+    for (Eigen::Index j = 0; j < n; ++j) v += C(c.index, j) * x[j];
+    return v;
+  };
+  for (Eigen::Index i = 0; i < m; ++i) {
+    double v = 0;
+    for (Eigen::Index j = 0; j < n; ++j) v += C(i, j) * x[j];
+    r.primal = std::max({r.primal, l[i] - v, v - u[i]});
+  }
+  for (Eigen::Index j = 0; j < n; ++j) r.primal = std::max({r.primal, xl[j] - x[j], x[j] - xu[j]});
+  for (const ActiveConstraint& c : active) {
+    const bool row = c.kind == ActiveConstraint::Kind::Row;
+    const double lo = row ? l[c.index] : xl[c.index], hi = row ? u[c.index] : xu[c.index];
+    const double v = row_value(c);
+    const double slack = c.side == ActiveConstraint::Side::Upper ? hi - v : v - lo;
+    r.complementarity = std::max(r.complementarity, std::abs(c.multiplier * slack));
+    if (c.side != ActiveConstraint::Side::Equal) r.dual_sign = std::max(r.dual_sign, -c.multiplier);
+  }
+  return r;
+}
+
+}  // namespace frugal::qp

@@ -1,0 +1,150 @@
+// Maros–Meszaros problems (the dense-sized subset in ../shared/testdata/maros_meszaros): every
+// strictly convex one solved directly, the small PSD ones in proximal mode; objectives compared
+// with reference.csv (c0 included) and KKT residuals checked.
+//
+// Data directory: env FRUGAL_TESTDATA, else the compiled-in FRUGAL_TESTDATA_DIR; "/maros_meszaros"
+// is appended. The tests skip with a message when it is absent.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "qp/qp_file.hpp"
+#include "qp/solver.hpp"
+
+namespace frugal::qp {
+namespace {
+
+std::string data_dir() {
+  const char* env = std::getenv("FRUGAL_TESTDATA");
+  return std::string(env && *env ? env : FRUGAL_TESTDATA_DIR) + "/maros_meszaros";
+}
+
+struct Reference {
+  double objective = 0;
+  bool strictly_convex = false;
+  int n = 0, m = 0;
+};
+
+// reference.csv: header line, then one problem per line; columns are found by name.
+std::map<std::string, Reference> read_reference(const std::string& path) {
+  std::ifstream in(path);
+  std::map<std::string, Reference> out;
+  std::string line;
+  if (!std::getline(in, line)) return out;
+  auto split = [](const std::string& s) {
+    std::vector<std::string> f;
+    std::stringstream ss(s);
+    std::string t;
+    while (std::getline(ss, t, ',')) f.push_back(t);
+    return f;
+  };
+  const auto head = split(line);
+  auto col = [&](const char* name) {
+    for (size_t i = 0; i < head.size(); ++i)
+      if (head[i] == name) return static_cast<int>(i);
+    ADD_FAILURE() << "reference.csv has no column " << name;
+    return 0;
+  };
+  const int c_name = col("name"), c_obj = col("objective"), c_sc = col("strictly_convex"), c_n = col("n"), c_m = col("m");
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    if (f.size() < head.size()) continue;
+    Reference r;
+    r.objective = std::stod(f[c_obj]);
+    r.strictly_convex = f[c_sc] == "1";
+    r.n = std::stoi(f[c_n]);
+    r.m = std::stoi(f[c_m]);
+    out[f[c_name]] = r;
+  }
+  return out;
+}
+
+struct Outcome {
+  Status status;
+  double objective;  // including c0
+  int iterations;
+  double solve_ms;
+  KKTResiduals kkt;
+};
+
+Outcome solve_file(const std::string& name, const Settings& settings) {
+  const Problem p = read_qp_file(data_dir() + "/" + name + ".qp");
+  Solver s;
+  s.setup(p.n(), p.m(), settings);
+  if (!s.factorize(p.G, p.C)) return {Status::NonConvex, 0, 0, 0, {}};
+  const Status st = s.solve(p.a, p.l, p.u, p.xl, p.xu);
+  const KKTResiduals r = kkt_residuals(p.G, p.a, p.C, p.l, p.u, p.xl, p.xu, s.x(), s.active_set());
+  // The solver's own residuals and the independent ones must agree.
+  EXPECT_NEAR(r.stationarity, s.info().kkt.stationarity, 1e-9 * std::max(1.0, r.stationarity)) << name;
+  EXPECT_NEAR(r.primal, s.info().kkt.primal, 1e-9 * std::max(1.0, r.primal)) << name;
+  EXPECT_TRUE(s.x().allFinite()) << name;
+  return {st, s.info().objective + p.c0, s.info().iterations,
+          (s.info().solve_time_us + s.info().factorize_time_us) * 1e-3, r};
+}
+
+// Residuals scaled by the size of the data they come from.
+void expect_kkt(const std::string& name, const Outcome& o, double tol) {
+  EXPECT_LE(o.kkt.stationarity, tol) << name;
+  EXPECT_LE(o.kkt.primal, tol) << name;
+  EXPECT_LE(o.kkt.dual_sign, tol) << name;
+  EXPECT_LE(o.kkt.complementarity, tol) << name;
+}
+
+class MarosMeszaros : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::exists(data_dir() + "/reference.csv"))
+      GTEST_SKIP() << "Maros–Meszaros data not found at " << data_dir()
+                   << " (set FRUGAL_TESTDATA to the directory that holds maros_meszaros/)";
+    ref_ = read_reference(data_dir() + "/reference.csv");
+  }
+  std::map<std::string, Reference> ref_;
+};
+
+// HS268 and S268: the reference 5.7310705e-07 is really 0 (c0 = 14463 cancels the rest), so the
+// comparison is absolute there.
+double objective_tolerance(const std::string& name, double ref) {
+  if (name == "HS268" || name == "S268") return 1e-6;
+  return 1e-6 * std::max(1.0, std::abs(ref));
+}
+
+TEST_F(MarosMeszaros, StrictlyConvexAll) {
+  int count = 0;
+  for (const auto& [name, r] : ref_) {
+    if (!r.strictly_convex) continue;
+    ++count;
+    const Outcome o = solve_file(name, Settings{});
+    ASSERT_EQ(o.status, Status::Optimal) << name << " iterations " << o.iterations;
+    EXPECT_NEAR(o.objective, r.objective, objective_tolerance(name, r.objective)) << name;
+    // Absolute residuals; these problems have data up to ~1e7, residuals stay far below.
+    expect_kkt(name, o, 1e-6 * std::max(1.0, std::abs(r.objective)));
+    std::printf("  %-10s n=%4d m=%4d  iterations %5d  %8.2f ms  f=%.10g (ref %.8g)\n", name.c_str(), r.n, r.m,
+                o.iterations, o.solve_ms, o.objective, r.objective);
+  }
+  EXPECT_EQ(count, 19) << "reference.csv should list 19 strictly convex problems";
+}
+
+// The PSD problems that proximal mode solves within the test's time budget. Listed explicitly so
+// that a regression on any of them fails (the README states the same list).
+TEST_F(MarosMeszaros, PsdProximal) {
+  const std::vector<std::string> names = {"HS51", "HS52", "HS53", "GENHS28", "TAME", "ZECEVIC2", "LOTSCHD", "QAFIRO"};
+  Settings st;
+  st.proximal = true;
+  for (const auto& name : names) {
+    ASSERT_TRUE(ref_.count(name)) << name;
+    const Reference& r = ref_[name];
+    const Outcome o = solve_file(name, st);
+    ASSERT_EQ(o.status, Status::Optimal) << name << " iterations " << o.iterations;
+    EXPECT_NEAR(o.objective, r.objective, objective_tolerance(name, r.objective)) << name;
+    expect_kkt(name, o, 1e-6 * std::max(1.0, std::abs(r.objective)));
+    std::printf("  %-10s n=%4d m=%4d  iterations %5d  %8.2f ms  f=%.10g (ref %.8g)\n", name.c_str(), r.n, r.m,
+                o.iterations, o.solve_ms, o.objective, r.objective);
+  }
+}
+
+}  // namespace
+}  // namespace frugal::qp
