@@ -62,6 +62,9 @@ class Model {
   FrameId frame(std::string_view site_name) const;       // throws std::invalid_argument if unknown
   FrameId left_hand() const, right_hand() const, left_foot() const, right_foot() const;
   const std::vector<FrameId>& contact_points() const;    // 8 sole corners: left foot's 4, then right foot's 4
+  const std::vector<FrameId>& left_foot_contacts() const;   // the left foot's part of contact_points()
+  const std::vector<FrameId>& right_foot_contacts() const;  // the right foot's part
+  std::string frame_name(FrameId frame) const;           // the MJCF site name; throws if out of range
   const Eigen::VectorXd& nominal_q() const;              // nominal standing configuration (nq)
   double total_mass() const;                             // kg
   Eigen::Vector3d gravity() const;                       // m/s², world
@@ -83,6 +86,10 @@ class Data {
   // Results of compute_terms():
   Eigen::MatrixXd M;                 // nv×nv joint-space inertia, symmetric positive definite
   Eigen::VectorXd h;                 // nv, nonlinear effects (Coriolis, centrifugal, gravity, passive)
+                                     // h = C(q,v)v + g(q) − τ_passive(q,v) (joint damping/springs of
+                                     // the MJCF), so that M v̇ + h = Sᵀτ + J_cᵀ f holds for the robot
+                                     // as MuJoCo simulates it (= mj_inverse's qfrc_inverse without
+                                     // contacts). M includes the joints' armature.
   Eigen::Vector3d com;               // m, world
   Matrix3X J_com;                    // 3×nv
   Eigen::Vector3d com_drift;         // J̇_com v, m/s²
@@ -103,6 +110,11 @@ Pose frame_pose(const Model& model, const Data& data, FrameId frame);
 void frame_jacobian(const Model& model, Data& data, FrameId frame, Eigen::Ref<Matrix6X> J);  // J is 6×nv
 Vector6 frame_velocity(const Model& model, Data& data, FrameId frame);                        // J v
 Vector6 frame_drift(const Model& model, Data& data, FrameId frame);                           // J̇ v
+// Translational rows only (3×nv, world): for points such as the sole corners, whose contact forces
+// enter as J_cᵀ f. Same cost as one column walk of the kinematic chain; no heap allocation.
+void point_jacobian(const Model& model, Data& data, FrameId frame, Eigen::Ref<Matrix3X> J);
+Eigen::Vector3d point_velocity(const Model& model, Data& data, FrameId frame);  // ṗ, m/s, world
+Eigen::Vector3d point_drift(const Model& model, Data& data, FrameId frame);     // J̇v, m/s², world
 // World positions of the joint centers (anchors) of all actuated joints, 3×nj. For the posture measure.
 void joint_positions(const Model& model, const Data& data, Eigen::Ref<Matrix3X> out);
 

@@ -1,0 +1,47 @@
+#pragma once
+// Internal to src/model (and tests/bench of this layer): the MuJoCo objects behind Model and Data.
+// Nothing above the model layer includes this header.
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "model/model.hpp"
+
+namespace frugal::model {
+
+struct ModelImpl {
+  mjModel* m = nullptr;              // controller's copy: contacts disabled, actuators never evaluated
+  RobotDescription description;
+  std::vector<Joint> joints;         // actuated (hinge) joints in MJCF order
+  std::vector<int> joint_mj_id;      // MuJoCo joint id of joints[j]
+  std::vector<FrameId> contact_points, left_contacts, right_contacts;
+  FrameId left_hand = -1, right_hand = -1, left_foot = -1, right_foot = -1;
+  Eigen::VectorXd nominal_q;
+  double total_mass = 0;
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
+  ModelImpl() = default;
+  ModelImpl(const ModelImpl&) = delete;
+  ModelImpl& operator=(const ModelImpl&) = delete;
+  ~ModelImpl() {
+    if (m) mj_deleteModel(m);
+  }
+};
+
+struct DataImpl {
+  const ModelImpl* owner = nullptr;  // the model this Data was made for (checked on use)
+  mjData* d = nullptr;
+  // Spatial accelerations of all bodies for the current (q, v) with v̇ = 0 and without gravity,
+  // in MuJoCo's com-based layout [angular; linear] (nbody×6, row i = body i). These give the
+  // drifts J̇v of any point: J̇v is exactly the acceleration at zero v̇ minus gravity.
+  Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor> cacc_drift;
+  DataImpl() = default;
+  DataImpl(const DataImpl&) = delete;
+  DataImpl& operator=(const DataImpl&) = delete;
+  ~DataImpl() {
+    if (d) mj_deleteData(d);
+  }
+};
+
+}  // namespace frugal::model
