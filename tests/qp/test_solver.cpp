@@ -1,0 +1,384 @@
+// Solver lifecycle: warm start, frozen factorizations, partial updates, misuse, statuses,
+// settings that change the work, proximal mode, and no heap allocation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <random>
+
+#include "common/no_malloc.hpp"
+#include "qp/solver.hpp"
+#include "random_qp.hpp"
+
+FRUGAL_DEFINE_ALLOCATION_COUNTER
+
+// Under NDEBUG Eigen's EIGEN_RUNTIME_NO_MALLOC check is an eigen_assert, i.e. inert in Release, and
+// Eigen allocates with std::malloc rather than operator new. So this binary also interposes malloc
+// itself (glibc's __libc_malloc is the real allocator) and counts every call, whoever makes it.
+namespace {
+std::atomic<long> g_mallocs{0};
+}
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* malloc(std::size_t n) {
+  g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+
+namespace frugal::qp {
+namespace {
+
+using testing::KnownQP;
+using testing::make_known_qp;
+using testing::RandomSpec;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A controller-sized problem: n = 72, ~18 equalities, two-sided rows, bounds, wide Hessian spread.
+KnownQP controller_like(std::mt19937& rng) {
+  RandomSpec s;
+  s.n = 72;
+  s.m = 92;
+  s.p_eq = 0.2;
+  s.p_active = 0.2;
+  s.p_bounded = 0.6;
+  s.p_bound_active = 0.2;
+  s.cond = 5e5;
+  return make_known_qp(s, rng);
+}
+
+// A slowly varying sequence of vectors around p (equalities stay equalities).
+struct Drift {
+  Eigen::VectorXd da, dl, dxl;
+};
+Drift make_drift(const Problem& p, std::mt19937& rng) {
+  std::normal_distribution<double> N(0, 1);
+  Drift d{Eigen::VectorXd(p.n()), Eigen::VectorXd(p.m()), Eigen::VectorXd(p.n())};
+  for (int i = 0; i < p.n(); ++i) d.da[i] = N(rng), d.dxl[i] = N(rng);
+  for (int i = 0; i < p.m(); ++i) d.dl[i] = N(rng);
+  return d;
+}
+Problem drifted(const Problem& p, const Drift& d, int k, double rate) {
+  Problem q = p;
+  const double t = rate * k;
+  q.a += t * d.da;
+  // Shift both sides of a row by the same amount (keeps l ≤ u and equalities equal).
+  q.l += 0.1 * t * d.dl;
+  q.u += 0.1 * t * d.dl;
+  q.xl += 0.1 * t * d.dxl;
+  q.xu += 0.1 * t * d.dxl;
+  return q;
+}
+
+double rel_diff(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return (a - b).lpNorm<Eigen::Infinity>() / std::max(1.0, b.lpNorm<Eigen::Infinity>());
+}
+
+TEST(Solver, StatusNames) {
+  EXPECT_EQ(to_string(Status::Optimal), "optimal");
+  EXPECT_EQ(to_string(Status::Infeasible), "infeasible");
+  EXPECT_EQ(to_string(Status::MaxIterations), "max_iterations");
+  EXPECT_EQ(to_string(Status::NonConvex), "non_convex");
+  EXPECT_EQ(to_string(Status::NumericalFailure), "numerical_failure");
+}
+
+// A hand-checkable problem: min ½‖x‖² − x₀ − x₁ s.t. x₀ + x₁ ≤ 1, x₁ ≥ 0.8 (bound).
+// Unconstrained optimum (1,1) violates the row; the row alone gives (0.5, 0.5), which violates
+// the bound; with both active x = (0.2, 0.8), multipliers: row λ = 0.8, bound λ = 0.6... checked below
+// through stationarity: x − (1,1) + λ_row (1,1) − λ_b e₁ = 0 → λ_row = 0.8, λ_b = 0.6.
+TEST(Solver, HandChecked) {
+  Solver s;
+  s.setup(2, 1);
+  Eigen::MatrixXd G = Eigen::MatrixXd::Identity(2, 2), C(1, 2);
+  C << 1, 1;
+  Eigen::VectorXd a(2), l(1), u(1), xl(2), xu(2);
+  a << -1, -1;
+  l << -kInf;
+  u << 1;
+  xl << -kInf, 0.8;
+  xu << kInf, kInf;
+  ASSERT_TRUE(s.factorize(G, C));
+  ASSERT_EQ(s.solve(a, l, u, xl, xu), Status::Optimal);
+  EXPECT_NEAR(s.x()[0], 0.2, 1e-14);
+  EXPECT_NEAR(s.x()[1], 0.8, 1e-14);
+  ASSERT_EQ(s.active_set().size(), 2u);
+  for (const auto& c : s.active_set()) {
+    if (c.kind == ActiveConstraint::Kind::Row) {
+      EXPECT_EQ(c.side, ActiveConstraint::Side::Upper);
+      EXPECT_NEAR(c.multiplier, 0.8, 1e-14);
+    } else {
+      EXPECT_EQ(c.index, 1);
+      EXPECT_EQ(c.side, ActiveConstraint::Side::Lower);
+      EXPECT_NEAR(c.multiplier, 0.6, 1e-14);
+    }
+  }
+  EXPECT_NEAR(s.info().objective, 0.5 * (0.04 + 0.64) - 1.0, 1e-14);
+  EXPECT_EQ(s.info().active_set_size, 2);
+  EXPECT_GT(s.info().iterations, 0);
+  EXPECT_GE(s.info().solve_time_us, 0.0);
+}
+
+// Warm start from the previous active set takes fewer iterations than cold on a slowly varying
+// sequence, with the same solutions. Both with frozen matrices and with a refactorization per step.
+TEST(Solver, WarmStartFewerIterations) {
+  std::mt19937 rng(3);
+  const KnownQP k = controller_like(rng);
+  const Drift d = make_drift(k.p, rng);
+  for (const bool refactorize : {false, true}) {
+    Solver cold, warm;
+    cold.setup(k.p.n(), k.p.m());
+    warm.setup(k.p.n(), k.p.m());
+    ASSERT_TRUE(cold.factorize(k.p.G, k.p.C));
+    ASSERT_TRUE(warm.factorize(k.p.G, k.p.C));
+    long it_cold = 0, it_warm = 0;
+    std::vector<ActiveConstraint> ws;
+    for (int step = 0; step < 60; ++step) {
+      const Problem q = drifted(k.p, d, step, 0.01);
+      if (refactorize) {
+        ASSERT_TRUE(cold.factorize(q.G, q.C));
+        ASSERT_TRUE(warm.factorize(q.G, q.C));
+      }
+      ASSERT_EQ(cold.solve(q.a, q.l, q.u, q.xl, q.xu), Status::Optimal) << step;
+      ASSERT_EQ(warm.solve(q.a, q.l, q.u, q.xl, q.xu, step ? &ws : nullptr), Status::Optimal) << step;
+      ws = warm.active_set();
+      EXPECT_LE(rel_diff(warm.x(), cold.x()), 1e-9) << step;
+      it_cold += cold.info().iterations;
+      it_warm += warm.info().iterations;
+    }
+    std::printf("  refactorize=%d: cold %.1f, warm %.1f active-set changes per solve (mean over 60)\n", refactorize,
+                it_cold / 60.0, it_warm / 60.0);
+    if (refactorize) EXPECT_LT(it_warm, it_cold);
+    else EXPECT_LT(it_warm * 4, it_cold) << "frozen matrices: the stored factorization should be reused";
+  }
+}
+
+// Freezing G and C: solve(vectors_k) with the factorization of (G0, C0) is the exact optimum of
+// the frozen-matrix QP (G0, a_k, C0, l_k, u_k), whatever the true matrices of step k are.
+TEST(Solver, FrozenFactorizationIsExactForFrozenMatrices) {
+  std::mt19937 rng(5);
+  const KnownQP k = controller_like(rng);
+  const Drift d = make_drift(k.p, rng);
+  Solver frozen, fresh;
+  frozen.setup(k.p.n(), k.p.m());
+  ASSERT_TRUE(frozen.factorize(k.p.G, k.p.C));
+  for (int step = 0; step < 20; ++step) {
+    const Problem q = drifted(k.p, d, step, 0.02);
+    ASSERT_EQ(frozen.solve(q.a, q.l, q.u, q.xl, q.xu, step ? &frozen.active_set() : nullptr), Status::Optimal);
+    fresh.setup(q.n(), q.m());
+    ASSERT_TRUE(fresh.factorize(k.p.G, k.p.C));
+    ASSERT_EQ(fresh.solve(q.a, q.l, q.u, q.xl, q.xu), Status::Optimal);
+    EXPECT_LE(rel_diff(frozen.x(), fresh.x()), 1e-9) << step;
+    EXPECT_NEAR(frozen.info().objective, fresh.info().objective, 1e-9 * std::max(1.0, std::abs(fresh.info().objective)));
+    EXPECT_LE(frozen.info().kkt.stationarity, 1e-7 * std::max(1.0, q.a.lpNorm<Eigen::Infinity>()));
+    EXPECT_LE(frozen.info().kkt.primal, 1e-8);
+  }
+}
+
+// update_G / update_C give the same results as a full factorize of the new pair.
+TEST(Solver, PartialUpdatesEqualFullFactorize) {
+  std::mt19937 rng(9);
+  const KnownQP k1 = controller_like(rng), k2 = controller_like(rng);
+  const Problem& p = k1.p;
+  Solver s, ref;
+  s.setup(p.n(), p.m());
+  ref.setup(p.n(), p.m());
+  ASSERT_TRUE(s.factorize(p.G, p.C));
+  ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
+  // New G, old C.
+  ASSERT_TRUE(s.update_G(k2.p.G));
+  ASSERT_TRUE(ref.factorize(k2.p.G, p.C));
+  ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu, &s.active_set()), ref.solve(p.a, p.l, p.u, p.xl, p.xu));
+  EXPECT_LE(rel_diff(s.x(), ref.x()), 1e-10);
+  // New C, kept G (k2's).
+  Eigen::MatrixXd C2 = p.C + 0.05 * Eigen::MatrixXd::Random(p.m(), p.n());
+  s.update_C(C2);
+  ASSERT_TRUE(ref.factorize(k2.p.G, C2));
+  const Status st = s.solve(p.a, p.l, p.u, p.xl, p.xu, &s.active_set());
+  EXPECT_EQ(st, ref.solve(p.a, p.l, p.u, p.xl, p.xu));
+  if (st == Status::Optimal) EXPECT_LE(rel_diff(s.x(), ref.x()), 1e-10);
+  EXPECT_GE(s.info().factorize_time_us, 0.0);
+}
+
+TEST(Solver, MisuseThrows) {
+  Solver s;
+  Eigen::MatrixXd G = Eigen::MatrixXd::Identity(3, 3), C = Eigen::MatrixXd::Ones(2, 3);
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(3), l = Eigen::VectorXd::Constant(2, -1), u = Eigen::VectorXd::Constant(2, 1);
+  Eigen::VectorXd xl = Eigen::VectorXd::Constant(3, -kInf), xu = Eigen::VectorXd::Constant(3, kInf);
+  EXPECT_THROW(s.solve(a, l, u, xl, xu), std::invalid_argument);  // before setup
+  EXPECT_THROW(s.factorize(G, C), std::invalid_argument);        // before setup
+  EXPECT_THROW(s.setup(0, 1), std::invalid_argument);
+  s.setup(3, 2);
+  EXPECT_THROW(s.solve(a, l, u, xl, xu), std::invalid_argument);  // before factorize
+  EXPECT_THROW(s.factorize(Eigen::MatrixXd::Identity(4, 4), C), std::invalid_argument);
+  EXPECT_THROW(s.factorize(G, Eigen::MatrixXd::Ones(3, 3)), std::invalid_argument);
+  Eigen::MatrixXd Gnan = G;
+  Gnan(1, 2) = std::nan("");
+  EXPECT_THROW(s.factorize(Gnan, C), std::invalid_argument);
+  Eigen::MatrixXd Cinf = C;
+  Cinf(0, 0) = kInf;
+  EXPECT_THROW(s.factorize(G, Cinf), std::invalid_argument);
+  ASSERT_TRUE(s.factorize(G, C));
+  EXPECT_THROW(s.update_G(Eigen::MatrixXd::Identity(2, 2)), std::invalid_argument);
+  EXPECT_THROW(s.update_C(Eigen::MatrixXd::Ones(2, 2)), std::invalid_argument);
+  EXPECT_THROW(s.solve(Eigen::VectorXd::Zero(2), l, u, xl, xu), std::invalid_argument);
+  EXPECT_THROW(s.solve(a, Eigen::VectorXd::Zero(3), u, xl, xu), std::invalid_argument);
+  Eigen::VectorXd bad = a;
+  bad[0] = kInf;
+  EXPECT_THROW(s.solve(bad, l, u, xl, xu), std::invalid_argument);  // a must be finite
+  bad[0] = std::nan("");
+  EXPECT_THROW(s.solve(bad, l, u, xl, xu), std::invalid_argument);
+  Eigen::VectorXd lnan = l;
+  lnan[1] = std::nan("");
+  EXPECT_THROW(s.solve(a, lnan, u, xl, xu), std::invalid_argument);
+  EXPECT_THROW(s.solve(a, u, l, xl, xu), std::invalid_argument);  // l > u
+  EXPECT_THROW(s.solve(a, l, u, xu, xl), std::invalid_argument);  // xl > xu
+  try {
+    s.solve(a, u, l, xl, xu);
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("l[0]"), std::string::npos) << e.what();
+  }
+  std::vector<ActiveConstraint> warm = {{ActiveConstraint::Kind::Row, ActiveConstraint::Side::Lower, 7, 0.0}};
+  EXPECT_THROW(s.solve(a, l, u, xl, xu, &warm), std::invalid_argument);
+  // After all that, the solver still works.
+  EXPECT_EQ(s.solve(a, l, u, xl, xu), Status::Optimal);
+}
+
+TEST(Solver, NonConvex) {
+  Solver s;
+  s.setup(3, 1);
+  Eigen::MatrixXd G = Eigen::MatrixXd::Identity(3, 3);
+  G(2, 2) = -1e-3;
+  EXPECT_FALSE(s.factorize(G, Eigen::MatrixXd::Ones(1, 3)));
+  EXPECT_EQ(s.info().status, Status::NonConvex);
+  EXPECT_FALSE(s.factorized());
+  EXPECT_THROW(s.solve(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Ones(1),
+                       Eigen::VectorXd::Constant(3, -1), Eigen::VectorXd::Constant(3, 1)),
+               std::invalid_argument);
+  G(2, 2) = 0;  // PSD: not accepted without proximal mode ...
+  EXPECT_FALSE(s.update_G(G));
+  s.settings().proximal = true;  // ... accepted with it
+  EXPECT_TRUE(s.update_G(G));
+}
+
+// The iteration cap really limits the work, and returns a finite iterate.
+TEST(Solver, IterationCap) {
+  std::mt19937 rng(11);
+  const KnownQP k = controller_like(rng);
+  const Problem& p = k.p;
+  Solver s;
+  s.setup(p.n(), p.m());
+  ASSERT_TRUE(s.factorize(p.G, p.C));
+  ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
+  const int full = s.info().iterations;
+  ASSERT_GT(full, 10);
+  for (int cap : {1, 5, full / 2, full - 1}) {
+    s.settings().max_iterations = cap;
+    EXPECT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::MaxIterations) << cap;
+    EXPECT_LE(s.info().iterations, cap);
+    EXPECT_TRUE(s.x().allFinite());
+    EXPECT_EQ(s.info().status, Status::MaxIterations);
+  }
+  s.settings().max_iterations = full;
+  EXPECT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
+}
+
+// A looser feasibility tolerance accepts small violations and does less work.
+TEST(Solver, FeasibilityToleranceChangesWork) {
+  std::mt19937 rng(13);
+  long it_tight = 0, it_loose = 0;
+  for (int t = 0; t < 10; ++t) {
+    const KnownQP k = controller_like(rng);
+    const Problem& p = k.p;
+    Solver s;
+    s.setup(p.n(), p.m());
+    ASSERT_TRUE(s.factorize(p.G, p.C));
+    ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
+    it_tight += s.info().iterations;
+    s.settings().feasibility_tol = 1e-1;
+    ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
+    it_loose += s.info().iterations;
+    // Every row violated by at most tol·‖row‖, every bound by at most tol.
+    const Eigen::VectorXd Cx = p.C * s.x();
+    for (int i = 0; i < p.m(); ++i) {
+      const double nrm = p.C.row(i).norm();
+      EXPECT_LE(std::max(p.l[i] - Cx[i], Cx[i] - p.u[i]), 0.1 * nrm * (1 + 1e-9) + 1e-12) << i;
+    }
+    EXPECT_LE(std::max((p.xl - s.x()).maxCoeff(), (s.x() - p.xu).maxCoeff()), 0.1 + 1e-12);
+  }
+  std::printf("  iterations over 10 problems: tol 1e-9: %ld, tol 1e-1: %ld\n", it_tight, it_loose);
+  EXPECT_LT(it_loose, it_tight);
+}
+
+// Proximal mode on PSD problems (G singular) built from the KKT conditions: the objective value is
+// unique even when x is not, so compare it and the KKT residuals.
+TEST(Solver, ProximalModeOnPsd) {
+  std::mt19937 rng(17);
+  for (int t = 0; t < 10; ++t) {
+    RandomSpec sp;
+    sp.n = 20;
+    sp.m = 15;
+    sp.p_bounded = 0.8;
+    KnownQP k = make_known_qp(sp, rng);
+    Problem& p = k.p;
+    // Make G rank-deficient (rank 12) while keeping x* optimal: a = −Gx* + Cᵀy + z is unchanged
+    // in its multiplier part, so recompute a with the new G.
+    Eigen::MatrixXd B = Eigen::MatrixXd::Random(p.n(), 12);
+    const Eigen::VectorXd gx_old = p.G * k.x_star;
+    p.G = B * B.transpose();
+    p.a += gx_old - p.G * k.x_star;
+    const double f_star = 0.5 * k.x_star.dot(p.G * k.x_star) + p.a.dot(k.x_star);
+    Settings st;
+    st.proximal = true;
+    Solver s;
+    s.setup(p.n(), p.m(), st);
+    ASSERT_TRUE(s.factorize(p.G, p.C));
+    ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal) << t;
+    EXPECT_NEAR(s.info().objective, f_star, 1e-7 * std::max(1.0, std::abs(f_star))) << t;
+    const double tol = 1e-6 * std::max(1.0, p.a.lpNorm<Eigen::Infinity>());
+    EXPECT_LE(s.info().kkt.stationarity, tol) << t;
+    EXPECT_LE(s.info().kkt.primal, 1e-8) << t;
+    EXPECT_LE(s.info().kkt.dual_sign, 1e-8) << t;
+  }
+}
+
+// No heap allocation in factorize (after setup), update_G/update_C, or any kind of solve.
+TEST(Solver, NoAllocation) {
+  std::mt19937 rng(19);
+  for (const bool proximal : {false, true}) {
+    const KnownQP k = controller_like(rng), k2 = controller_like(rng);
+    const Problem& p = k.p;
+    Settings st;
+    st.proximal = proximal;
+    Solver s;
+    s.setup(p.n(), p.m(), st);
+    std::vector<ActiveConstraint> warm;
+    warm.reserve(p.n());
+    long eigen_or_new = 0, mallocs = 0;
+    {
+      const long m0 = g_mallocs.load();
+      frugal::testing::NoMallocScope scope;
+      ASSERT_TRUE(s.factorize(p.G, p.C));
+      s.solve(p.a, p.l, p.u, p.xl, p.xu);
+      s.solve(p.a, p.l, p.u, p.xl, p.xu, &s.active_set());
+      warm.assign(s.active_set().begin(), s.active_set().end());  // within capacity
+      ASSERT_TRUE(s.update_G(k2.p.G));
+      s.solve(p.a, p.l, p.u, p.xl, p.xu, &warm);
+      s.update_C(k2.p.C);
+      s.solve(k2.p.a, k2.p.l, k2.p.u, k2.p.xl, k2.p.xu, &warm);
+      s.solve(k2.p.a, k2.p.l, k2.p.u, k2.p.xl, k2.p.xu);
+      eigen_or_new = scope.allocations();
+      mallocs = g_mallocs.load() - m0;
+    }
+    EXPECT_EQ(eigen_or_new, 0) << "proximal=" << proximal;
+    EXPECT_EQ(mallocs, 0) << "proximal=" << proximal;
+    EXPECT_TRUE(s.x().allFinite());
+  }
+  // The interposer does see allocations (the check above can fail).
+  const long m0 = g_mallocs.load();
+  Eigen::VectorXd v(1000);
+  v.setZero();
+  EXPECT_GT(g_mallocs.load() - m0, 0);
+}
+
+}  // namespace
+}  // namespace frugal::qp
