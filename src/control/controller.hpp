@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 
+#include "control/layout.hpp"
 #include "model/model.hpp"
 #include "qp/solver.hpp"
 
@@ -31,6 +32,9 @@ struct ControllerConfig {
   // Feet acceleration equalities: PD on the foot pose error.
   double foot_gain = 100;
   double friction_coefficient = 0.7;
+  // The torque rows use torque_limit_scale × the model's torque limits (< 1 keeps a margin below the
+  // servos' clamp).
+  double torque_limit_scale = 1.0;
   // Velocity damper for joint limits (Vaillant et al.): influence distance [rad] and safety margin [rad].
   double damper_influence_rad = 0.1;
   double damper_security_rad = 0.01;
@@ -43,6 +47,11 @@ struct ControllerConfig {
   double noise = 0;
   std::uint64_t seed = 0;
   bool feedforward_torque = false;       // also output τ from equation (12) for the servos
+  // Where the double integration of v̇ into (q^u, q̇^u) starts each period (docs/controller.md):
+  //   Reference: from the previous references (integral action against servo sag under gravity);
+  //   Measured:  from the measured joint state.
+  enum class Anchor { Reference, Measured };
+  Anchor integration_anchor = Anchor::Reference;
 };
 
 // Desired left-hand motion at one instant (world frame).
@@ -63,6 +72,9 @@ struct StepOutput {
   int qp_iterations = 0;
   double qp_solve_us = 0;      // time inside the solver: factorization (when refreshed) + solve
   double controller_us = 0;    // the whole period: model terms, assembly, solve, integration
+  Eigen::VectorXd x;           // the QP solution actually used, [v̇; f_c] (noisy; the fallback after a failure)
+  int qp_failures = 0;         // failed periods since reset()
+  long period = 0;             // control period index since reset()
 };
 
 struct ControllerImpl;
@@ -89,6 +101,15 @@ class WholeBodyController {
   const Eigen::VectorXd& xl() const;
   const Eigen::VectorXd& xu() const;
   const qp::Solver& solver() const;
+  const Layout& layout() const;          // where v̇, f_c and each constraint block sit in x and C
+  // The objective's terms (for tests and inspection): dense rows R_d (9×nv: left hand [p̈; ω̇], CoM),
+  // frozen with C between refreshes; their targets s_d from the current state and weights W_d;
+  // the posture's per-joint targets s_j (rad/s²) and weights. G = R_dᵀW_dR_d + diag(posture; force).
+  const Eigen::MatrixXd& dense_task_rows() const;
+  const Eigen::VectorXd& dense_task_targets() const;
+  const Eigen::VectorXd& dense_task_weights() const;
+  const Eigen::VectorXd& posture_targets() const;
+  const Eigen::VectorXd& posture_weights() const;
 
  private:
   std::unique_ptr<ControllerImpl> impl_;

@@ -1,1 +1,0 @@
-// placeholder so the layer has a translation unit; removed once the layer has sources
