@@ -9,6 +9,7 @@
 #include <random>
 
 #include "model/model.hpp"
+#include "model/mujoco_impl.hpp"
 
 namespace {
 
@@ -92,6 +93,30 @@ void BM_FrameJacobian(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FrameJacobian)->Unit(benchmark::kMicrosecond)->Repetitions(10)->ReportAggregatesOnly(true);
+
+// Where compute_terms' time goes: the MuJoCo stages one at a time (state already set).
+void BM_MujocoStage(benchmark::State& state) {
+  Fixture& f = fixture();
+  compute_terms(f.model, f.data, f.q, f.v);
+  const mjModel* m = f.model.impl().m;
+  mjData* d = f.data.impl().d;
+  const int stage = static_cast<int>(state.range(0));
+  static const char* names[] = {"mj_kinematics", "mj_comPos", "mj_crb", "mj_fullM", "mj_comVel", "mj_passive", "mj_rne"};
+  state.SetLabel(names[stage]);
+  for (auto _ : state) {
+    switch (stage) {
+      case 0: mj_kinematics(m, d); break;
+      case 1: mj_comPos(m, d); break;
+      case 2: mj_crb(m, d); break;
+      case 3: mj_fullM(m, f.data.M.data(), d->qM); break;
+      case 4: mj_comVel(m, d); break;
+      case 5: mj_passive(m, d); break;
+      case 6: mj_rne(m, d, 0, f.data.h.data()); break;
+    }
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_MujocoStage)->DenseRange(0, 6)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

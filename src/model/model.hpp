@@ -101,11 +101,16 @@ class Data {
 };
 
 // Everything the controller needs at one state: kinematics, M, h, CoM with Jacobian and drift,
-// and what frame_jacobian/frame_drift read. No heap allocation.
+// and what frame_jacobian/frame_drift read. No heap allocation. No collision, constraints or
+// actuation are evaluated (the controller's model has contacts disabled). Throws
+// std::invalid_argument for wrong sizes, non-finite entries, a base quaternion whose norm is off 1
+// by more than 1e-3 (it is normalized internally), or a Data made for another Model.
 void compute_terms(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
                    const Eigen::Ref<const Eigen::VectorXd>& v);
 
-// Valid after compute_terms() on the same state. No heap allocation.
+// Valid after compute_terms() on the same state (a new Data holds the nominal posture at rest).
+// O(chain length) or O(1) each; no heap allocation. Throw std::invalid_argument for a frame id
+// out of range or a J with the wrong number of columns.
 Pose frame_pose(const Model& model, const Data& data, FrameId frame);
 void frame_jacobian(const Model& model, Data& data, FrameId frame, Eigen::Ref<Matrix6X> J);  // J is 6×nv
 Vector6 frame_velocity(const Model& model, Data& data, FrameId frame);                        // J v

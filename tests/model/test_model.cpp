@@ -200,6 +200,45 @@ TEST_P(ModelTest, DriftsMatchFiniteDifferences) {
   }
 }
 
+// [p̈; ω̇] = J v̇ + J̇v against MuJoCo's own acceleration recursion (mj_rnePostConstraint +
+// mj_objectAcceleration, which report accelerations relative to a world accelerating at −g).
+TEST_P(ModelTest, AccelerationsMatchMujocosRecursion) {
+  const Model& model = this->model();
+  const int nv = model.nv();
+  Data data(model);
+  Reference ref(model);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Matrix6X J(6, nv);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::VectorXd q = random_q(model, rng), v = random_v(model, rng);
+    Eigen::VectorXd a(nv);
+    for (int i = 0; i < nv; ++i) a[i] = 5 * u(rng);
+    compute_terms(model, data, q, v);
+    ref.forward(q, v);
+    Eigen::Map<Eigen::VectorXd>(ref.d->qacc, nv) = a;
+    mj_rnePostConstraint(ref.m, ref.d);
+    for (FrameId f : all_frames(model)) {
+      frame_jacobian(model, data, f, J);
+      const Vector6 acc = J * a + frame_drift(model, data, f);
+      double res[6];
+      mj_objectAcceleration(ref.m, ref.d, mjOBJ_SITE, f, res, 0);
+      const Eigen::Vector3d lin = Eigen::Vector3d(res[3], res[4], res[5]) + model.gravity();
+      const Eigen::Vector3d ang(res[0], res[1], res[2]);
+      EXPECT_LT((acc.head<3>() - lin).norm(), 1e-10 * (1 + lin.norm())) << model.frame_name(f);
+      EXPECT_LT((acc.tail<3>() - ang).norm(), 1e-10 * (1 + ang.norm())) << model.frame_name(f);
+    }
+    Eigen::Vector3d com_acc = Eigen::Vector3d::Zero();
+    for (int b = 1; b < ref.m->nbody; ++b) {
+      double res[6];
+      mj_objectAcceleration(ref.m, ref.d, mjOBJ_BODY, b, res, 0);  // at the body's CoM
+      com_acc += ref.m->body_mass[b] * (Eigen::Vector3d(res[3], res[4], res[5]) + model.gravity());
+    }
+    com_acc /= model.total_mass();
+    EXPECT_LT((data.J_com * a + data.com_drift - com_acc).norm(), 1e-10 * (1 + com_acc.norm()));
+  }
+}
+
 TEST_P(ModelTest, ComJacobianMatchesMujoco) {
   const Model& model = this->model();
   const int nv = model.nv();
@@ -333,6 +372,16 @@ TEST_P(ModelTest, MisuseThrows) {
   const Model& other = cached_model(GetParam() == humanoid_path() ? tiny_path() : humanoid_path());
   Data other_data(other);
   EXPECT_THROW(compute_terms(model, other_data, q, v), std::invalid_argument);
+  // A slightly denormalized quaternion (e.g. from a logger) is normalized, not rejected.
+  Eigen::VectorXd scaled = q;
+  scaled.segment<4>(3) *= 1 + 1e-4;
+  Data a(model), b(model);
+  const Eigen::VectorXd v1 = Eigen::VectorXd::LinSpaced(model.nv(), -1, 1);
+  compute_terms(model, a, q, v1);
+  compute_terms(model, b, scaled, v1);
+  EXPECT_LT((a.M - b.M).norm(), 1e-12 * a.M.norm());
+  EXPECT_LT((a.h - b.h).norm(), 1e-12 * a.h.norm());
+  EXPECT_LT((a.com - b.com).norm(), 1e-14);
   // Data is valid (nominal state, at rest) right after construction.
   Data fresh(model);
   compute_terms(model, data, q, v);
