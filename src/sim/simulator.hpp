@@ -55,6 +55,7 @@ class Simulator {
   // World positions of the sole-corner sites, in description order (left 4, right 4).
   std::vector<Eigen::Vector3d> contact_points() const;
   const SimImpl& impl() const { return *impl_; }
+  SimImpl& impl() { return *impl_; }   // MuJoCo objects, for src/sim, its tests and benchmarks
 
  private:
   std::unique_ptr<SimImpl> impl_;
