@@ -70,21 +70,13 @@ Eigen::Vector3d point_velocity_at(const double* cvel, const Eigen::Vector3d& r) 
   return v + w.cross(r);
 }
 
-// Columns of the Jacobian of a point on body `body` at world position p: translational rows into
-// Jp (3×nv, may be null) and rotational rows into Jr. Same walk as mj_jac, but written straight into
-// column-major storage.
-template <class Lin, class Ang>
-void chain_jacobian(const mjModel* m, const mjData* d, int body, const Eigen::Vector3d& p, Lin* Jp, Ang* Jr) {
-  if (Jp) Jp->setZero();
-  if (Jr) Jr->setZero();
-  const Eigen::Vector3d offset = p - c_origin(m, d, body);
-  while (body > 0 && m->body_dofnum[body] == 0) body = m->body_parentid[body];
+// Calls f(i) for every dof i that moves body `body` (its own and its ancestors'), last to first:
+// the same chain walk as mj_jac. A Jacobian's other columns are zero.
+template <class F>
+void for_each_chain_dof(const mjModel* m, int body, F&& f) {
+  while (body > 0 && m->body_dofnum[body] == 0) body = m->body_parentid[body];  // welded bodies
   if (body <= 0) return;
-  for (int i = m->body_dofadr[body] + m->body_dofnum[body] - 1; i >= 0; i = m->dof_parentid[i]) {
-    const Vec3Map ang(d->cdof + 6 * i), lin(d->cdof + 6 * i + 3);
-    if (Jp) Jp->col(i) = lin + ang.cross(offset);
-    if (Jr) Jr->col(i) = ang;
-  }
+  for (int i = m->body_dofadr[body] + m->body_dofnum[body] - 1; i >= 0; i = m->dof_parentid[i]) f(i);
 }
 
 // Quaternion exponential/logarithm for rotation vectors (radians), accurate down to zero angle.
@@ -384,9 +376,14 @@ void frame_jacobian(const Model& model, Data& data, FrameId frame, Eigen::Ref<Ma
   if (J.cols() != mi.m->nv)
     throw std::invalid_argument(cat("frugal::model::frame_jacobian: J has ", J.cols(), " columns (expected ", mi.m->nv, ")"));
   const mjData* d = data.impl().d;
-  auto Jp = J.topRows<3>();
-  auto Jr = J.bottomRows<3>();
-  chain_jacobian(mi.m, d, mi.m->site_bodyid[frame], Vec3Map(d->site_xpos + 3 * frame), &Jp, &Jr);
+  const int body = mi.m->site_bodyid[frame];
+  const Eigen::Vector3d offset = Vec3Map(d->site_xpos + 3 * frame) - c_origin(mi.m, d, body);
+  J.setZero();
+  for_each_chain_dof(mi.m, body, [&](int i) {
+    const Vec3Map ang(d->cdof + 6 * i), lin(d->cdof + 6 * i + 3);
+    J.col(i).head<3>() = lin + ang.cross(offset);
+    J.col(i).tail<3>() = ang;
+  });
 }
 
 void point_jacobian(const Model& model, Data& data, FrameId frame, Eigen::Ref<Matrix3X> J) {
@@ -396,8 +393,13 @@ void point_jacobian(const Model& model, Data& data, FrameId frame, Eigen::Ref<Ma
   if (J.cols() != mi.m->nv)
     throw std::invalid_argument(cat("frugal::model::point_jacobian: J has ", J.cols(), " columns (expected ", mi.m->nv, ")"));
   const mjData* d = data.impl().d;
-  chain_jacobian(mi.m, d, mi.m->site_bodyid[frame], Vec3Map(d->site_xpos + 3 * frame), &J,
-                 static_cast<Eigen::Ref<Matrix3X>*>(nullptr));
+  const int body = mi.m->site_bodyid[frame];
+  const Eigen::Vector3d offset = Vec3Map(d->site_xpos + 3 * frame) - c_origin(mi.m, d, body);
+  J.setZero();
+  for_each_chain_dof(mi.m, body, [&](int i) {
+    const Vec3Map ang(d->cdof + 6 * i), lin(d->cdof + 6 * i + 3);
+    J.col(i) = lin + ang.cross(offset);
+  });
 }
 
 Vector6 frame_velocity(const Model& model, Data& data, FrameId frame) {

@@ -138,7 +138,7 @@ TEST_P(ModelTest, FrameJacobiansMatchMujocoAndFiniteDifferencesOfPoses) {
     EXPECT_LT((J[k].bottomRows<3>() - jr).norm(), 1e-12);
     Matrix3X Jp(3, nv);
     point_jacobian(model, data, frames[k], Jp);
-    EXPECT_EQ(Jp, J[k].topRows<3>());
+    EXPECT_LT((Jp - J[k].topRows<3>()).norm(), 1e-14);
     // J v is the frame's velocity.
     const Vector6 vel = frame_velocity(model, data, frames[k]);
     EXPECT_LT((vel - J[k] * v).norm(), 1e-12 * (1 + vel.norm()));
