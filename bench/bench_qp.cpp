@@ -1,0 +1,89 @@
+// Benchmark of the QP solver on the controller-like family (bench/qp_family.hpp): a slowly
+// drifting sequence of 1000 problems, n = 72, m = 92, solved in order as the controller would.
+//
+//   Cold            factorize + cold solve, every problem
+//   Warm            factorize + solve warm-started from the previous active set
+//   Frozen/R        factorize G, C on every R-th problem only (frozen in between), cold solve
+//   WarmFrozen/R    the same, warm-started
+//
+// One benchmark iteration is one problem of the sequence (cycling). Each solve is also timed
+// with a steady clock, so the counters give the median and p99 per solve — the figures the
+// issue's targets are about — including the factorization for the solves that do one
+// (median_us, p99_us) and without it (median_solve_us), plus mean iterations and the active fraction.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include "qp/replay.hpp"
+#include "qp/solver.hpp"
+#include "qp_family.hpp"
+
+namespace {
+
+using frugal::bench::QpFamily;
+using Clock = std::chrono::steady_clock;
+
+const std::vector<frugal::qp::Problem>& sequence() {
+  static const std::vector<frugal::qp::Problem> seq = QpFamily().sequence(1000);
+  return seq;
+}
+
+void run(benchmark::State& state, int update_ratio, bool warm_start) {
+  const auto& seq = sequence();
+  frugal::qp::Solver solver;
+  solver.setup(QpFamily::kN, QpFamily::kM);
+  std::vector<frugal::qp::ActiveConstraint> warm;
+  warm.reserve(QpFamily::kN + QpFamily::kM);
+  bool have_warm = false;
+  std::vector<double> total_us, solve_us;
+  total_us.reserve(1 << 20);
+  solve_us.reserve(1 << 20);
+  double iterations = 0, active = 0;
+  long not_optimal = 0;
+  std::size_t k = 0;
+  bool factorized = false;
+
+  for (auto _ : state) {
+    const frugal::qp::Problem& p = seq[k];
+    const auto t0 = Clock::now();
+    if (k % std::size_t(update_ratio) == 0 || !factorized) factorized = solver.factorize(p.G, p.C);
+    const auto t1 = Clock::now();
+    const auto status = solver.solve(p.a, p.l, p.u, p.xl, p.xu, warm_start && have_warm ? &warm : nullptr);
+    const auto t2 = Clock::now();
+    benchmark::DoNotOptimize(solver.x().data());
+
+    total_us.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
+    solve_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+    iterations += solver.info().iterations;
+    active += QpFamily::active_fraction(solver.active_set());
+    have_warm = status == frugal::qp::Status::Optimal;
+    not_optimal += !have_warm;
+    if (have_warm) warm.assign(solver.active_set().begin(), solver.active_set().end());
+    k = (k + 1) % seq.size();
+  }
+  const double count = double(total_us.size());
+  state.counters["median_us"] = frugal::qp::median(total_us);
+  state.counters["p99_us"] = frugal::qp::percentile_nearest_rank(total_us, 0.99);
+  state.counters["median_solve_us"] = frugal::qp::median(solve_us);
+  state.counters["mean_iters"] = iterations / count;
+  state.counters["active_frac"] = active / count;
+  state.counters["not_optimal"] = double(not_optimal);
+}
+
+void Cold(benchmark::State& state) { run(state, 1, false); }
+void Warm(benchmark::State& state) { run(state, 1, true); }
+void Frozen(benchmark::State& state) { run(state, int(state.range(0)), false); }
+void WarmFrozen(benchmark::State& state) { run(state, int(state.range(0)), true); }
+
+// Two passes over the sequence each, so that every benchmark averages over the same problems.
+constexpr benchmark::IterationCount kPasses = 2 * 1000;
+BENCHMARK(Cold)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(Warm)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(Frozen)->ArgName("R")->Arg(1)->Arg(5)->Arg(10)->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(WarmFrozen)->ArgName("R")->Arg(5)->Arg(10)->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
