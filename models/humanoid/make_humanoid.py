@@ -201,8 +201,8 @@ def main():
   </visual>
   <asset>
     <texture name="sky" type="skybox" builtin="gradient" rgb1="0.72 0.82 0.92" rgb2="0.95 0.96 0.98" width="512" height="512"/>
-    <texture name="checker" type="2d" builtin="checker" rgb1="0.82 0.82 0.80" rgb2="0.62 0.64 0.66" width="512" height="512"/>
-    <material name="floor" texture="checker" texrepeat="8 8" reflectance="0.08"/>
+    <texture name="checker" type="2d" builtin="checker" rgb1="0.84 0.84 0.82" rgb2="0.70 0.72 0.74" width="512" height="512"/>
+    <material name="floor" texture="checker" texrepeat="2 2" texuniform="true" reflectance="0.06"/>
     <material name="shell" rgba="0.86 0.87 0.90 1" specular="0.4" shininess="0.5"/>
     <material name="joint" rgba="0.22 0.24 0.28 1" specular="0.3"/>
     <material name="hand" rgba="0.30 0.32 0.36 1"/>
@@ -238,7 +238,7 @@ def main():
     <light name="sun" directional="true" pos="0 0 5" dir="-0.3 0.4 -1" diffuse="0.55 0.55 0.55" specular="0.2 0.2 0.2" castshadow="true"/>
     <light name="fill" directional="true" pos="0 0 5" dir="0.5 -0.6 -0.6" diffuse="0.2 0.2 0.2" specular="0 0 0" castshadow="false"/>
     <geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="1" conaffinity="3" condim="3" friction="0.9 0.005 0.0001" solref="0.004 1" solimp="0.95 0.99 0.001"/>
-    <body name="pelvis" pos="0 0 {STAND_Z:.6g}">
+    <body name="pelvis" pos="0 0 {STAND_Z:.12g}">
       <freejoint name="root"/>
       {inertial(10.0, (0, 0, 0), (0.2, 0.3, 0.15))}
       <geom class="body" type="box" size="0.09 0.14 0.07" material="shell"/>
@@ -280,7 +280,7 @@ def main():
 {chr(10).join(f'    <motor name="{n}" joint="{n}"/>' for n in joint_names())}
   </actuator>
   <keyframe>
-    <key name="stand" qpos="{fmt(*qpos)}"/>
+    <key name="stand" qpos="{' '.join(f'{x:.12g}' for x in qpos)}"/>
   </keyframe>
 </mujoco>
 """

@@ -75,9 +75,14 @@ class EglContext {
   bool initialized_ = false;
 };
 
-void write_png(const std::string& path, int width, int height, const std::vector<unsigned char>& rgb_top_down) {
+// Opened before rendering, so that a bad path fails fast.
+FILE* open_for_writing(const std::string& path) {
   FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) throw std::runtime_error("render: cannot open " + path + " for writing");
+  return f;
+}
+
+void write_png(FILE* f, const std::string& path, int width, int height, const std::vector<unsigned char>& rgb_top_down) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info || setjmp(png_jmpbuf(png))) {
@@ -119,6 +124,12 @@ void render_png(const model::RobotDescription& robot, const Eigen::Ref<const Eig
     throw std::invalid_argument("render: width and height must be within [16, 8192] pixels");
   if (!q.allFinite()) throw std::invalid_argument("render: q has a NaN or infinite entry");
 
+  struct File {
+    FILE* f;
+    ~File() {
+      if (f) std::fclose(f);
+    }
+  } file{open_for_writing(png_path)};
   // A simulator knows the state layout; its model is ours to adjust for the picture.
   Simulator sim(robot);
   if (q.size() != sim.nq())
@@ -175,7 +186,9 @@ void render_png(const model::RobotDescription& robot, const Eigen::Ref<const Eig
   const size_t row = static_cast<size_t>(options.width) * 3;
   for (int r = 0; r < options.height / 2; ++r)
     std::swap_ranges(rgb.begin() + r * row, rgb.begin() + (r + 1) * row, rgb.begin() + (options.height - 1 - r) * row);
-  write_png(png_path, options.width, options.height, rgb);
+  FILE* f = file.f;
+  file.f = nullptr;  // write_png closes it
+  write_png(f, png_path, options.width, options.height, rgb);
 }
 
 }  // namespace frugal::sim

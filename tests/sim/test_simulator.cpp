@@ -74,12 +74,16 @@ TEST(Simulator, StandsForTenSeconds) {
 }
 
 TEST(Simulator, ModeratePushIsRejectedHugePushTopples) {
-  {
+  // Stiff servos alone (no balance controller) absorb pushes of about 10 N·s (8 N·s forward and 10 N·s sideways here).
+  for (const Eigen::Vector3d f : {Eigen::Vector3d(80, 0, 0), Eigen::Vector3d(0, -100, 0)}) {
     Simulator sim(robot());
-    sim.add_push({Eigen::Vector3d(40, 0, 0), 0.5, 0.1, ""});  // 4 N·s on the torso
+    const auto c0 = sim.contact_points();
+    sim.add_push({f, 0.5, 0.1, ""});  // on the torso
     run(sim, 3.0);
-    EXPECT_FALSE(sim.fallen());
+    EXPECT_FALSE(sim.fallen()) << f.transpose();
     EXPECT_NEAR(sim.q()[2], sim.nominal_q()[2], 0.02);
+    const auto c = sim.contact_points();  // the feet stayed where they were
+    for (size_t i = 0; i < c.size(); ++i) EXPECT_LT((c[i] - c0[i]).norm(), 5e-3) << f.transpose() << " corner " << i;
   }
   {
     Simulator sim(robot());
