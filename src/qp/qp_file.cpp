@@ -209,8 +209,9 @@ void check_vector(const Eigen::VectorXd& v, Eigen::Index size, const char* name,
 
 }  // namespace
 
-Problem read_qp_file(const std::string& path) {
-  const std::string buf = read_whole_file(path);
+Problem read_qp_file(const std::string& path) { return parse_qp(read_whole_file(path), path); }
+
+Problem parse_qp(std::string_view buf, const std::string& path) {
   Reader r(path, buf);
   Problem p;
   p.name = std::filesystem::path(path).stem().string();

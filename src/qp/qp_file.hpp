@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace frugal::qp {
 
@@ -30,6 +31,8 @@ struct ParseError : std::runtime_error {
 // triplet, asymmetric G, trailing tokens) and std::runtime_error when the file cannot be read.
 // Comment lines ('#') are allowed at the top only; every record sits on its own line.
 Problem read_qp_file(const std::string& path);
+// The same for text already in memory; file_name is used in messages (and its stem as the name).
+Problem parse_qp(std::string_view text, const std::string& file_name);
 // Writes exactly (shortest round-trip decimals), atomically (temporary file + rename): only the
 // nonzero entries of G and C, row-major; each line of comment becomes a '#' line at the top.
 // Throws std::invalid_argument for inconsistent sizes, NaN, non-finite G/C/a/c0 or an asymmetric G

@@ -416,3 +416,37 @@ TEST(QpFile, MarosMeszarosRoundTrip) {
     expect_identical(p, read_qp_file(out));
   }
 }
+
+// Random corruptions (byte flips, insertions, deletions, truncation) of a valid file: the reader
+// either accepts the file or throws ParseError naming the file and a line — nothing else happens.
+TEST(QpFile, CorruptedFilesNeverCrash) {
+  const std::string base = join(base_lines());
+  const std::string path = "fuzz.qp";
+  std::mt19937_64 rng(99);
+  const std::string alphabet = "0123456789 \n\t.-+eEinfaGCluxbc#";
+  int accepted = 0, rejected = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string s = base;
+    const int edits = 1 + int(rng() % 3);
+    for (int e = 0; e < edits && !s.empty(); ++e) {
+      const std::size_t pos = rng() % s.size();
+      switch (rng() % 4) {
+        case 0: s[pos] = alphabet[rng() % alphabet.size()]; break;
+        case 1: s.insert(pos, 1, alphabet[rng() % alphabet.size()]); break;
+        case 2: s.erase(pos, 1 + rng() % 4); break;
+        default: s.resize(pos); break;
+      }
+    }
+    try {
+      const Problem p = frugal::qp::parse_qp(s, path);
+      EXPECT_EQ(p.G, p.G.transpose());
+      EXPECT_TRUE(p.G.allFinite() && p.C.allFinite() && p.a.allFinite());
+      ++accepted;
+    } catch (const ParseError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(path + ":", 0), 0u) << e.what();
+      ++rejected;
+    }
+  }
+  EXPECT_GT(rejected, 2000);
+  std::printf("corrupted files: %d accepted (harmless edits), %d rejected\n", accepted, rejected);
+}
