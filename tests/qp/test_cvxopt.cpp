@@ -153,8 +153,8 @@ TEST(Cvxopt, RandomProblemsAgreeWithCvxopt) {
     const Eigen::VectorXd& x = s.x();
     const double f = objective(p, x), f_ref = r["objective"].get<double>();
 
-    EXPECT_NEAR(f, f_ref, 1e-8 * std::max(1.0, std::abs(f_ref)));
-    EXPECT_LE((x - x_ref).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + x_ref.lpNorm<Eigen::Infinity>()));
+    EXPECT_NEAR(f, f_ref, 1e-9 * std::max(1.0, std::abs(f_ref)));
+    EXPECT_LE((x - x_ref).lpNorm<Eigen::Infinity>(), 1e-7 * (1 + x_ref.lpNorm<Eigen::Infinity>()));
     // frugal's own point is feasible to its tolerance, so its objective cannot be materially lower.
     EXPECT_LE(s.info().kkt.primal, 1e-8);
     EXPECT_GE(f, f_ref - 1e-8 * std::max(1.0, std::abs(f_ref)));
