@@ -40,6 +40,8 @@ void validate(const ControllerConfig& c) {
           "velocity damper needs 0 <= damper_security_rad < damper_influence_rad");
   require(std::isfinite(c.damper_xi) && c.damper_xi > 0, "damper_xi must be > 0");
   require(std::isfinite(c.torque_limit_scale) && c.torque_limit_scale > 0, "torque_limit_scale must be > 0");
+  require(std::isfinite(c.reference_lead) && c.reference_lead >= 0 && c.reference_lead <= 1,
+          "reference_lead must be in [0, 1]");
   require(c.update_ratio >= 1, "update_ratio must be >= 1");
   require(std::isfinite(c.noise) && c.noise >= 0, "noise must be finite and >= 0");
 }
@@ -339,6 +341,7 @@ struct ControllerImpl {
     }
 
     // Double integration of v̇ into the servo references (exact for v̇ constant over the period).
+    const double lead = config.reference_lead * dt;
     for (int j = 0; j < nj; ++j) {
       const double qdd = out.qdd[layout.joint_acc_offset() + j];
       double q0 = q_ref[j], v0 = v_ref[j];
@@ -348,9 +351,9 @@ struct ControllerImpl {
       }
       q_ref[j] = q0 + v0 * dt + 0.5 * qdd * dt * dt;
       v_ref[j] = v0 + qdd * dt;
+      out.q_ref[j] = q0 + v0 * lead + 0.5 * qdd * lead * lead;
+      out.v_ref[j] = v0 + qdd * lead;
     }
-    out.q_ref = q_ref;
-    out.v_ref = v_ref;
     ++out.period;
     (void)t;
     out.qp_solve_us = microseconds(ts, te);

@@ -46,12 +46,18 @@ struct ControllerConfig {
   // Uniform noise U(−I, +I) added to every component of the QP solution (paper Fig. 2b).
   double noise = 0;
   std::uint64_t seed = 0;
-  bool feedforward_torque = false;       // also output τ from equation (12) for the servos
+  // Also output τ from equation (12) for the servos. On by default: with the humanoid's servo gains the
+  // reference case does not stand without it (docs/controller.md).
+  bool feedforward_torque = true;
   // Where the double integration of v̇ into (q^u, q̇^u) starts each period (docs/controller.md):
   //   Reference: from the previous references (integral action against servo sag under gravity);
   //   Measured:  from the measured joint state.
   enum class Anchor { Reference, Measured };
-  Anchor integration_anchor = Anchor::Reference;
+  Anchor integration_anchor = Anchor::Measured;
+  // The references sent for the coming period are the integrated state at t + reference_lead·dt
+  // (1: the end of the period; 0.5: its middle, where the servo's PD error averages to zero over
+  // the period when the robot follows v̇). The integrator itself always advances by a full period.
+  double reference_lead = 0.5;
 };
 
 // Desired left-hand motion at one instant (world frame).

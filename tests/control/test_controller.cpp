@@ -117,6 +117,7 @@ TEST(Controller, DoubleIntegrationOfTheAcceleration) {
   for (auto anchor : {ControllerConfig::Anchor::Reference, ControllerConfig::Anchor::Measured}) {
     ControllerConfig config;
     config.integration_anchor = anchor;
+    config.reference_lead = 1;  // the references are the integrator's state itself
     WholeBodyController controller(model, config);
     Sequence seq(model, 5);
     controller.reset(seq.q, seq.v);
@@ -143,6 +144,23 @@ TEST(Controller, DoubleIntegrationOfTheAcceleration) {
   }
 }
 
+TEST(Controller, ReferenceLeadEvaluatesTheIntegralInsideThePeriod) {
+  const model::Model& model = humanoid();
+  ControllerConfig config;
+  config.integration_anchor = ControllerConfig::Anchor::Measured;
+  config.reference_lead = 0.5;
+  WholeBodyController controller(model, config);
+  Sequence seq(model, 15);
+  controller.reset(seq.q, seq.v);
+  const HandReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d::Zero());
+  const double s = 0.5 / config.control_frequency_hz;
+  const StepOutput& out = controller.step(0, seq.q, seq.v, hand);
+  const Eigen::VectorXd qdd = out.qdd.tail(model.nj());
+  const Eigen::VectorXd q0 = seq.q.tail(model.nj()), v0 = seq.v.tail(model.nj());
+  EXPECT_LT((out.v_ref - (v0 + qdd * s)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((out.q_ref - (q0 + v0 * s + 0.5 * qdd * s * s)).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 TEST(Controller, FailureGivesFiniteOutputsAndIsCounted) {
   const model::Model& model = humanoid();
   ControllerConfig config;
@@ -151,6 +169,8 @@ TEST(Controller, FailureGivesFiniteOutputsAndIsCounted) {
   config.torque_limit_scale = 1e-6;
   config.friction_coefficient = 1e-6;
   config.feedforward_torque = true;
+  config.integration_anchor = ControllerConfig::Anchor::Reference;
+  config.reference_lead = 1;
   WholeBodyController controller(model, config);
   Sequence seq(model, 6);
   controller.reset(seq.q, seq.v);
@@ -171,6 +191,18 @@ TEST(Controller, FailureGivesFiniteOutputsAndIsCounted) {
     v_ref_prev = out.v_ref;
     seq.advance(dt);
   }
+
+  // With the default (measured) anchoring the fallback decelerates the measured joint velocity to rest.
+  ControllerConfig defaults;
+  defaults.torque_limit_scale = 1e-6;
+  defaults.friction_coefficient = 1e-6;
+  WholeBodyController c1(model, defaults);
+  c1.reset(seq.q, seq.v);
+  const double lead = defaults.reference_lead;
+  const StepOutput& o1 = c1.step(0, seq.q, seq.v, hand);
+  EXPECT_TRUE(o1.qp_failed);
+  EXPECT_LT((o1.v_ref - (1 - lead) * seq.v.tail(model.nj())).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_TRUE(o1.q_ref.allFinite() && o1.tau_ff.allFinite());
 
   // An iteration cap of one active-set change is also a failure, handled the same way.
   ControllerConfig capped;
