@@ -111,6 +111,13 @@ void Solver::setup(int n, int m, const Settings& settings) {
   Gx_.setZero(n);
   bA_.setZero(n);
   tmp_.setZero(n);
+  Nb_.setZero(n, n);
+  Bb_.setZero(n, n);
+  V_.setZero(n, n);
+  T_.setZero(n, n);
+  betas_.setZero(n);
+  rowbuf_.setZero(n);
+  cand_.assign(n + m, 0);
 }
 
 void Solver::check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, int cols, const char* name) const {
@@ -118,6 +125,7 @@ void Solver::check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, 
   if (M.rows() != rows || M.cols() != cols)
     fail(std::string(name) + " is " + std::to_string(M.rows()) + "×" + std::to_string(M.cols()) + ", expected " +
          std::to_string(rows) + "×" + std::to_string(cols));
+  if (std::isfinite(M.sum())) return;  // vectorized; the exact scan below only runs on failure (or overflow)
   for (Eigen::Index j = 0; j < M.cols(); ++j)
     for (Eigen::Index i = 0; i < M.rows(); ++i)
       if (!std::isfinite(M(i, j)))
@@ -134,9 +142,16 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   // A Cholesky that "succeeds" on a numerically singular G gives a useless J; reject it.
   const double dmax = L_.diagonal().maxCoeff(), dmin = L_.diagonal().minCoeff();
   if (!(dmin > 0) || dmin < 1e-12 * dmax) return false;
-  J0_.setIdentity();
-  L_.triangularView<Eigen::Lower>().transpose().solveInPlace(J0_);  // Lᵀ J0 = I
-  J0_.triangularView<Eigen::StrictlyLower>().setZero();
+  // J0 = L⁻ᵀ, i.e. row j of J0 is column j of L⁻¹, which is zero above j: solve L w = e_j on the
+  // trailing block only (n³/3 flops instead of n³ for a full solve against the identity).
+  J0_.setZero();
+  for (int j = 0; j < n_; ++j) {
+    auto w = tmp_.head(n_ - j);
+    w.setZero();
+    w[0] = 1.0;
+    L_.bottomRightCorner(n_ - j, n_ - j).triangularView<Eigen::Lower>().solveInPlace(w);
+    J0_.row(j).tail(n_ - j) = w.transpose();
+  }
   return J0_.allFinite();
 }
 
@@ -212,7 +227,7 @@ void Solver::reset_state() {
 
 // d_ must hold Jᵀn for this constraint. Returns false (and changes nothing) when n depends
 // linearly on the active normals.
-bool Solver::add_constraint(int id, int sign, bool eq, double multiplier) {
+bool Solver::add_constraint(int id, int sign, bool eq, double multiplier, bool z_valid) {
   const int q = q_, nq = n_ - q;
   if (nq <= 0) return false;
   auto d2 = d_.tail(nq);
@@ -227,7 +242,8 @@ bool Solver::add_constraint(int id, int sign, bool eq, double multiplier) {
     v = d2;
     v[0] -= alpha;
     auto J2 = J_.rightCols(nq);
-    w_.noalias() = J2 * v;
+    if (z_valid) w_ = z_ - alpha * J_.col(q);  // J₂v = J₂d₂ − αJ₂e₁, with z = J₂d₂ at hand
+    else w_.noalias() = J2 * v;
     J2.noalias() -= (beta * w_) * v.transpose();
   }
   R_.col(q).head(q) = d_.head(q);
@@ -242,7 +258,8 @@ bool Solver::add_constraint(int id, int sign, bool eq, double multiplier) {
   return true;
 }
 
-void Solver::drop_constraint(int k) {
+// With rotate_d, the rotations are applied to d_ too, which keeps d_ = Jᵀn valid for the new J.
+void Solver::drop_constraint(int k, bool rotate_d) {
   const int q = q_;
   active_pos_[act_id_[k]] = -1;
   for (int j = k; j + 1 < q; ++j) {
@@ -266,6 +283,11 @@ void Solver::drop_constraint(int k) {
       R_(j, col) = c * r0 + s * r1;
       R_(j + 1, col) = -s * r0 + c * r1;
     }
+    if (rotate_d) {
+      const double d0 = d_[j], d1 = d_[j + 1];
+      d_[j] = c * d0 + s * d1;
+      d_[j + 1] = -s * d0 + c * d1;
+    }
     double* __restrict j0 = J_.col(j).data();
     double* __restrict j1 = J_.col(j + 1).data();
     for (int i = 0; i < n_; ++i) {
@@ -277,6 +299,74 @@ void Solver::drop_constraint(int k) {
   R_.col(q - 1).head(q).setZero();
   --q_;
   ++changes_since_reset_;
+}
+
+// Adds cand_[0..k) to an empty active set (J = L⁻ᵀ): B = J0ᵀN in one product, Householder QR of B
+// (skipping columns that depend on the previous ones), then J = J0·Q with Q = I − V T Vᵀ in the
+// compact WY form, so that the O(n²k) work runs as matrix–matrix products. Returns how many were
+// added. The result equals k sequential add_constraint calls.
+int Solver::add_block(int k) {
+  const int n = n_;
+  for (int c = 0; c < k; ++c) {
+    const int id = cand_[c];
+    const double sign = target_[id] == kEq ? 1.0 : target_[id];
+    if (id < m_) Nb_.col(c) = sign * Ct_.col(id);
+    else {
+      Nb_.col(c).setZero();
+      Nb_(id - m_, c) = sign;
+    }
+  }
+  Bb_.leftCols(k).noalias() = J0_.triangularView<Eigen::Upper>().transpose() * Nb_.leftCols(k);
+  int p = 0;
+  for (int c = 0; c < k && p < n; ++c) {
+    const int id = cand_[c];
+    const int nq = n - p;
+    auto x = Bb_.col(c).segment(p, nq);
+    const double xn = x.norm();
+    if (!(xn > settings_.dependency_tol * std::max(1.0, Bb_.col(c).norm()))) continue;
+    auto v = V_.col(p);
+    v.head(p).setZero();
+    double alpha = x[0], beta = 0.0;
+    if (nq > 1) {
+      alpha = x[0] >= 0 ? -xn : xn;
+      beta = 1.0 / (xn * (xn + std::abs(x[0])));
+      v.tail(nq) = x;
+      v[p] -= alpha;
+      const int rest = k - c - 1;
+      if (rest > 0) {
+        auto Brest = Bb_.block(p, c + 1, nq, rest);
+        rowbuf_.head(rest).noalias() = Brest.transpose() * v.tail(nq);
+        Brest.noalias() -= (beta * v.tail(nq)) * rowbuf_.head(rest).transpose();
+      }
+    } else {
+      v.tail(nq).setZero();
+    }
+    betas_[p] = beta;
+    R_.col(p).head(p) = Bb_.col(c).head(p);
+    R_(p, p) = alpha;
+    act_id_[p] = id;
+    act_sign_[p] = target_[id] == kEq ? 1 : target_[id];
+    act_eq_[p] = target_[id] == kEq ? 1 : 0;
+    mult_[p] = 0.0;
+    active_pos_[id] = p;
+    ++p;
+  }
+  if (p == 0) return 0;
+  // T (upper triangular) of Q = H₀H₁…H_{p−1} = I − V T Vᵀ, forward accumulation as in LAPACK's dlarft.
+  for (int i = 0; i < p; ++i) {
+    T_(i, i) = betas_[i];
+    if (i == 0) continue;
+    rowbuf_.head(i).noalias() = V_.leftCols(i).transpose() * V_.col(i);
+    T_.col(i).head(i).noalias() = T_.topLeftCorner(i, i).triangularView<Eigen::Upper>() * rowbuf_.head(i);
+    T_.col(i).head(i) *= -betas_[i];
+  }
+  Bb_.leftCols(p).noalias() = J0_.triangularView<Eigen::Upper>() * V_.leftCols(p);
+  Nb_.leftCols(p).noalias() = Bb_.leftCols(p) * T_.topLeftCorner(p, p).triangularView<Eigen::Upper>();
+  J_ = J0_;
+  J_.noalias() -= Nb_.leftCols(p) * V_.leftCols(p).transpose();
+  q_ = p;
+  changes_since_reset_ += p;
+  return p;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -326,20 +416,32 @@ bool Solver::warm_phase(const Eigen::VectorXd& a) {
     const bool keep = act_eq_[k] ? target_[id] == kEq : target_[id] == act_sign_[k];
     if (!keep) {
       if (iterations_ >= settings_.max_iterations) return false;
-      drop_constraint(k);
+      drop_constraint(k, false);
       ++iterations_;
     }
   }
-  for (int pass = 0; pass < 2; ++pass) {  // equalities first: they are never dropped
+  // The constraints to add, equalities first (they are never dropped).
+  int count = 0;
+  for (int pass = 0; pass < 2; ++pass)
     for (int id = 0; id < m_ + n_; ++id) {
       const signed char t = target_[id];
-      if (t == 0 || active_pos_[id] >= 0 || (pass == 0) != (t == kEq)) continue;
-      if (iterations_ >= settings_.max_iterations) return false;
-      const int sign = t == kEq ? 1 : t;
-      compute_d(id, sign);
-      // A dependent one is skipped; the dual loop revisits it if it turns out violated.
-      if (add_constraint(id, sign, t == kEq, 0.0)) ++iterations_;
+      if (t != 0 && active_pos_[id] < 0 && (pass == 0) == (t == kEq)) cand_[count++] = id;
     }
+  int next = 0;
+  if (q_ == 0 && count > 1) {
+    // From L⁻ᵀ: all at once with blocked Householder (GEMM speed) instead of one rank-1 at a time.
+    next = std::min({count, n_, settings_.max_iterations - iterations_});
+    if (next > 1) iterations_ += add_block(next);
+    else next = 0;
+  }
+  for (; next < count; ++next) {
+    const int id = cand_[next];
+    const signed char t = target_[id];
+    if (iterations_ >= settings_.max_iterations) return false;
+    const int sign = t == kEq ? 1 : t;
+    compute_d(id, sign);
+    // A dependent one is skipped; the dual loop revisits it if it turns out violated.
+    if (add_constraint(id, sign, t == kEq, 0.0, false)) ++iterations_;
   }
   // Dual feasibility: drop the inequality with the most negative multiplier until none is left.
   for (;;) {
@@ -357,7 +459,7 @@ bool Solver::warm_phase(const Eigen::VectorXd& a) {
     }
     if (worst < 0 || most > -1e-14 * scale) break;
     if (iterations_ >= settings_.max_iterations) return false;
-    drop_constraint(worst);
+    drop_constraint(worst, false);
     ++iterations_;
   }
   for (int k = 0; k < q_; ++k)
@@ -389,11 +491,12 @@ Status Solver::dual_loop() {
     const bool peq = p < m_ ? l_[p] == u_[p] : xl_[p - m_] == xu_[p - m_];
     const double bp = rhs(p, psign, peq);
     double up = 0.0;  // multiplier of p while it is being added
+    bool d_valid = false;
     // Step 2: move along the primal and dual directions until p is tight (full step) or an active
     // multiplier reaches zero (partial step: drop that constraint, recompute the directions).
     for (;;) {
       const int q = q_, nq = n_ - q;
-      compute_d(p, psign);
+      if (!d_valid) compute_d(p, psign);
       const double d2n = nq > 0 ? d_.tail(nq).norm() : 0.0;
       bool dependent = !(d2n > settings_.dependency_tol * std::max(1.0, d_.norm()));
       double ztn = 0;
@@ -430,10 +533,11 @@ Status Solver::dual_loop() {
       ++iterations_;
       if (!dependent && t2 <= t1) {
         // d_ still holds Jᵀn_p for the unchanged J.
-        add_constraint(p, psign, peq, up);
+        add_constraint(p, psign, peq, up, true);
         break;
       }
-      drop_constraint(k);
+      drop_constraint(k, true);  // O(q) update of d instead of a new O(n²) product
+      d_valid = true;
     }
   }
 }

@@ -117,8 +117,9 @@ class Solver {
   void solve_on_active_set(const Eigen::VectorXd& a); // x, u of the equality-constrained QP on the active set
   Status dual_loop();                                 // Goldfarb–Idnani iterations
   void compute_d(int id, int sign);                   // d = Jᵀ n
-  bool add_constraint(int id, int sign, bool eq, double multiplier);  // false when dependent
-  void drop_constraint(int k);
+  bool add_constraint(int id, int sign, bool eq, double multiplier, bool z_valid);  // false when dependent
+  void drop_constraint(int k, bool rotate_d);
+  int add_block(int k);                               // adds cand_[0..k) to an empty active set
   double normal_dot(int id, int sign, const Eigen::VectorXd& v) const;
   double rhs(int id, int sign, bool eq) const;
   void finish(Status st, const Eigen::VectorXd& a_orig);
@@ -156,6 +157,9 @@ class Solver {
   int iterations_ = 0;
   // Workspace.
   Eigen::VectorXd d_, z_, r_, w_, y_, xprev_, Cx_, Gx_, bA_, tmp_;
+  Eigen::MatrixXd Nb_, Bb_, V_, T_;  // blocked adds: normals, JᵀN, Householder vectors, WY factor
+  Eigen::VectorXd betas_, rowbuf_;
+  std::vector<int> cand_;            // m+n, constraints waiting to be added
 };
 
 // Convenience: KKT residuals of (x, active set) for the problem, independent of the solver's internals.
