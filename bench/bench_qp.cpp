@@ -9,7 +9,8 @@
 // One benchmark iteration is one problem of the sequence (cycling). Each solve is also timed
 // with a steady clock, so the counters give the median and p99 per solve — the figures the
 // issue's targets are about — including the factorization for the solves that do one
-// (median_us, p99_us) and without it (median_solve_us), plus mean iterations and the active fraction.
+// (median_us, p99_us) and without it (median_solve_us), plus mean iterations, the active fraction,
+// and what freezing costs in accuracy: median and max of ‖x − x_exact‖∞ against fresh solves.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -70,6 +71,16 @@ void run(benchmark::State& state, int update_ratio, bool warm_start) {
   state.counters["mean_iters"] = iterations / count;
   state.counters["active_frac"] = active / count;
   state.counters["not_optimal"] = double(not_optimal);
+  // Accuracy cost of the schedule (outside the timed loop): ‖x − x_exact‖∞ over the sequence.
+  frugal::qp::ReplayOptions options;
+  options.update_ratio = update_ratio;
+  options.warm_start = warm_start;
+  const frugal::qp::ReplayResult r = frugal::qp::replay(seq, options);
+  std::vector<double> dev;
+  for (const auto& s : r.steps)
+    if (s.deviation_inf == s.deviation_inf) dev.push_back(s.deviation_inf);
+  state.counters["dev_median"] = frugal::qp::median(dev);
+  state.counters["dev_max"] = r.max_deviation_inf;
 }
 
 void Cold(benchmark::State& state) { run(state, 1, false); }
