@@ -20,9 +20,10 @@ namespace {
 
 struct RenderArgs {
   std::string out = "robot.png", state_file, robot;
-  int width = 960, height = 720;
-  double azimuth = 150, elevation = -15, distance = 3.0;
-  std::vector<double> lookat{0, 0, 0.9};
+  // Framing of the README picture: front-right of the robot, the square beside its left hand.
+  int width = 1200, height = 900;
+  double azimuth = 162, elevation = -12, distance = 2.5;
+  std::vector<double> lookat{0.1, 0.05, 0.9};
   double square_side = 0.15;
 };
 

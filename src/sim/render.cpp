@@ -140,9 +140,9 @@ void render_png(const model::RobotDescription& robot, const Eigen::Ref<const Eig
   Eigen::VectorXd v = Eigen::VectorXd::Zero(sim.nv());
   to_mujoco(s.layout, q, v, d->qpos, d->qvel);
   mj_forward(m, d);
-  // The offscreen buffer must hold the picture.
-  m->vis.global.offwidth = std::max(m->vis.global.offwidth, options.width);
-  m->vis.global.offheight = std::max(m->vis.global.offheight, options.height);
+  // The offscreen buffer is exactly the picture (software rendering pays for every sample).
+  m->vis.global.offwidth = options.width;
+  m->vis.global.offheight = options.height;
 
   EglContext egl;
   mjvScene scene;
