@@ -93,6 +93,23 @@ TEST(Simulator, ModeratePushIsRejectedHugePushTopples) {
   }
 }
 
+// With the height criterion disabled, a fall is still detected: by a body other than a foot touching the floor.
+TEST(Simulator, FallDetectedByFloorContact) {
+  auto description = robot();
+  description.fall_height_m = -1;
+  Simulator sim(description);
+  sim.add_push({Eigen::Vector3d(1500, 0, 0), 0.1, 0.2, ""});
+  double t_fallen = -1;
+  for (int i = 0; i < 3000 && t_fallen < 0; ++i) {
+    sim.step();
+    if (sim.fallen()) t_fallen = sim.time();
+  }
+  ASSERT_GT(t_fallen, 0.1);
+  EXPECT_LT(sim.q()[2], 0.75);  // well below standing (0.85 m) when the first non-foot body (a hand) hits the floor
+  sim.reset_to_nominal();
+  EXPECT_FALSE(sim.fallen());
+}
+
 TEST(Simulator, PushForceActsOnlyDuringItsWindow) {
   Simulator sim(robot());
   const int torso = mj_name2id(sim.impl().m, mjOBJ_BODY, "torso");
