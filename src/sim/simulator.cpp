@@ -82,6 +82,12 @@ Simulator::Simulator(const model::RobotDescription& robot, const Settings& setti
   // Torque limits are enforced by the servo on the sum; MuJoCo must not clamp ctrl on its own.
   for (int a = 0; a < m->nu; ++a) m->actuator_ctrllimited[a] = 0;
 
+  for (const auto& [group, names] : robot.joint_groups)  // a typo in robot.json must not go unnoticed
+    for (const auto& name : names)
+      if (mj_name2id(m, mjOBJ_JOINT, name.c_str()) < 0)
+        throw std::runtime_error(robot.path + ": joint group \"" + group + "\" names joint \"" + name + "\", which " + file +
+                                 " does not have");
+
   const int nj = s.layout.nj();
   s.kp.resize(nj);
   s.kv.resize(nj);

@@ -166,6 +166,14 @@ TEST(Simulator, MisuseThrows) {
   EXPECT_THROW(sim.reset(sim.nominal_q(), Eigen::VectorXd::Zero(47)), std::invalid_argument);
   EXPECT_THROW(Simulator(robot(), {0.01, 0.9}), std::invalid_argument);  // 10 ms: the stiff servos would blow up
   EXPECT_THROW(Simulator(robot(), {-1, 0.9}), std::invalid_argument);
+  auto typo = robot();
+  typo.joint_groups["left_arm"].push_back("l_elbow_pich");
+  try {
+    Simulator bad(typo);
+    ADD_FAILURE() << "no error for an unknown joint in a group";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("l_elbow_pich"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Simulator, ResetRestoresStateAndTime) {
