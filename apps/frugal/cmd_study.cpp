@@ -1,4 +1,101 @@
+// frugal study NAME --out DIR: the paper's sections III–IV end to end (see src/experiment/study.hpp).
+#include <fmt/format.h>
+
+#include <memory>
+#include <string>
+
 #include "commands.hpp"
+#include "experiment/study.hpp"
+
 namespace frugal::cli {
-void add_study_command(CLI::App& app, Action& action) { (void)app; (void)action; }
+
+namespace {
+
+struct StudyArgs {
+  std::string name;
+  std::string out;
+  int jobs = experiment::default_jobs();
+  bool quick = false;
+  int seeds = 5;
+  double duration_s = 0;       // when not given: 8 s (2 s with --quick)
+  bool duration_given = false;
+  std::string robot;
+  int repetitions = 3;
+  bool no_progress = false;
+  bool no_snapshot = false;
+};
+
+double json_number(const nlohmann::json& j, const char* key) {
+  return j.contains(key) && j.at(key).is_number() ? j.at(key).get<double>() : std::nan("");
+}
+
+void print_headline(const nlohmann::json& s, const std::string& out) {
+  fmt::print("report: {}/report.md\nsummary: {}/summary.json\n", out, out);
+  auto line = [](const char* role, const nlohmann::json& c) {
+    if (c.is_null()) {
+      fmt::print("  {:<10} none met all four Table I thresholds\n", role);
+      return;
+    }
+    fmt::print("  {:<10} {:g} Hz, k = {:g}, r = {}{}: QP {:.3f} ms per s of motion, {}\n", role,
+               json_number(c, "control_frequency_hz"), json_number(c, "hand_gain"), c.at("update_ratio").get<int>(),
+               c.value("warm_start", false) ? ", warm start" : "", json_number(c, "qp_solve_ms_per_s"),
+               c.at("meets_accuracy").get<bool>() ? "meets Table I" : "does NOT meet Table I");
+  };
+  line("reference", s.at("reference"));
+  line("cheapest", s.at("cheapest"));
+  if (s.at("effort_reduction").is_number())
+    fmt::print("  effort reduction {:.1f}x at equal Table I accuracy (paper: 91.9 -> 3.3 ms, 27.8x); meets accuracy: {}\n",
+               s.at("effort_reduction").get<double>(), s.at("meets_accuracy").get<bool>() ? "true" : "false");
+  else
+    fmt::print("  effort reduction: none (no configuration met Table I); meets accuracy: false\n");
+}
+
+}  // namespace
+
+void add_study_command(CLI::App& app, Action& action) {
+  auto args = std::make_shared<StudyArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "study", "Run a study of the paper's sections III-IV (noise | ratio | frequency | square | all), "
+               "writing CSV, PNG figures and summary.json into DIR/<study>/ (and DIR/report.md for all)");
+  cmd->add_option("name", args->name, "noise | ratio | frequency | square | all")->required();
+  cmd->add_option("--out", args->out, "output directory (finished runs in it are reused: studies resume)")->required();
+  cmd->add_option("--jobs,-j", args->jobs, "parallel runs (default: all hardware threads)");
+  cmd->add_flag("--quick", args->quick, "few points per sweep and 2 s runs (smoke test)");
+  cmd->add_option("--seeds", args->seeds, "noise study: seeds per noise level (default 5)");
+  cmd->add_option_function<double>(
+      "--duration",
+      [args](double d) {
+        args->duration_s = d;
+        args->duration_given = true;
+      },
+      "simulated seconds per run (default 8; 2 with --quick)");
+  cmd->add_option("--robot", args->robot, "robot description file (default: the shipped humanoid)");
+  cmd->add_option("--repetitions", args->repetitions, "headline: sequential timing repetitions per configuration (default 3)");
+  cmd->add_flag("--no-progress", args->no_progress, "no progress output on stderr");
+  cmd->add_flag("--no-snapshot", args->no_snapshot, "square: skip the rendered robot snapshot");
+  cmd->callback([args, &action] {
+    action = [args]() {
+      const experiment::StudyKind kind = experiment::parse_study_kind(args->name);
+      experiment::StudyOptions o;
+      o.out_dir = args->out;
+      o.jobs = args->jobs;
+      o.quick = args->quick;
+      o.seeds = args->seeds;
+      o.duration_s = args->duration_given ? args->duration_s : (args->quick ? 2.0 : 8.0);
+      o.robot = args->robot;
+      o.timing_repetitions = args->repetitions;
+      o.progress = !args->no_progress;
+      o.render_snapshot = !args->no_snapshot;
+      experiment::validate(o);
+      const nlohmann::json summary = experiment::run_study(kind, o);
+      if (kind == experiment::StudyKind::All) {
+        print_headline(summary, o.out_dir);
+      } else {
+        fmt::print("{} study: {}/{}/summary.json\n", args->name, o.out_dir, args->name);
+      }
+      return 0;
+    };
+  });
+}
+
 }  // namespace frugal::cli

@@ -1,0 +1,76 @@
+#pragma once
+// A cheap, deterministic stand-in for run_simulation with the qualitative shape of the real loop, so
+// that the study drivers (sweeps, rules, resume, files, report) are tested in milliseconds:
+//   hand errors grow with the distance of log2 k from a per-frequency optimum, with 200/f, and beyond
+//   a per-frequency knee r > f/9 in the update ratio; noise adds to every error; a gain far above
+//   the optimum or a noise ≥ 1 makes the robot fall; QP effort = solves + factorizations per second.
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "experiment/io.hpp"
+#include "experiment/run.hpp"
+
+namespace frugal::testing {
+
+struct FakeLoop {
+  std::atomic<int> calls{0};
+
+  static double k_opt(double f) { return 18000.0 * 1.2 * (f / 200) * (f / 200); }
+  static int r_knee(double f) { return std::max(1, static_cast<int>(std::lround(f / 9))); }
+
+  experiment::RunSummary operator()(const experiment::RunConfig& c, const std::string& out_dir) {
+    ++calls;
+    const auto& k = c.controller;
+    experiment::RunSummary s;
+    s.control_frequency_hz = k.control_frequency_hz;
+    s.hand_gain = k.hand_gain;
+    s.update_ratio = k.update_ratio;
+    s.noise = k.noise;
+    s.seed = k.seed;
+    s.duration_s = c.duration_s;
+    const double f = k.control_frequency_hz;
+    const double dk = std::log2(k.hand_gain / k_opt(f));
+    const double knee = k.update_ratio > r_knee(f) ? 1 + 0.3 * (k.update_ratio - r_knee(f)) : 1.0;
+    // A seed-dependent factor only where noise is present (the real loop's seed drives the noise only).
+    const double jitter = k.noise > 0 ? 1 + 0.1 * static_cast<double>(k.seed % 3) : 1.0;
+    const double base = 2e-4 * (200 / f) * (1 + 0.5 * dk * dk) * knee;
+    s.hand_position_m = {0.5 * base + k.noise * 1e-3 * jitter, base + k.noise * 2e-3 * jitter};
+    s.hand_orientation_rad = {0.4 * base + k.noise * 1e-3 * jitter, 0.8 * base + k.noise * 2e-3 * jitter};
+    s.com_m = {1e-4 + k.noise * 1e-3 * jitter, 2e-4 + k.noise * 3e-3 * jitter};
+    s.posture_m = {5e-4 + k.noise * 1e-3 * jitter, 1e-3 + k.noise * 2e-3 * jitter};
+    s.fell = k.noise >= 1 || dk > 2.2;
+    s.fall_time_s = s.fell ? 0.5 * c.duration_s : -1;
+    const double solve_ms = 0.02, factor_ms = 0.3;
+    s.qp_solve_ms_per_s = f * solve_ms * (k.warm_start ? 0.5 : 1.0) + f / k.update_ratio * factor_ms;
+    s.controller_ms_per_s = s.qp_solve_ms_per_s + f * 0.05;
+    s.qp_iterations_mean = k.warm_start ? 2 : 10;
+    s.control_periods = static_cast<int>(std::lround(c.duration_s * f));
+    s.meets_accuracy = !s.fell && s.hand_position_m.max < experiment::kHandPositionThreshold_m &&
+                       s.hand_orientation_rad.max < experiment::kHandOrientationThreshold_rad &&
+                       s.com_m.max < experiment::kComThreshold_m && s.posture_m.max < experiment::kPostureThreshold_m;
+    if (!out_dir.empty()) {
+      // A square in the y–z plane, tracked with a small lag, in the runner's trajectory format.
+      std::vector<experiment::TrajectorySample> samples;
+      const int n = std::max(8, s.control_periods);
+      for (int i = 0; i < n; ++i) {
+        experiment::TrajectorySample t;
+        t.t_s = i / f;
+        const double phase = std::fmod(t.t_s / 4.0, 1.0) * 4;
+        const int side = static_cast<int>(phase);
+        const double u = phase - side;
+        const double y[] = {u, 1, 1 - u, 0}, z[] = {0, u, 1, 1 - u};
+        t.hand_reference_m = {0.3, 0.2 + 0.15 * y[side], 0.9 + 0.15 * z[side]};
+        t.hand_m = t.hand_reference_m + Eigen::Vector3d(0, base, -base);
+        t.e_hand_position_m = std::sqrt(2.0) * base;
+        samples.push_back(t);
+      }
+      experiment::write_file_atomic(out_dir + "/trajectory.csv", experiment::trajectory_csv(samples));
+    }
+    return s;
+  }
+};
+
+}  // namespace frugal::testing
