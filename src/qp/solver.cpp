@@ -33,6 +33,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr signed char kEq = 2;
+constexpr signed char kIgnored = 3;  // a redundant (dependent, satisfied to rounding) constraint, for one run
 
 using Clock = std::chrono::steady_clock;
 double micros_since(Clock::time_point t0) {
@@ -476,13 +477,13 @@ Status Solver::dual_loop() {
     double best = tol;
     for (int i = 0; i < m_; ++i) {
       const double nrm = row_norm_[i];
-      if (nrm == 0 || active_pos_[i] >= 0) continue;
+      if (nrm == 0 || active_pos_[i] >= 0 || target_[i] == kIgnored) continue;
       const double vlo = (l_[i] - Cx_[i]) / nrm, vhi = (Cx_[i] - u_[i]) / nrm;
       if (vlo > best) best = vlo, p = i, psign = 1;
       if (vhi > best) best = vhi, p = i, psign = -1;
     }
     for (int j = 0; j < n_; ++j) {
-      if (active_pos_[m_ + j] >= 0) continue;
+      if (active_pos_[m_ + j] >= 0 || target_[m_ + j] == kIgnored) continue;
       const double vlo = xl_[j] - x_[j], vhi = x_[j] - xu_[j];
       if (vlo > best) best = vlo, p = m_ + j, psign = 1;
       if (vhi > best) best = vhi, p = m_ + j, psign = -1;
@@ -516,6 +517,16 @@ Status Solver::dual_loop() {
       }
       const double sp = normal_dot(p, psign, x_) - bp;
       const double t2 = dependent ? kInf : std::max(0.0, -sp / ztn);
+      // A constraint that depends on the active set and is violated only at rounding level
+      // (relative to the size of the terms in its row) is redundant, e.g. a consistent dependent
+      // equality: skip it for this run instead of taking dual steps of unbounded length.
+      if (dependent && up == 0.0) {
+        const double terms = std::max({1.0, std::abs(bp), (p < m_ ? row_norm_[p] : 1.0) * x_.lpNorm<Eigen::Infinity>()});
+        if (std::abs(sp) <= settings_.dependent_residual_tol * terms) {
+          target_[p] = kIgnored;
+          break;
+        }
+      }
       if (t1 == kInf && t2 == kInf) return Status::Infeasible;
       if (iterations_ >= settings_.max_iterations) return Status::MaxIterations;
       const double t = std::min(t1, t2);
@@ -596,16 +607,23 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
       const double eps = settings_.proximal_epsilon;
       xk_.setZero();
       st = Status::MaxIterations;
+      const double a_scale = std::max(1.0, a_.lpNorm<Eigen::Infinity>());
       for (int outer = 0; outer < settings_.proximal_max_outer; ++outer) {
         a_eff_ = a_ - eps * xk_;
+        const int before = iterations_;
         const Status inner = run(a_eff_, outer == 0 ? first : Start::FromState, warm);
         if (inner != Status::Optimal) {
           st = inner;
           break;
         }
+        const bool same_set = outer > 0 && iterations_ == before;
         const double step = (x_ - xk_).lpNorm<Eigen::Infinity>();
         xk_ = x_;
-        if (outer > 0 && step <= settings_.proximal_tol * std::max(1.0, x_.lpNorm<Eigen::Infinity>())) {
+        // ε(x_{k+1} − x_k) is exactly the stationarity residual of the original problem, so a small
+        // one on an unchanged active set means converged, even when rounding keeps x from settling
+        // to proximal_tol on very ill-conditioned G + εI.
+        if (outer > 0 && (step <= settings_.proximal_tol * std::max(1.0, x_.lpNorm<Eigen::Infinity>()) ||
+                          (same_set && eps * step <= settings_.proximal_stationarity_tol * a_scale))) {
           st = Status::Optimal;
           break;
         }
@@ -614,7 +632,7 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
   }
   finish(st, a_);
   info_.solve_time_us = micros_since(t0);
-  return st;
+  return info_.status;
 }
 
 void Solver::finish(Status st, const Eigen::VectorXd& a) {
@@ -661,6 +679,15 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
   for (int i = 0; i < m_; ++i)
     kkt.primal = std::max({kkt.primal, l_[i] - Cx_[i], Cx_[i] - u_[i]});
   for (int j = 0; j < n_; ++j) kkt.primal = std::max({kkt.primal, xl_[j] - x_[j], x_[j] - xu_[j]});
+  // Honesty check: an "optimal" answer whose stationarity residual is large against the size of
+  // the gradient has lost precision (seen with nearly dependent active sets on ill-conditioned G).
+  if (st == Status::Optimal) {
+    const double scale = std::max({1.0, a.lpNorm<Eigen::Infinity>(), Gx_.lpNorm<Eigen::Infinity>()});
+    if (!(kkt.stationarity <= settings_.stationarity_check_tol * scale)) {
+      info_.status = Status::NumericalFailure;
+      state_valid_ = false;
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -43,12 +43,17 @@ struct Settings {
   int max_iterations = 1000;        // active-set changes (adds + drops) per solve
   double feasibility_tol = 1e-9;    // a constraint counts as violated above this (scaled by row norm)
   double zero_row_tol = 1e-14;      // rows of C with a smaller norm are skipped
-  double dependency_tol = 1e-12;    // |d| below this in the add step counts as linear dependence
+  double dependency_tol = 1e-12;    // ‖d₂‖ ≤ this·max(1, ‖d‖) in the add step counts as linear dependence
+  double dependent_residual_tol = 1e-7;  // a constraint dependent on the active set and violated by ≤ this·(size
+                                         // of its terms: max(1, |bound|, ‖row‖·‖x‖∞)) is redundant (rounding)
+  double stationarity_check_tol = 1e-6;  // Optimal is downgraded to NumericalFailure when the final
+                                        // ‖Gx + a − Cᵀy − z‖∞ exceeds this·max(1, ‖a‖∞, ‖Gx‖∞)
   // Proximal mode for PSD G: solves with G + εI and outer iterations x_{k+1} = argmin ... + ε/2‖x − x_k‖²
   bool proximal = false;
   double proximal_epsilon = 1e-6;
   int proximal_max_outer = 200;
-  double proximal_tol = 1e-10;      // stop outer iterations when ‖x_{k+1} − x_k‖∞ is below this
+  double proximal_tol = 1e-10;      // stop outer iterations when ‖x_{k+1} − x_k‖∞ ≤ this·max(1, ‖x‖∞), or when
+  double proximal_stationarity_tol = 1e-9;  // the active set is unchanged and ε‖x_{k+1} − x_k‖∞ ≤ this·max(1, ‖a‖∞)
 };
 
 // Identifies one constraint: general row i of C (kind Row) or variable bound j (kind Bound),

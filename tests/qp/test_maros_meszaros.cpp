@@ -128,21 +128,38 @@ TEST_F(MarosMeszaros, StrictlyConvexAll) {
   EXPECT_EQ(count, 19) << "reference.csv should list 19 strictly convex problems";
 }
 
-// The PSD problems that proximal mode solves within the test's time budget. Listed explicitly so
-// that a regression on any of them fails (the README states the same list).
+// PSD problems in proximal mode (G + εI, outer iterations). All of them are solved except QFORPLAN,
+// where precision is lost (reported as NumericalFailure, checked below); the README states the same.
+// VALUES (slightly indefinite, λmin = −1.3e-5) needs ε above |λmin|: 1e-4.
 TEST_F(MarosMeszaros, PsdProximal) {
-  const std::vector<std::string> names = {"HS51", "HS52", "HS53", "GENHS28", "TAME", "ZECEVIC2", "LOTSCHD", "QAFIRO"};
-  Settings st;
-  st.proximal = true;
-  for (const auto& name : names) {
-    ASSERT_TRUE(ref_.count(name)) << name;
-    const Reference& r = ref_[name];
+  int solved = 0;
+  for (const auto& [name, r] : ref_) {
+    if (r.strictly_convex || name == "QFORPLAN") continue;
+    Settings st;
+    st.proximal = true;
+    st.max_iterations = 20000;  // counts over all outer iterations; the largest need ~2000
+    if (name == "VALUES") st.proximal_epsilon = 1e-4;
     const Outcome o = solve_file(name, st);
     ASSERT_EQ(o.status, Status::Optimal) << name << " iterations " << o.iterations;
     EXPECT_NEAR(o.objective, r.objective, objective_tolerance(name, r.objective)) << name;
     expect_kkt(name, o, 1e-6 * std::max(1.0, std::abs(r.objective)));
     std::printf("  %-10s n=%4d m=%4d  iterations %5d  %8.2f ms  f=%.10g (ref %.8g)\n", name.c_str(), r.n, r.m,
                 o.iterations, o.solve_ms, o.objective, r.objective);
+    ++solved;
+  }
+  EXPECT_EQ(solved, 52);
+}
+
+// The one PSD problem proximal mode does not solve must not come back as a wrong "optimal".
+TEST_F(MarosMeszaros, QforplanIsNotAWrongOptimal) {
+  Settings st;
+  st.proximal = true;
+  st.max_iterations = 20000;
+  const Outcome o = solve_file("QFORPLAN", st);
+  if (o.status == Status::Optimal) {
+    EXPECT_NEAR(o.objective, ref_["QFORPLAN"].objective, objective_tolerance("QFORPLAN", ref_["QFORPLAN"].objective));
+  } else {
+    EXPECT_EQ(o.status, Status::NumericalFailure);
   }
 }
 
