@@ -224,7 +224,8 @@ class QpFamily {
     // Mass matrix M = D½ (I + ½S(t)) D½ with ‖S(t)‖₂ < 1, so M stays positive definite.
     d_sqrt_.resize(kNv);
     d_sqrt_.head(3).setConstant(std::sqrt(kMass));
-    d_sqrt_.segment(3, 3) = Eigen::Vector3d(std::sqrt(8.0), std::sqrt(9.0), std::sqrt(3.0));
+    const double base_inertia[3] = {8.0, 9.0, 3.0};  // kg·m² (element-wise: avoids a GCC 12 AVX-512 false warning)
+    for (int i = 0; i < 3; ++i) d_sqrt_[3 + i] = std::sqrt(base_inertia[i]);
     for (int j = 0; j < kJoints; ++j) d_sqrt_[kBase + j] = std::sqrt(std::exp(uniform(std::log(0.02), std::log(2.0))));
     coupling_ = drifting(kNv, kNv, 1, 0.2);
     for (Eigen::MatrixXd* s : {&coupling_.x0, &coupling_.x1, &coupling_.x2}) *s = 0.5 * (*s + s->transpose()).eval();
