@@ -136,7 +136,8 @@ void Solver::check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, 
 bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   G_ = G;
   L_ = G;
-  if (settings_.proximal) L_.diagonal().array() += settings_.proximal_epsilon;
+  eps_factorized_ = settings_.proximal ? settings_.proximal_epsilon : 0.0;
+  if (eps_factorized_ > 0) L_.diagonal().array() += eps_factorized_;
   // In place on preallocated storage: no allocation after setup.
   Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(L_);
   if (llt.info() != Eigen::Success) return false;
@@ -600,11 +601,12 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
 
   if (st == Status::Optimal) {
     const Start first = warm ? Start::FromList : Start::Cold;
-    if (!settings_.proximal) {
+    // The ε of the factorization counts (settings may have changed since factorize).
+    if (eps_factorized_ == 0.0) {
       st = run(a_, first, warm);
     } else {
       // Proximal point: x_{k+1} = argmin f(x) + ε/2‖x − x_k‖², i.e. G + εI (factorized) and a − εx_k.
-      const double eps = settings_.proximal_epsilon;
+      const double eps = eps_factorized_;
       xk_.setZero();
       st = Status::MaxIterations;
       const double a_scale = std::max(1.0, a_.lpNorm<Eigen::Infinity>());

@@ -14,14 +14,31 @@
 //
 // Lifecycle (as in OSQP/DAQP):
 //     Solver s;  s.setup(n, m, settings);      // allocates; nothing else does
-//     s.factorize(G, C);                        // Cholesky of G, J = L⁻ᵀ, Cᵀ scaled into J-space
+//     s.factorize(G, C);                        // Cholesky of G (+εI in proximal mode), J0 = L⁻ᵀ, Cᵀ, row norms
 //     s.solve(a, l, u, xl, xu);                 // reuses the factorization, no heap allocation
 //     s.solve(a, l, u, xl, xu, &warm_set);      // warm start from a given active set
 // update_G(G) or update_C(C) refresh one matrix only.
 //
-// Misuse (sizes that disagree with setup, NaN/Inf in G, C or a, l > u, calling solve
-// before factorize) throws std::invalid_argument with a clear message. Outcomes of a
-// well-posed call are Status values; the returned x never contains NaN.
+// Misuse (sizes that disagree with setup, NaN/Inf in G, C or a, NaN in a bound, l > u,
+// xl > xu, a lower bound of +inf or an upper bound of −inf, a warm-start index out of range,
+// calling solve before a successful factorize) throws std::invalid_argument with a clear message.
+// Outcomes of a well-posed call are Status values. The returned x never contains NaN: on
+// Infeasible / MaxIterations / NumericalFailure it is the last finite primal iterate (zeros if
+// even that was not finite); it always satisfies the constraints that were active at that point.
+//
+// Method (see solver.cpp): G = LLᵀ, J = L⁻ᵀQ, JᵀN_A = [R; 0] for the active normals N_A. Adding a
+// constraint applies one Householder reflection to J's trailing columns (equivalent to the n−q−1
+// Givens rotations of Goldfarb–Idnani, fewer flops); dropping one restores R with Givens rotations.
+// Simple bounds use Jᵀe_j = row j of J (O(n)). From an empty active set, the equalities (and a
+// warm set) are added in one blocked (compact-WY) step. The state J, R, active set survives a
+// solve: a warm start from (nearly) the previous active set under the same factorization costs a
+// few O(n²) products. Violations are scaled by ‖row of C‖₂ both for the tolerance and for picking
+// the most violated constraint.
+//
+// No heap allocation after setup() in factorize/update_*/solve (tested at n = 72). Eigen's
+// matrix–matrix kernels use stack blocks up to EIGEN_STACK_ALLOCATION_LIMIT (128 KB), so for
+// n of several hundred the blocked steps (Cholesky, the first blocked add) may allocate inside
+// Eigen; the per-iteration work never does.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -40,15 +57,18 @@ enum class Status {
 std::string_view to_string(Status s);  // "optimal", "infeasible", "max_iterations", "non_convex", "numerical_failure"
 
 struct Settings {
-  int max_iterations = 1000;        // active-set changes (adds + drops) per solve
-  double feasibility_tol = 1e-9;    // a constraint counts as violated above this (scaled by row norm)
+  int max_iterations = 1000;        // active-set changes (adds + drops) per solve, see Info::iterations
+  double feasibility_tol = 1e-9;    // a constraint counts as violated above this (scaled by row norm):
+                                    // looser values accept small violations and stop earlier
   double zero_row_tol = 1e-14;      // rows of C with a smaller norm are skipped
   double dependency_tol = 1e-12;    // ‖d₂‖ ≤ this·max(1, ‖d‖) in the add step counts as linear dependence
   double dependent_residual_tol = 1e-7;  // a constraint dependent on the active set and violated by ≤ this·(size
                                          // of its terms: max(1, |bound|, ‖row‖·‖x‖∞)) is redundant (rounding)
   double stationarity_check_tol = 1e-6;  // Optimal is downgraded to NumericalFailure when the final
                                         // ‖Gx + a − Cᵀy − z‖∞ exceeds this·max(1, ‖a‖∞, ‖Gx‖∞)
-  // Proximal mode for PSD G: solves with G + εI and outer iterations x_{k+1} = argmin ... + ε/2‖x − x_k‖²
+  // Proximal mode for PSD G: factorizes G + εI and solves by outer iterations
+  // x_{k+1} = argmin ½xᵀGx + aᵀx + ε/2‖x − x_k‖² (i.e. a − εx_k with G + εI), x_0 = 0, each warm
+  // started from the previous active set. Takes effect at the next factorize/update_G.
   bool proximal = false;
   double proximal_epsilon = 1e-6;
   int proximal_max_outer = 200;
@@ -63,6 +83,9 @@ struct ActiveConstraint {
   enum class Side : std::uint8_t { Lower, Upper, Equal } side;
   int index;
   double multiplier;  // ≥ 0 for inequalities at the optimum (sign convention: λ ≥ 0 means the bound pushes inward)
+  // Signed multipliers as used in KKTResiduals: Lower and Equal contribute +multiplier·c (c = row i
+  // of C or e_j), Upper contributes −multiplier·c, so that G x + a = Σ ±multiplier·c at the optimum.
+  // For Equal the multiplier has either sign. Complementarity uses the slack of the named side.
 };
 
 struct KKTResiduals {
@@ -74,7 +97,10 @@ struct KKTResiduals {
 
 struct Info {
   Status status = Status::Optimal;
-  int iterations = 0;           // active-set changes in the last solve
+  int iterations = 0;           // active-set changes in the last solve: every add and drop, including
+                                // the equalities and warm-set constraints (over all outer iterations
+                                // in proximal mode). A warm start whose set is already in the stored
+                                // state adds nothing.
   int active_set_size = 0;
   double factorize_time_us = 0; // wall time of the last factorize/update
   double solve_time_us = 0;     // wall time of the last solve
@@ -96,8 +122,12 @@ class Solver {
   bool update_G(const Eigen::Ref<const Eigen::MatrixXd>& G);  // keep C, refactor G (and the products)
   void update_C(const Eigen::Ref<const Eigen::MatrixXd>& C);  // keep the Cholesky of G, redo the products
 
-  // Solves with the current factorization. Pass warm to start from that active set
-  // (constraints that are no longer consistent are dropped); nullptr is a cold start.
+  // Solves with the current factorization. Pass warm to start from that active set (e.g. a copy of
+  // the previous active_set(), or &active_set() itself: it is read before being overwritten).
+  // Equalities and fixed variables are always added, whatever warm says; warm entries whose side
+  // has an infinite bound, all-zero rows and dependent ones are ignored; those that come out with
+  // a negative multiplier are dropped; then the normal dual iterations continue. nullptr is a cold
+  // start (from the unconstrained minimum with the equalities added).
   Status solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& l,
                const Eigen::Ref<const Eigen::VectorXd>& u, const Eigen::Ref<const Eigen::VectorXd>& xl,
                const Eigen::Ref<const Eigen::VectorXd>& xu, const std::vector<ActiveConstraint>* warm = nullptr);
@@ -145,6 +175,7 @@ class Solver {
   Eigen::MatrixXd Ct_;       // n×m, Cᵀ: column i is row i of C, contiguous
   Eigen::MatrixXd L_;        // n×n, Cholesky factor of G (+εI) in its lower triangle
   Eigen::MatrixXd J0_;       // n×n, L⁻ᵀ (upper triangular)
+  double eps_factorized_ = 0;  // the proximal ε added to G's diagonal by the last factorization
   Eigen::VectorXd row_norm_; // m, ‖row i of C‖₂ (0 marks a skipped all-zero row)
   // Problem vectors of the current solve.
   Eigen::VectorXd a_, l_, u_, xl_, xu_, a_eff_, xk_;
