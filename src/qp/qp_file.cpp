@@ -322,7 +322,8 @@ void write_qp_file(const std::string& path, const Problem& p, const std::string&
   check_vector(p.l, m, "l", true, false);
 
   std::string out;
-  out.reserve(static_cast<std::size_t>(32 * (n * n + m * n) / 4 + 32 * (2 * n + 2 * m) + 256));
+  const auto nnz_g = (p.G.array() != 0.0).count(), nnz_c = (p.C.array() != 0.0).count();
+  out.reserve(static_cast<std::size_t>(40 * (nnz_g + nnz_c) + 25 * (2 * n + 2 * m)) + comment.size() + 256);
   if (!comment.empty()) {
     std::size_t start = 0;
     while (start <= comment.size()) {
