@@ -148,7 +148,9 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
     if (!config.record_qp_dir.empty()) {  // not part of the loop's wall time
       const auto r0 = Clock::now();
       problem.name = fmt::format("{:06d}", k);
-      problem.G = controller.G();
+      // The .qp format stores G exactly symmetric; the solver factorizes G's lower triangle
+      // (Eigen LLT<Lower>), so that triangle mirrored is the problem it actually solved.
+      problem.G = controller.G().selfadjointView<Eigen::Lower>();
       problem.a = controller.a();
       problem.C = controller.C();
       problem.l = controller.l();
