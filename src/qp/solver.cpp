@@ -677,7 +677,8 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
     if (!act_eq_[k]) kkt.dual_sign = std::max(kkt.dual_sign, -mult_[k]);
   }
   kkt.stationarity = tmp_.lpNorm<Eigen::Infinity>();
-  Cx_.noalias() = Ct_.transpose() * x_;
+  // An Optimal run ends right after the dual loop computed Cx for the final x.
+  if (st != Status::Optimal) Cx_.noalias() = Ct_.transpose() * x_;
   for (int i = 0; i < m_; ++i)
     kkt.primal = std::max({kkt.primal, l_[i] - Cx_[i], Cx_[i] - u_[i]});
   for (int j = 0; j < n_; ++j) kkt.primal = std::max({kkt.primal, xl_[j] - x_[j], x_[j] - xu_[j]});
