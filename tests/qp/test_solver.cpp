@@ -152,6 +152,38 @@ TEST(Solver, WarmStartFewerIterations) {
   }
 }
 
+// A warm set may be stale or plain wrong: sides with an infinite bound, all-zero rows, duplicates,
+// Equal for an inequality, constraints that are not active at the optimum. The answer is the same.
+TEST(Solver, WarmStartFromJunkIsHarmless) {
+  std::mt19937 rng(23);
+  RandomSpec sp;
+  sp.n = 30;
+  sp.m = 40;
+  sp.zero_rows = 3;
+  const KnownQP k = make_known_qp(sp, rng);
+  const Problem& p = k.p;
+  Solver s;
+  s.setup(p.n(), p.m());
+  ASSERT_TRUE(s.factorize(p.G, p.C));
+  ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
+  const Eigen::VectorXd x_cold = s.x();
+  using K = ActiveConstraint::Kind;
+  using S = ActiveConstraint::Side;
+  std::vector<ActiveConstraint> junk;
+  for (int i = 0; i < p.m(); ++i) {
+    junk.push_back({K::Row, i % 2 ? S::Lower : S::Upper, i, 0.0});  // every row, arbitrary side
+    junk.push_back({K::Row, S::Equal, i, 0.0});
+  }
+  for (int j = 0; j < p.n(); j += 2) junk.push_back({K::Bound, S::Upper, j, 0.0});
+  junk.insert(junk.end(), junk.begin(), junk.begin() + 10);  // duplicates
+  for (int rep = 0; rep < 2; ++rep) {  // from scratch, then from the stored state
+    if (rep == 0) ASSERT_TRUE(s.factorize(p.G, p.C));
+    ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu, &junk), Status::Optimal) << rep;
+    EXPECT_LE(rel_diff(s.x(), x_cold), 1e-9) << rep;
+    EXPECT_LE((s.x() - k.x_star).lpNorm<Eigen::Infinity>(), 1e-7 * std::max(1.0, k.x_star.lpNorm<Eigen::Infinity>()));
+  }
+}
+
 // Freezing G and C: solve(vectors_k) with the factorization of (G0, C0) is the exact optimum of
 // the frozen-matrix QP (G0, a_k, C0, l_k, u_k), whatever the true matrices of step k are.
 TEST(Solver, FrozenFactorizationIsExactForFrozenMatrices) {
