@@ -21,7 +21,7 @@ struct SimulateArgs {
   double frequency = 0, gain = 0, noise = 0, duration = 0, side = 0, lap = 0;
   int update_ratio = 0;
   std::uint64_t seed = 0;
-  bool warm_start = false, sharp = false, feedforward = false;
+  bool warm_start = false, sharp = false, feedforward = false, no_feedforward = false;
   double push_force = 0, push_start = 1.0, push_duration = 0.1;
   std::vector<double> push_direction{0, 1, 0};
   std::string push_body;
@@ -52,7 +52,9 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
   if (*a.o_noise) c.controller.noise = a.noise;
   if (*a.o_seed) c.controller.seed = a.seed;
   if (a.warm_start) c.controller.warm_start = true;
+  if (a.feedforward && a.no_feedforward) throw std::invalid_argument("--feedforward and --no-feedforward contradict");
   if (a.feedforward) c.controller.feedforward_torque = true;
+  if (a.no_feedforward) c.controller.feedforward_torque = false;
   if (*a.o_duration) c.duration_s = a.duration;
   if (*a.o_side) c.square.side_m = a.side;
   if (*a.o_lap) c.square.lap_s = a.lap;
@@ -98,10 +100,9 @@ void print_summary(const experiment::RunConfig& c, const experiment::RunSummary&
     fmt::print("  FELL at t = {:.3f} s (after {} control periods)\n", s.fall_time_s, s.control_periods);
   else
     fmt::print("  stood for the whole run ({} control periods)\n", s.control_periods);
-  fmt::print("  {:<18} {:>11} {:>11} {:>12}\n", "error (Table I)", "mean", "max", "threshold");
+  fmt::print("  {:<18} {:>10} {:>10}   {}\n", "error (Table I)", "mean", "max", "max < threshold");
   auto row = [](const char* name, const Stat& st, double thr, const char* unit) {
-    fmt::print("  {:<18} {:>9.3e} {:<1} {:>9.3e} {:<1} {:>8.0e} {:<3} {}\n", name, st.mean, "", st.max, "", thr, unit,
-               mark(st.max, thr));
+    fmt::print("  {:<18} {:>10.3e} {:>10.3e}   {:<3} {:.0e} {:<3}\n", name, st.mean, st.max, mark(st.max, thr), thr, unit);
   };
   row("hand position", s.hand_position_m, kHandPositionThreshold_m, "m");
   row("hand orientation", s.hand_orientation_rad, kHandOrientationThreshold_rad, "rad");
@@ -132,7 +133,8 @@ void add_simulate_command(CLI::App& app, Action& action) {
   a.o_seed = cmd->add_option("--seed", a.seed, "Seed of the noise (default 0)");
   a.o_duration = cmd->add_option("--duration", a.duration, "Simulated duration [s] (default 8)");
   cmd->add_flag("--warm-start", a.warm_start, "Warm start each QP from the previous active set");
-  cmd->add_flag("--feedforward", a.feedforward, "Also send the feed-forward torque of equation (12) to the servos");
+  cmd->add_flag("--feedforward", a.feedforward, "Send the feed-forward torque of equation (12) to the servos");
+  cmd->add_flag("--no-feedforward", a.no_feedforward, "Servo references only, no feed-forward torque");
   a.o_push_force = cmd->add_option("--push-force", a.push_force, "Push on the torso [N]");
   a.o_push_start = cmd->add_option("--push-start", a.push_start, "Push start [s] (default 1)");
   a.o_push_duration = cmd->add_option("--push-duration", a.push_duration, "Push duration [s] (default 0.1)");

@@ -138,10 +138,13 @@ void qp_fields(V& v, C& s) {
   v("feasibility_tol", s.feasibility_tol);
   v("zero_row_tol", s.zero_row_tol);
   v("dependency_tol", s.dependency_tol);
+  v("dependent_residual_tol", s.dependent_residual_tol);
+  v("stationarity_check_tol", s.stationarity_check_tol);
   v("proximal", s.proximal);
   v("proximal_epsilon", s.proximal_epsilon);
   v("proximal_max_outer", s.proximal_max_outer);
   v("proximal_tol", s.proximal_tol);
+  v("proximal_stationarity_tol", s.proximal_stationarity_tol);
 }
 
 template <class V, class C>
@@ -159,6 +162,7 @@ void controller_fields(V& v, C& c) {
   v("force_weight", c.force_weight);
   v("foot_gain", c.foot_gain);
   v("friction_coefficient", c.friction_coefficient);
+  v("torque_limit_scale", c.torque_limit_scale);
   v("damper_influence_rad", c.damper_influence_rad);
   v("damper_security_rad", c.damper_security_rad);
   v("damper_xi", c.damper_xi);
@@ -169,6 +173,7 @@ void controller_fields(V& v, C& c) {
   v("seed", c.seed);
   v("feedforward_torque", c.feedforward_torque);
   v("integration_anchor", c.integration_anchor);
+  v("reference_lead", c.reference_lead);
 }
 
 template <class V, class C>
