@@ -175,9 +175,12 @@ TEST(Solver, WarmStartFromJunkIsHarmless) {
     junk.push_back({K::Row, S::Equal, i, 0.0});
   }
   for (int j = 0; j < p.n(); j += 2) junk.push_back({K::Bound, S::Upper, j, 0.0});
-  junk.insert(junk.end(), junk.begin(), junk.begin() + 10);  // duplicates
+  const std::vector<ActiveConstraint> head(junk.begin(), junk.begin() + 10);
+  junk.insert(junk.end(), head.begin(), head.end());  // duplicates
   for (int rep = 0; rep < 2; ++rep) {  // from scratch, then from the stored state
-    if (rep == 0) ASSERT_TRUE(s.factorize(p.G, p.C));
+    if (rep == 0) {
+      ASSERT_TRUE(s.factorize(p.G, p.C));
+    }
     ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu, &junk), Status::Optimal) << rep;
     EXPECT_LE(rel_diff(s.x(), x_cold), 1e-9) << rep;
     EXPECT_LE((s.x() - k.x_star).lpNorm<Eigen::Infinity>(), 1e-7 * std::max(1.0, k.x_star.lpNorm<Eigen::Infinity>()));
@@ -227,7 +230,9 @@ TEST(Solver, PartialUpdatesEqualFullFactorize) {
   ASSERT_TRUE(ref.factorize(k2.p.G, C2));
   const Status st = s.solve(p.a, p.l, p.u, p.xl, p.xu, &s.active_set());
   EXPECT_EQ(st, ref.solve(p.a, p.l, p.u, p.xl, p.xu));
-  if (st == Status::Optimal) EXPECT_LE(rel_diff(s.x(), ref.x()), 1e-10);
+  if (st == Status::Optimal) {
+    EXPECT_LE(rel_diff(s.x(), ref.x()), 1e-10);
+  }
   EXPECT_GE(s.info().factorize_time_us, 0.0);
 }
 
