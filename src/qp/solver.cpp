@@ -18,6 +18,9 @@
 // u = R⁻¹(y₁ + J₁ᵀa)), drops the inequalities whose multiplier came out negative until the pair
 // (x, A) is dual feasible — the invariant of the dual method — and continues with the normal
 // iterations. A cold solve starts from the unconstrained minimum with the equalities added.
+
+// GCC 12 reports false -Wmaybe-uninitialized positives inside Eigen's AVX-512 packet code.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "qp/solver.hpp"
 
 #include <Eigen/Cholesky>

@@ -1,6 +1,8 @@
 // Random QPs with a known optimum (built from the KKT conditions, see random_qp.hpp), including
 // degenerate ones, and infeasible ones. Every solve is checked against x*, f*, and the KKT residuals
 // (from Info, from the free function kkt_residuals, and recomputed here with plain Eigen).
+// GCC 12 reports false -Wmaybe-uninitialized positives inside Eigen's AVX-512 packet code.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
 #include <random>

@@ -1,5 +1,7 @@
 // Solver lifecycle: warm start, frozen factorizations, partial updates, misuse, statuses,
 // settings that change the work, proximal mode, and no heap allocation.
+// GCC 12 reports false -Wmaybe-uninitialized positives inside Eigen's AVX-512 packet code.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
 #include <cmath>
