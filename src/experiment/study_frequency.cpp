@@ -370,15 +370,25 @@ json run_cheapest_search(const StudyOptions& o) {
   }
 
   // Effort falls with f (solves per second) and with r (factorizations per second), so the cheapest
-  // configuration lies among the lowest feasible frequencies: sweep r there, warm start off and on,
-  // as long as Table I holds.
-  const std::size_t n_freqs = o.quick ? 1 : 3;
+  // configuration lies among the lowest feasible frequencies: sweep r there (cold) as long as Table I
+  // holds, up to f/r = 2 Hz (beyond, factorizations no longer dominate). Warm start changes the
+  // solver's path, not its optimum, so it is tried at the largest r that met Table I and just below.
+  const std::size_t n_freqs = o.quick ? 1 : 2;
   std::vector<SweepSpec> specs;
   for (std::size_t i = 0; i < feasible.size() && i < n_freqs; ++i)
-    for (bool warm : {false, true})
-      specs.push_back({make_config(o, feasible[i].f_hz, feasible[i].k, 1, warm, 0, 0),
-                       o.quick ? std::min(3, o.max_update_ratio) : o.max_update_ratio});
+    specs.push_back({make_config(o, feasible[i].f_hz, feasible[i].k, 1, false, 0, 0),
+                     o.quick ? std::min(3, o.max_update_ratio)
+                             : std::min(o.max_update_ratio, std::max(4, static_cast<int>(feasible[i].f_hz / 2)))});
   const auto sweeps = sweep_ratios(o, store, specs, SweepRule::TableI, "cheapest");
+  std::vector<RunConfig> warm_configs;
+  for (const auto& s : sweeps)
+    for (int r = s.highest_meeting_r; r >= 1 && r > s.highest_meeting_r - (o.quick ? 2 : 3); --r) {
+      RunConfig c = s.base;
+      c.controller.update_ratio = r;
+      c.controller.warm_start = true;
+      warm_configs.push_back(c);
+    }
+  const auto warm_runs = batch(o, store, warm_configs, "warm start");
 
   struct Candidate {
     RunConfig config;
@@ -386,12 +396,14 @@ json run_cheapest_search(const StudyOptions& o) {
   };
   std::vector<Candidate> all;
   Table t(with_run_columns({"r"}));
+  auto consider = [&](const RunConfig& c, const RunSummary& s) {
+    t.row().add(c.controller.update_ratio);
+    add_run_cells(t, c, s);
+    if (s.meets_accuracy) all.push_back({c, s});
+  };
   for (const auto& s : sweeps)
-    for (std::size_t j = 0; j < s.runs.size(); ++j) {
-      t.row().add(s.configs[j].controller.update_ratio);
-      add_run_cells(t, s.configs[j], s.runs[j]);
-      if (s.runs[j].meets_accuracy) all.push_back({s.configs[j], s.runs[j]});
-    }
+    for (std::size_t j = 0; j < s.runs.size(); ++j) consider(s.configs[j], s.runs[j]);
+  for (std::size_t j = 0; j < warm_runs.size(); ++j) consider(warm_configs[j], warm_runs[j]);
   write_text(dir + "/candidates.csv", t.csv());
   std::sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) {
     return a.run.qp_solve_ms_per_s < b.run.qp_solve_ms_per_s;
