@@ -4,6 +4,9 @@
 // (RunSummary::wall_time_s), reported through manual timing.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "experiment/run.hpp"
 
 namespace {
@@ -28,6 +31,37 @@ void BM_ClosedLoopOneSecond(benchmark::State& state) {
 }
 BENCHMARK(BM_ClosedLoopOneSecond)->Arg(1)->Arg(22)->ArgName("r")->UseManualTime()->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
+
+// One controller period (model terms + assembly + solve + integration) at the reference setting,
+// on the states the controller really meets: every period of an 8 s reference run of the square
+// (the whole lap, corners included). Median and p90 of the per-period steady-clock times, in µs;
+// bench_control times a single perturbed state instead.
+void BM_ControllerPeriodAlongTheSquare(benchmark::State& state) {
+  frugal::experiment::RunConfig c;
+  c.duration_s = 8.0;
+  std::vector<double> period_us, qp_us;
+  std::vector<frugal::experiment::TrajectorySample> samples;
+  for (auto _ : state) {
+    const frugal::experiment::RunSummary s = frugal::experiment::run_simulation(c, "", &samples);
+    if (s.fell) state.SkipWithError("the robot fell");
+    state.SetIterationTime(s.wall_time_s);
+    for (const auto& p : samples) {
+      period_us.push_back(p.controller_us);
+      qp_us.push_back(p.qp_solve_us);
+    }
+  }
+  const auto quantile = [](std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    const std::size_t k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    return v[k];
+  };
+  state.counters["period_median_us"] = quantile(period_us, 0.5);
+  state.counters["period_p90_us"] = quantile(period_us, 0.9);
+  state.counters["qp_median_us"] = quantile(qp_us, 0.5);
+  state.counters["periods"] = static_cast<double>(period_us.size());
+}
+BENCHMARK(BM_ControllerPeriodAlongTheSquare)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 
