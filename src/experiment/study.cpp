@@ -121,6 +121,13 @@ double round_sig3(double x) {
 
 namespace detail {
 
+int col(const Table& t, const std::string& name) {
+  const auto& c = t.columns();
+  const auto it = std::find(c.begin(), c.end(), name);
+  if (it == c.end()) throw std::logic_error("figure refers to unknown column '" + name + "'");
+  return static_cast<int>(it - c.begin()) + 1;
+}
+
 const std::vector<std::string>& study_names() {
   static const std::vector<std::string> names = {"noise", "ratio", "frequency", "cheapest", "square"};
   return names;

@@ -19,13 +19,6 @@ using namespace detail;
 
 namespace {
 
-int col(const Table& t, const std::string& name) {
-  const auto& c = t.columns();
-  const auto it = std::find(c.begin(), c.end(), name);
-  if (it == c.end()) throw std::logic_error("figure refers to unknown column '" + name + "'");
-  return static_cast<int>(it - c.begin()) + 1;
-}
-
 double table_gain(double f_hz) {
   for (const auto& r : paper_table3())
     if (r.f_hz == f_hz) return r.k;

@@ -12,6 +12,8 @@
 namespace frugal::experiment::detail {
 
 const std::vector<std::string>& study_names();
+// 1-based gnuplot column of a table column; throws when absent (a typo in a figure is a bug).
+int col(const Table& t, const std::string& name);
 std::string study_dir(const StudyOptions& o, const std::string& name);
 // DIR/<name>/runs, reading also the other studies' runs of the same DIR (shared configurations run once).
 RunStore store_for(const StudyOptions& o, const std::string& name);

@@ -16,14 +16,6 @@ using namespace detail;
 
 namespace {
 
-// 1-based gnuplot column of a table column; throws when absent (a typo in a figure is a bug).
-int col(const Table& t, const std::string& name) {
-  const auto& c = t.columns();
-  const auto it = std::find(c.begin(), c.end(), name);
-  if (it == c.end()) throw std::logic_error("figure refers to unknown column '" + name + "'");
-  return static_cast<int>(it - c.begin()) + 1;
-}
-
 struct Measure {
   const char* name;     // JSON / CSV stem
   const char* label;    // axis label with unit
