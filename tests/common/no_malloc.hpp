@@ -9,13 +9,17 @@
 #include <new>
 
 namespace frugal::testing {
-inline std::atomic<long> g_allocations{0};
-// RAII: inside the scope Eigen asserts on allocation and operator new calls are counted.
+inline std::atomic<long> g_allocations{0};  // operator new calls
+inline std::atomic<long> g_mallocs{0};      // malloc/calloc/realloc calls (FRUGAL_DEFINE_MALLOC_COUNTER)
+// RAII: inside the scope Eigen asserts on allocation (Debug builds only: eigen_assert is compiled
+// out under NDEBUG) and every operator new, and with FRUGAL_DEFINE_MALLOC_COUNTER every malloc
+// (Eigen allocates with std::malloc), is counted.
 struct NoMallocScope {
   long start;
-  NoMallocScope() : start(g_allocations.load()) { Eigen::internal::set_is_malloc_allowed(false); }
+  NoMallocScope() : start(total()) { Eigen::internal::set_is_malloc_allowed(false); }
   ~NoMallocScope() { Eigen::internal::set_is_malloc_allowed(true); }
-  long allocations() const { return g_allocations.load() - start; }
+  long allocations() const { return total() - start; }
+  static long total() { return g_allocations.load() + g_mallocs.load(); }
 };
 }  // namespace frugal::testing
 
@@ -27,3 +31,25 @@ struct NoMallocScope {
   }                                                                                             \
   void operator delete(void* p) noexcept { std::free(p); }                                      \
   void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+// Interposes malloc/calloc/realloc (glibc: __libc_* do the work) so that Eigen's allocations are
+// counted in Release builds too. At most once per test binary, and not where a test file
+// interposes malloc itself.
+#define FRUGAL_DEFINE_MALLOC_COUNTER                                                              \
+  extern "C" {                                                                                    \
+  void* __libc_malloc(std::size_t);                                                               \
+  void* __libc_calloc(std::size_t, std::size_t);                                                  \
+  void* __libc_realloc(void*, std::size_t);                                                       \
+  void* malloc(std::size_t n) {                                                                   \
+    frugal::testing::g_mallocs.fetch_add(1, std::memory_order_relaxed);                          \
+    return __libc_malloc(n);                                                                      \
+  }                                                                                               \
+  void* calloc(std::size_t n, std::size_t s) {                                                    \
+    frugal::testing::g_mallocs.fetch_add(1, std::memory_order_relaxed);                          \
+    return __libc_calloc(n, s);                                                                   \
+  }                                                                                               \
+  void* realloc(void* p, std::size_t n) {                                                         \
+    frugal::testing::g_mallocs.fetch_add(1, std::memory_order_relaxed);                          \
+    return __libc_realloc(p, n);                                                                  \
+  }                                                                                               \
+  }

@@ -7,6 +7,7 @@
 #include "fixture.hpp"
 
 FRUGAL_DEFINE_ALLOCATION_COUNTER
+FRUGAL_DEFINE_MALLOC_COUNTER
 
 namespace frugal::control {
 namespace {
@@ -263,6 +264,16 @@ TEST(Controller, StepDoesNotAllocate) {
     }
     EXPECT_EQ(scope.allocations(), 0) << "variant " << variant;
   }
+}
+
+TEST(Controller, AllocationCounterSeesEigenAllocations) {
+  // The no-allocation test above is only as good as its counter: Eigen's own check is compiled out
+  // in Release, so the counter must see Eigen's std::malloc.
+  frugal::testing::NoMallocScope scope;
+  Eigen::internal::set_is_malloc_allowed(true);
+  Eigen::VectorXd v = Eigen::VectorXd::Ones(100);
+  EXPECT_GT(scope.allocations(), 0);
+  EXPECT_EQ(v.sum(), 100);
 }
 
 }  // namespace

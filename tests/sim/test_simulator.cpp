@@ -12,6 +12,7 @@
 #include "sim/simulator.hpp"
 
 FRUGAL_DEFINE_ALLOCATION_COUNTER
+FRUGAL_DEFINE_MALLOC_COUNTER
 
 using frugal::sim::Push;
 using frugal::sim::Simulator;
