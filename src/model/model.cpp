@@ -369,37 +369,37 @@ Pose frame_pose(const Model& model, const Data& data, FrameId frame) {
   return pose;
 }
 
-void frame_jacobian(const Model& model, Data& data, FrameId frame, Eigen::Ref<Matrix6X> J) {
+namespace {
+// The chain walk both Jacobians share: checks, then write(i, ang, lin_at_site) for every dof i
+// that moves the frame's body (all other columns are zero). `what` names the caller in errors.
+template <typename Jac, typename Write>
+void site_jacobian(const Model& model, Data& data, FrameId frame, Jac& J, const char* what, Write write) {
   const ModelImpl& mi = model.impl();
   check_owner(mi, data.impl());
   check_frame(mi, frame);
   if (J.cols() != mi.m->nv)
-    throw std::invalid_argument(cat("frugal::model::frame_jacobian: J has ", J.cols(), " columns (expected ", mi.m->nv, ")"));
+    throw std::invalid_argument(cat("frugal::model::", what, ": J has ", J.cols(), " columns (expected ", mi.m->nv, ")"));
   const mjData* d = data.impl().d;
   const int body = mi.m->site_bodyid[frame];
   const Eigen::Vector3d offset = Vec3Map(d->site_xpos + 3 * frame) - c_origin(mi.m, d, body);
   J.setZero();
   for_each_chain_dof(mi.m, body, [&](int i) {
     const Vec3Map ang(d->cdof + 6 * i), lin(d->cdof + 6 * i + 3);
-    J.col(i).head<3>() = lin + ang.cross(offset);
+    write(i, ang, lin + ang.cross(offset));
+  });
+}
+}  // namespace
+
+void frame_jacobian(const Model& model, Data& data, FrameId frame, Eigen::Ref<Matrix6X> J) {
+  site_jacobian(model, data, frame, J, "frame_jacobian", [&](int i, const auto& ang, const Eigen::Vector3d& lin) {
+    J.col(i).head<3>() = lin;
     J.col(i).tail<3>() = ang;
   });
 }
 
 void point_jacobian(const Model& model, Data& data, FrameId frame, Eigen::Ref<Matrix3X> J) {
-  const ModelImpl& mi = model.impl();
-  check_owner(mi, data.impl());
-  check_frame(mi, frame);
-  if (J.cols() != mi.m->nv)
-    throw std::invalid_argument(cat("frugal::model::point_jacobian: J has ", J.cols(), " columns (expected ", mi.m->nv, ")"));
-  const mjData* d = data.impl().d;
-  const int body = mi.m->site_bodyid[frame];
-  const Eigen::Vector3d offset = Vec3Map(d->site_xpos + 3 * frame) - c_origin(mi.m, d, body);
-  J.setZero();
-  for_each_chain_dof(mi.m, body, [&](int i) {
-    const Vec3Map ang(d->cdof + 6 * i), lin(d->cdof + 6 * i + 3);
-    J.col(i) = lin + ang.cross(offset);
-  });
+  site_jacobian(model, data, frame, J, "point_jacobian",
+                [&](int i, const auto&, const Eigen::Vector3d& lin) { J.col(i) = lin; });
 }
 
 Vector6 frame_velocity(const Model& model, Data& data, FrameId frame) {
