@@ -90,6 +90,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   L_.setZero(n, n);
   J0_.setZero(n, n);
   row_norm_.setZero(m);
+  pick_scale_.setZero(m + n);
   a_.setZero(n);
   l_.setZero(m);
   u_.setZero(m);
@@ -137,26 +138,44 @@ void Solver::check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, 
 }
 
 bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
+  const int n = n_;
   G_ = G;
-  L_ = G;
   eps_factorized_ = settings_.proximal ? settings_.proximal_epsilon : 0.0;
-  if (eps_factorized_ > 0) L_.diagonal().array() += eps_factorized_;
-  // In place on preallocated storage: no allocation after setup.
-  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(L_);
-  if (llt.info() != Eigen::Success) return false;
+  // Trailing variables whose rows of G (lower triangle, the part the Cholesky reads) are zero off
+  // the diagonal are decoupled: their block of L is diagonal, so only the leading block needs the
+  // O(k³) work. In a whole-body controller these are the contact forces with their ε‖f‖² cost
+  // (k = 48 of n = 72: 0.3 of the dense flops).
+  int k = n;
+  while (k > 0 && (G.row(k - 1).head(k - 1).array() == 0.0).all()) --k;
+  // A leading block of size 1 is diagonal too; treat it so (k = 0: G diagonal).
+  if (k == 1) k = 0;
+  dense_ = k;
+  L_.setZero();
+  J0_.setZero();
+  for (int j = k; j < n; ++j) {
+    const double djj = G(j, j) + eps_factorized_;
+    if (!(djj > 0)) return false;
+    L_(j, j) = std::sqrt(djj);
+    J0_(j, j) = 1.0 / L_(j, j);
+  }
+  if (k > 0) {
+    auto Lk = L_.topLeftCorner(k, k);
+    Lk.triangularView<Eigen::Lower>() = G.topLeftCorner(k, k);
+    if (eps_factorized_ > 0) Lk.diagonal().array() += eps_factorized_;
+    // In place on preallocated storage: no allocation after setup.
+    Eigen::Ref<Eigen::MatrixXd> Lref(Lk);
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(Lref);
+    if (llt.info() != Eigen::Success) return false;
+    // J0 = L⁻ᵀ on the leading block: L⁻¹ by one triangular solve against the identity (Bb_ is
+    // scratch here), transposed into place.
+    auto X = Bb_.topLeftCorner(k, k);
+    X.setIdentity();
+    Lk.triangularView<Eigen::Lower>().solveInPlace(X);
+    J0_.topLeftCorner(k, k).triangularView<Eigen::Upper>() = X.transpose();
+  }
   // A Cholesky that "succeeds" on a numerically singular G gives a useless J; reject it.
   const double dmax = L_.diagonal().maxCoeff(), dmin = L_.diagonal().minCoeff();
   if (!(dmin > 0) || dmin < 1e-12 * dmax) return false;
-  // J0 = L⁻ᵀ, i.e. row j of J0 is column j of L⁻¹, which is zero above j: solve L w = e_j on the
-  // trailing block only (n³/3 flops instead of n³ for a full solve against the identity).
-  J0_.setZero();
-  for (int j = 0; j < n_; ++j) {
-    auto w = tmp_.head(n_ - j);
-    w.setZero();
-    w[0] = 1.0;
-    L_.bottomRightCorner(n_ - j, n_ - j).triangularView<Eigen::Lower>().solveInPlace(w);
-    J0_.row(j).tail(n_ - j) = w.transpose();
-  }
   return J0_.allFinite();
 }
 
@@ -168,6 +187,22 @@ void Solver::products_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   }
 }
 
+void Solver::selection_scales() {
+  // Diagonal of the factorized matrix (G + εI in proximal mode): L's squared row norms.
+  Eigen::VectorXd& diag = tmp_;
+  for (int j = 0; j < n_; ++j) diag[j] = L_.row(j).head(j + 1).squaredNorm();
+  for (int j = 0; j < n_; ++j) pick_scale_[m_ + j] = diag[j] > 0 ? std::sqrt(diag[j]) : 1.0;
+  for (int i = 0; i < m_; ++i) {
+    if (row_norm_[i] == 0) {
+      pick_scale_[i] = 0;
+      continue;
+    }
+    double s = 0;
+    for (int j = 0; j < n_; ++j) s += Ct_(j, i) * Ct_(j, i) / diag[j];
+    pick_scale_[i] = s > 0 && std::isfinite(s) ? 1.0 / std::sqrt(s) : 1.0 / row_norm_[i];
+  }
+}
+
 bool Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C) {
   check_matrix(G, n_, n_, "G");
   check_matrix(C, m_, n_, "C");
@@ -175,6 +210,7 @@ bool Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::
   state_valid_ = false;
   factorized_ = factorize_G(G);
   products_C(C);
+  selection_scales();
   info_.factorize_time_us = micros_since(t0);
   if (!factorized_) info_.status = Status::NonConvex;
   return factorized_;
@@ -185,6 +221,7 @@ bool Solver::update_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   const auto t0 = Clock::now();
   state_valid_ = false;
   factorized_ = factorize_G(G);
+  selection_scales();
   info_.factorize_time_us = micros_since(t0);
   if (!factorized_) info_.status = Status::NonConvex;
   return factorized_;
@@ -195,6 +232,7 @@ void Solver::update_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   const auto t0 = Clock::now();
   state_valid_ = false;
   products_C(C);
+  selection_scales();
   info_.factorize_time_us = micros_since(t0);
 }
 
@@ -306,6 +344,20 @@ void Solver::drop_constraint(int k, bool rotate_d) {
   ++changes_since_reset_;
 }
 
+// out = J0ᵀM and out = J0·M with J0 = [U 0; 0 D] (U upper triangular of size dense_, D diagonal).
+void Solver::j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
+  const int k = dense_, rest = n_ - dense_;
+  if (k > 0)
+    out.topRows(k).noalias() = J0_.topLeftCorner(k, k).triangularView<Eigen::Upper>().transpose() * M.topRows(k);
+  if (rest > 0) out.bottomRows(rest) = J0_.diagonal().tail(rest).asDiagonal() * M.bottomRows(rest);
+}
+
+void Solver::j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
+  const int k = dense_, rest = n_ - dense_;
+  if (k > 0) out.topRows(k).noalias() = J0_.topLeftCorner(k, k).triangularView<Eigen::Upper>() * M.topRows(k);
+  if (rest > 0) out.bottomRows(rest) = J0_.diagonal().tail(rest).asDiagonal() * M.bottomRows(rest);
+}
+
 // Adds cand_[0..k) to an empty active set (J = L⁻ᵀ): B = J0ᵀN in one product, Householder QR of B
 // (skipping columns that depend on the previous ones), then J = J0·Q with Q = I − V T Vᵀ in the
 // compact WY form, so that the O(n²k) work runs as matrix–matrix products. Returns how many were
@@ -321,7 +373,7 @@ int Solver::add_block(int k) {
       Nb_(id - m_, c) = sign;
     }
   }
-  Bb_.leftCols(k).noalias() = J0_.triangularView<Eigen::Upper>().transpose() * Nb_.leftCols(k);
+  j0t_times(Nb_.leftCols(k), Bb_.leftCols(k));
   int p = 0;
   for (int c = 0; c < k && p < n; ++c) {
     const int id = cand_[c];
@@ -365,7 +417,7 @@ int Solver::add_block(int k) {
     T_.col(i).head(i).noalias() = T_.topLeftCorner(i, i).triangularView<Eigen::Upper>() * rowbuf_.head(i);
     T_.col(i).head(i) *= -betas_[i];
   }
-  Bb_.leftCols(p).noalias() = J0_.triangularView<Eigen::Upper>() * V_.leftCols(p);
+  j0_times(V_.leftCols(p), Bb_.leftCols(p));
   Nb_.leftCols(p).noalias() = Bb_.leftCols(p) * T_.topLeftCorner(p, p).triangularView<Eigen::Upper>();
   J_ = J0_;
   J_.noalias() -= Nb_.leftCols(p) * V_.leftCols(p).transpose();
@@ -475,22 +527,22 @@ bool Solver::warm_phase(const Eigen::VectorXd& a) {
 Status Solver::dual_loop() {
   const double tol = settings_.feasibility_tol;
   for (;;) {
-    // Step 1: the most violated constraint (violation scaled by the row norm).
+    // Step 1: among the violated constraints (beyond tol·‖row‖), the farthest in the diag(G) metric.
     Cx_.noalias() = Ct_.transpose() * x_;
     int p = -1, psign = 0;
-    double best = tol;
+    double best = 0;
     for (int i = 0; i < m_; ++i) {
       const double nrm = row_norm_[i];
       if (nrm == 0 || active_pos_[i] >= 0 || target_[i] == kIgnored) continue;
-      const double vlo = (l_[i] - Cx_[i]) / nrm, vhi = (Cx_[i] - u_[i]) / nrm;
-      if (vlo > best) best = vlo, p = i, psign = 1;
-      if (vhi > best) best = vhi, p = i, psign = -1;
+      const double vlo = l_[i] - Cx_[i], vhi = Cx_[i] - u_[i], s = pick_scale_[i];
+      if (vlo > tol * nrm && vlo * s > best) best = vlo * s, p = i, psign = 1;
+      if (vhi > tol * nrm && vhi * s > best) best = vhi * s, p = i, psign = -1;
     }
     for (int j = 0; j < n_; ++j) {
       if (active_pos_[m_ + j] >= 0 || target_[m_ + j] == kIgnored) continue;
-      const double vlo = xl_[j] - x_[j], vhi = x_[j] - xu_[j];
-      if (vlo > best) best = vlo, p = m_ + j, psign = 1;
-      if (vhi > best) best = vhi, p = m_ + j, psign = -1;
+      const double vlo = xl_[j] - x_[j], vhi = x_[j] - xu_[j], s = pick_scale_[m_ + j];
+      if (vlo > tol && vlo * s > best) best = vlo * s, p = m_ + j, psign = 1;
+      if (vhi > tol && vhi * s > best) best = vhi * s, p = m_ + j, psign = -1;
     }
     if (p < 0) return Status::Optimal;
     const bool peq = p < m_ ? l_[p] == u_[p] : xl_[p - m_] == xu_[p - m_];

@@ -32,8 +32,12 @@
 // Simple bounds use Jᵀe_j = row j of J (O(n)). From an empty active set, the equalities (and a
 // warm set) are added in one blocked (compact-WY) step. The state J, R, active set survives a
 // solve: a warm start from (nearly) the previous active set under the same factorization costs a
-// few O(n²) products. Violations are scaled by ‖row of C‖₂ both for the tolerance and for picking
-// the most violated constraint.
+// few O(n²) products. A constraint counts as violated when its violation exceeds
+// feasibility_tol·‖row of C‖₂; among the violated ones the dual loop adds the one farthest away in
+// the metric of diag(G) (violation / ‖c‖ in diag(G)⁻¹), a cheap stand-in for the G⁻¹ metric of
+// the dual step that cuts the active-set changes by about a third on weighted whole-body QPs,
+// whose Hessian weights span 1e-2…5e3. Trailing variables of G that are decoupled (diagonal rows,
+// e.g. contact forces with an ε‖f‖² cost) are factorized as a diagonal.
 //
 // No heap allocation after setup() in factorize/update_*/solve (tested at n = 72). Eigen's
 // matrix–matrix kernels use stack blocks up to EIGEN_STACK_ALLOCATION_LIMIT (128 KB), so for
@@ -155,6 +159,9 @@ class Solver {
   bool add_constraint(int id, int sign, bool eq, double multiplier, bool z_valid);  // false when dependent
   void drop_constraint(int k, bool rotate_d);
   int add_block(int k);                               // adds cand_[0..k) to an empty active set
+  void j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const;
+  void j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const;
+  void selection_scales();                            // pick_scale_ from diag(G) and C
   double normal_dot(int id, int sign, const Eigen::VectorXd& v) const;
   double rhs(int id, int sign, bool eq) const;
   void finish(Status st, const Eigen::VectorXd& a_orig);
@@ -175,8 +182,10 @@ class Solver {
   Eigen::MatrixXd Ct_;       // n×m, Cᵀ: column i is row i of C, contiguous
   Eigen::MatrixXd L_;        // n×n, Cholesky factor of G (+εI) in its lower triangle
   Eigen::MatrixXd J0_;       // n×n, L⁻ᵀ (upper triangular)
+  int dense_ = 0;            // G's trailing n − dense_ variables are decoupled (diagonal rows): L, J0 diagonal there
   double eps_factorized_ = 0;  // the proximal ε added to G's diagonal by the last factorization
   Eigen::VectorXd row_norm_; // m, ‖row i of C‖₂ (0 marks a skipped all-zero row)
+  Eigen::VectorXd pick_scale_;  // m+n, 1/‖c‖ in the metric diag(G)⁻¹: ranks violated constraints
   // Problem vectors of the current solve.
   Eigen::VectorXd a_, l_, u_, xl_, xu_, a_eff_, xk_;
   // Goldfarb–Idnani state: J = L⁻ᵀQ, JᵀN_A = [R; 0]; it survives a solve so that the next warm
