@@ -25,9 +25,11 @@ struct SimulateArgs {
   double push_force = 0, push_start = 1.0, push_duration = 0.1;
   std::vector<double> push_direction{0, 1, 0};
   std::string push_body;
+  std::string reference_sampling;
   // Options given on the command line (only those override the config file).
   CLI::Option *o_frequency, *o_gain, *o_ratio, *o_noise, *o_seed, *o_duration, *o_side, *o_lap, *o_push_force,
-      *o_push_start, *o_push_duration, *o_push_direction, *o_push_body, *o_robot, *o_record;
+      *o_push_start, *o_push_duration, *o_push_direction, *o_push_body, *o_robot, *o_record,
+      *o_sampling;
 };
 
 experiment::RunConfig make_config(const SimulateArgs& a) {
@@ -55,6 +57,10 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
   if (a.feedforward && a.no_feedforward) throw std::invalid_argument("--feedforward and --no-feedforward contradict");
   if (a.feedforward) c.controller.feedforward_torque = true;
   if (a.no_feedforward) c.controller.feedforward_torque = false;
+  if (*a.o_sampling)
+    c.controller.reference_sampling = a.reference_sampling == "held"
+                                          ? control::ControllerConfig::ReferenceSampling::Held
+                                          : control::ControllerConfig::ReferenceSampling::ServoRate;
   if (*a.o_duration) c.duration_s = a.duration;
   if (*a.o_side) c.square.side_m = a.side;
   if (*a.o_lap) c.square.lap_s = a.lap;
@@ -135,6 +141,10 @@ void add_simulate_command(CLI::App& app, Action& action) {
   cmd->add_flag("--warm-start", a.warm_start, "Warm start each QP from the previous active set");
   cmd->add_flag("--feedforward", a.feedforward, "Send the feed-forward torque of equation (12) to the servos");
   cmd->add_flag("--no-feedforward", a.no_feedforward, "Servo references only, no feed-forward torque");
+  a.o_sampling = cmd->add_option("--reference-sampling", a.reference_sampling,
+                                  "Servo references between control periods: servo_rate (the integrated "
+                                  "polynomial at every physics step, default) or held (zero-order hold at mid-period)")
+                     ->check(CLI::IsMember({"servo_rate", "held"}));
   a.o_push_force = cmd->add_option("--push-force", a.push_force, "Push on the torso [N]");
   a.o_push_start = cmd->add_option("--push-start", a.push_start, "Push start [s] (default 1)");
   a.o_push_duration = cmd->add_option("--push-duration", a.push_duration, "Push duration [s] (default 0.1)");

@@ -87,6 +87,8 @@ struct ControllerImpl {
 
   // Integrator state and the last good solution.
   Eigen::VectorXd q_ref, v_ref;       // nj
+  // The period's polynomial q0 + q̇0 s + ½v̇ s² per joint (nj each), for servo_references().
+  Eigen::VectorXd anchor_q, anchor_v, anchor_qdd;
   Eigen::VectorXd x_good;             // n
   Eigen::VectorXd tau_good;           // nj
   std::mt19937_64 rng;
@@ -157,6 +159,7 @@ struct ControllerImpl {
     warm.reserve(n + mrows);
     q_ref = Eigen::VectorXd::Zero(nj);
     v_ref = Eigen::VectorXd::Zero(nj);
+    anchor_q = anchor_v = anchor_qdd = Eigen::VectorXd::Zero(nj);
     x_good = Eigen::VectorXd::Zero(n);
     tau_good = Eigen::VectorXd::Zero(nj);
     out.q_ref = q_ref;
@@ -185,6 +188,9 @@ struct ControllerImpl {
       q_ref[j] = q[model.joints()[j].q_index];
       v_ref[j] = v[model.joints()[j].v_index];
     }
+    anchor_q = q_ref;
+    anchor_v = v_ref;
+    anchor_qdd.setZero();
     x_good.setZero();
     x_good.segment(layout.force_offset(), Layout::force_size()) = force_target;
     tau_good.setZero();
@@ -351,14 +357,35 @@ struct ControllerImpl {
       }
       q_ref[j] = q0 + v0 * dt + 0.5 * qdd * dt * dt;
       v_ref[j] = v0 + qdd * dt;
-      out.q_ref[j] = q0 + v0 * lead + 0.5 * qdd * lead * lead;
-      out.v_ref[j] = v0 + qdd * lead;
+      anchor_q[j] = q0;
+      anchor_v[j] = v0;
+      anchor_qdd[j] = qdd;
+      if (config.reference_sampling == ControllerConfig::ReferenceSampling::Held) {
+        out.q_ref[j] = q0 + v0 * lead + 0.5 * qdd * lead * lead;
+        out.v_ref[j] = v0 + qdd * lead;
+      } else {
+        out.q_ref[j] = q0;
+        out.v_ref[j] = v0;
+      }
     }
     ++out.period;
     (void)t;
     out.qp_solve_us = microseconds(ts, te);
     out.controller_us = microseconds(t0, Clock::now());
     return out;
+  }
+
+  void servo_references(double s, Eigen::Ref<Eigen::VectorXd> q_out, Eigen::Ref<Eigen::VectorXd> v_out) const {
+    // A little slack above dt: callers compute s as i·h with h = dt/N.
+    if (!(s >= 0 && s <= dt * (1 + 1e-9))) require(false, "servo_references: s must be in [0, dt]");
+    if (q_out.size() != layout.nj || v_out.size() != layout.nj) require(false, "servo_references: outputs must have nj entries");
+    if (config.reference_sampling == ControllerConfig::ReferenceSampling::Held) {
+      q_out = out.q_ref;
+      v_out = out.v_ref;
+      return;
+    }
+    q_out = anchor_q + s * anchor_v + (0.5 * s * s) * anchor_qdd;
+    v_out = anchor_v + s * anchor_qdd;
   }
 };
 
@@ -375,6 +402,10 @@ void WholeBodyController::reset(const Eigen::Ref<const Eigen::VectorXd>& q, cons
 const StepOutput& WholeBodyController::step(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                                             const Eigen::Ref<const Eigen::VectorXd>& v, const HandReference& hand) {
   return impl_->step(t, q, v, hand);
+}
+void WholeBodyController::servo_references(double s, Eigen::Ref<Eigen::VectorXd> q_ref,
+                                           Eigen::Ref<Eigen::VectorXd> v_ref) const {
+  impl_->servo_references(s, q_ref, v_ref);
 }
 const ControllerConfig& WholeBodyController::config() const { return impl_->config; }
 model::Pose WholeBodyController::hand_pose_at_reset() const { return impl_->hand_at_reset; }

@@ -58,6 +58,14 @@ struct ControllerConfig {
   // (1: the end of the period; 0.5: its middle, where the servo's PD error averages to zero over
   // the period when the robot follows v̇). The integrator itself always advances by a full period.
   double reference_lead = 0.5;
+  // How the servos see the references between two control periods (docs/controller.md):
+  //   Held:      (q^u, q̇^u) at t + reference_lead·dt, held for the whole period (zero-order hold);
+  //   ServoRate: the double integration itself, q^u(s) = q0 + q̇0 s + ½v̇ s², q̇^u(s) = q̇0 + v̇ s, read
+  //              by the servo loop at every physics step through servo_references(s). The servo's PD
+  //              error then stays zero while the robot follows v̇, so no lead is needed and nothing
+  //              scales with the period; it costs a polynomial per joint per servo tick, no QP.
+  enum class ReferenceSampling { Held, ServoRate };
+  ReferenceSampling reference_sampling = ReferenceSampling::ServoRate;
 };
 
 // Desired left-hand motion at one instant (world frame).
@@ -68,8 +76,10 @@ struct HandReference {
 };
 
 struct StepOutput {
-  Eigen::VectorXd q_ref;       // servo position references for the nj joints [rad]
-  Eigen::VectorXd v_ref;       // servo velocity references for the nj joints [rad/s]
+  // Servo references for the nj joints [rad], [rad/s]: with ReferenceSampling::Held the ones to hold
+  // for the period; with ServoRate those at the period's start (servo_references(0)).
+  Eigen::VectorXd q_ref;
+  Eigen::VectorXd v_ref;
   Eigen::VectorXd tau_ff;      // feed-forward torques [N·m] (zeros unless feedforward_torque)
   Eigen::VectorXd qdd;         // the (possibly noisy) v̇ that was integrated
   qp::Status status = qp::Status::Optimal;
@@ -95,6 +105,10 @@ class WholeBodyController {
   // One control period at time t [s] from the measured state. No heap allocation.
   const StepOutput& step(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                          const Eigen::Ref<const Eigen::VectorXd>& v, const HandReference& hand);
+  // The servo references s seconds into the current period (0 ≤ s ≤ dt, after step()): the held ones
+  // (StepOutput::q_ref, v_ref) with ReferenceSampling::Held, the integrated polynomial with ServoRate.
+  // Before the first step: the state at reset(). Writes nj values each; no heap allocation.
+  void servo_references(double s, Eigen::Ref<Eigen::VectorXd> q_ref, Eigen::Ref<Eigen::VectorXd> v_ref) const;
   const ControllerConfig& config() const;
   model::Pose hand_pose_at_reset() const;
   Eigen::Vector3d com_target() const;    // m, world

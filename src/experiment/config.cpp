@@ -66,6 +66,14 @@ class Reader {
       }
     }
   }
+  void operator()(const char* key, control::ControllerConfig::ReferenceSampling& out) {
+    if (const json* v = find(key)) {
+      using RS = control::ControllerConfig::ReferenceSampling;
+      if (v->is_string() && v->get<std::string>() == "held") out = RS::Held;
+      else if (v->is_string() && v->get<std::string>() == "servo_rate") out = RS::ServoRate;
+      else throw bad(key, "\"held\" or \"servo_rate\"", *v);
+    }
+  }
   void operator()(const char* key, control::ControllerConfig::Anchor& out) {
     if (const json* v = find(key)) {
       if (v->is_string() && v->get<std::string>() == "reference") out = control::ControllerConfig::Anchor::Reference;
@@ -116,6 +124,9 @@ class Writer {
   template <class T>
   void operator()(const char* key, const T& value) { j_[key] = value; }
   void operator()(const char* key, const Eigen::Vector3d& v) { j_[key] = json::array({v.x(), v.y(), v.z()}); }
+  void operator()(const char* key, const control::ControllerConfig::ReferenceSampling& r) {
+    j_[key] = r == control::ControllerConfig::ReferenceSampling::Held ? "held" : "servo_rate";
+  }
   void operator()(const char* key, const control::ControllerConfig::Anchor& a) {
     j_[key] = a == control::ControllerConfig::Anchor::Reference ? "reference" : "measured";
   }
@@ -174,6 +185,7 @@ void controller_fields(V& v, C& c) {
   v("feedforward_torque", c.feedforward_torque);
   v("integration_anchor", c.integration_anchor);
   v("reference_lead", c.reference_lead);
+  v("reference_sampling", c.reference_sampling);
 }
 
 template <class V, class C>

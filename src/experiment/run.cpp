@@ -104,6 +104,10 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
   q_desired.head<7>() = sim.q().head<7>();
   Measures measures(model, q_desired);
 
+  const bool servo_rate =
+      config.controller.reference_sampling == control::ControllerConfig::ReferenceSampling::ServoRate;
+  const double physics_dt = sim.timestep();
+  Eigen::VectorXd q_servo(model.nj()), v_servo(model.nj());
   const int periods = static_cast<int>(std::lround(config.duration_s * f));
   std::vector<TrajectorySample> samples;
   samples.reserve(static_cast<std::size_t>(periods));
@@ -165,9 +169,16 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
       recording_s += std::chrono::duration<double>(Clock::now() - r0).count();
     }
 
-    sim.set_references(out.q_ref, out.v_ref);
+    // Each physics step's servo torque is computed from the state at its start, so the references it
+    // reads are those at s = i·h into the period (held ones: set once).
     if (config.controller.feedforward_torque) sim.set_feedforward(out.tau_ff);
-    for (int i = 0; i < steps_per_period; ++i) sim.step();
+    for (int i = 0; i < steps_per_period; ++i) {
+      if (i == 0 || servo_rate) {
+        controller.servo_references(i * physics_dt, q_servo, v_servo);
+        sim.set_references(q_servo, v_servo);
+      }
+      sim.step();
+    }
     ++s.control_periods;
     // A state that blew up counts as a fall too: it must never be averaged in as a result.
     if (sim.fallen() || !sim.q().allFinite() || !sim.v().allFinite()) {

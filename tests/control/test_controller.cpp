@@ -118,6 +118,7 @@ TEST(Controller, DoubleIntegrationOfTheAcceleration) {
   for (auto anchor : {ControllerConfig::Anchor::Reference, ControllerConfig::Anchor::Measured}) {
     ControllerConfig config;
     config.integration_anchor = anchor;
+    config.reference_sampling = ControllerConfig::ReferenceSampling::Held;
     config.reference_lead = 1;  // the references are the integrator's state itself
     WholeBodyController controller(model, config);
     Sequence seq(model, 5);
@@ -149,6 +150,7 @@ TEST(Controller, ReferenceLeadEvaluatesTheIntegralInsideThePeriod) {
   const model::Model& model = humanoid();
   ControllerConfig config;
   config.integration_anchor = ControllerConfig::Anchor::Measured;
+  config.reference_sampling = ControllerConfig::ReferenceSampling::Held;
   config.reference_lead = 0.5;
   WholeBodyController controller(model, config);
   Sequence seq(model, 15);
@@ -171,6 +173,7 @@ TEST(Controller, FailureGivesFiniteOutputsAndIsCounted) {
   config.friction_coefficient = 1e-6;
   config.feedforward_torque = true;
   config.integration_anchor = ControllerConfig::Anchor::Reference;
+  config.reference_sampling = ControllerConfig::ReferenceSampling::Held;
   config.reference_lead = 1;
   WholeBodyController controller(model, config);
   Sequence seq(model, 6);
@@ -194,16 +197,27 @@ TEST(Controller, FailureGivesFiniteOutputsAndIsCounted) {
   }
 
   // With the default (measured) anchoring the fallback decelerates the measured joint velocity to rest.
-  ControllerConfig defaults;
-  defaults.torque_limit_scale = 1e-6;
-  defaults.friction_coefficient = 1e-6;
-  WholeBodyController c1(model, defaults);
+  ControllerConfig held;
+  held.torque_limit_scale = 1e-6;
+  held.friction_coefficient = 1e-6;
+  held.reference_sampling = ControllerConfig::ReferenceSampling::Held;
+  WholeBodyController c1(model, held);
   c1.reset(seq.q, seq.v);
-  const double lead = defaults.reference_lead;
+  const double lead = held.reference_lead;
   const StepOutput& o1 = c1.step(0, seq.q, seq.v, hand);
   EXPECT_TRUE(o1.qp_failed);
   EXPECT_LT((o1.v_ref - (1 - lead) * seq.v.tail(model.nj())).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_TRUE(o1.q_ref.allFinite() && o1.tau_ff.allFinite());
+  // Sampled at the servo rate (the default), the fallback's reference velocity reaches rest at the period's end.
+  ControllerConfig servo = held;
+  servo.reference_sampling = ControllerConfig::ReferenceSampling::ServoRate;
+  WholeBodyController c3(model, servo);
+  c3.reset(seq.q, seq.v);
+  EXPECT_TRUE(c3.step(0, seq.q, seq.v, hand).qp_failed);
+  Eigen::VectorXd q_s(model.nj()), v_s(model.nj());
+  c3.servo_references(1 / servo.control_frequency_hz, q_s, v_s);
+  EXPECT_LT(v_s.cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_TRUE(q_s.allFinite());
 
   // An iteration cap of one active-set change is also a failure, handled the same way.
   ControllerConfig capped;
@@ -214,6 +228,50 @@ TEST(Controller, FailureGivesFiniteOutputsAndIsCounted) {
   EXPECT_TRUE(out.qp_failed);
   EXPECT_EQ(out.status, qp::Status::MaxIterations);
   EXPECT_TRUE(out.q_ref.allFinite() && out.v_ref.allFinite());
+}
+
+TEST(Controller, ServoRateReferencesAreTheIntegratedPolynomial) {
+  const model::Model& model = humanoid();
+  ControllerConfig config;
+  ASSERT_EQ(config.reference_sampling, ControllerConfig::ReferenceSampling::ServoRate);  // the default
+  config.control_frequency_hz = 50;
+  WholeBodyController controller(model, config);
+  Sequence seq(model, 21);
+  controller.reset(seq.q, seq.v);
+  const int nj = model.nj();
+  Eigen::VectorXd q_s(nj), v_s(nj);
+  // Before the first step the servos hold the state at reset.
+  controller.servo_references(0, q_s, v_s);
+  EXPECT_EQ(q_s, seq.q.tail(nj));
+  EXPECT_EQ(v_s, seq.v.tail(nj));
+
+  const HandReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0, 0.01, 0));
+  const double dt = 1 / config.control_frequency_hz;
+  const StepOutput& out = controller.step(0, seq.q, seq.v, hand);
+  const Eigen::VectorXd qdd = out.qdd.tail(nj), q0 = seq.q.tail(nj), v0 = seq.v.tail(nj);
+  ASSERT_GT(qdd.cwiseAbs().maxCoeff(), 1e-3);  // the polynomial really moves
+  EXPECT_LT((out.q_ref - q0).cwiseAbs().maxCoeff(), 1e-15);  // StepOutput: the references at s = 0
+  EXPECT_LT((out.v_ref - v0).cwiseAbs().maxCoeff(), 1e-15);
+  for (double s : {0.0, 0.3 * dt, dt}) {
+    controller.servo_references(s, q_s, v_s);
+    EXPECT_LT((q_s - (q0 + v0 * s + 0.5 * qdd * s * s)).cwiseAbs().maxCoeff(), 1e-12) << s;
+    EXPECT_LT((v_s - (v0 + qdd * s)).cwiseAbs().maxCoeff(), 1e-12) << s;
+  }
+  EXPECT_THROW(controller.servo_references(-1e-6, q_s, v_s), std::invalid_argument);
+  EXPECT_THROW(controller.servo_references(1.01 * dt, q_s, v_s), std::invalid_argument);
+  Eigen::VectorXd short_q(3);
+  EXPECT_THROW(controller.servo_references(0, short_q, v_s), std::invalid_argument);
+
+  // Held sampling: the same references whatever s, those of StepOutput.
+  config.reference_sampling = ControllerConfig::ReferenceSampling::Held;
+  WholeBodyController held(model, config);
+  held.reset(seq.q, seq.v);
+  const StepOutput& h = held.step(0, seq.q, seq.v, hand);
+  for (double s : {0.0, 0.7 * dt}) {
+    held.servo_references(s, q_s, v_s);
+    EXPECT_EQ(q_s, h.q_ref);
+    EXPECT_EQ(v_s, h.v_ref);
+  }
 }
 
 TEST(Controller, MisuseThrows) {
@@ -247,6 +305,7 @@ TEST(Controller, StepDoesNotAllocate) {
       config.warm_start = true;
       config.noise = 0.01;
       config.feedforward_torque = true;
+      config.reference_sampling = ControllerConfig::ReferenceSampling::Held;
     }
     if (variant == 2) {  // the failure path
       config.torque_limit_scale = 1e-6;
@@ -256,10 +315,12 @@ TEST(Controller, StepDoesNotAllocate) {
     Sequence seq(model, 13);
     controller.reset(seq.q, seq.v);
     const HandReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0, 0.01, 0));
+    Eigen::VectorXd q_servo(model.nj()), v_servo(model.nj());
     controller.step(0, seq.q, seq.v, hand);  // warm-up outside the scope
     frugal::testing::NoMallocScope scope;
     for (int i = 1; i < 7; ++i) {
       controller.step(i * 0.005, seq.q, seq.v, hand);
+      for (int k = 0; k < 5; ++k) controller.servo_references(k * 0.001, q_servo, v_servo);  // the servo loop's reads
       seq.v *= 0.99;
     }
     EXPECT_EQ(scope.allocations(), 0) << "variant " << variant;

@@ -129,6 +129,28 @@ TEST(ClosedLoop, UpdateRatio22StaysUp) {
   EXPECT_EQ(refreshed, (static_cast<int>(series.size()) + 21) / 22);
 }
 
+// At 50 Hz the period is 20 ms: references held over it (even at mid-period) disturb the soft wrist
+// servos enough to break the 1 mrad orientation threshold; sampled at the servo rate they do not.
+TEST(ClosedLoop, ServoRateReferencesKeepTheHandOrientationAt50Hz) {
+  RunConfig c;
+  c.duration_s = 2.0;  // half a lap: the first two sides, where the held case peaks
+  c.controller.control_frequency_hz = 50;
+  c.controller.hand_gain = 1150;
+  c.controller.update_ratio = 5;
+  c.controller.warm_start = true;
+  const RunSummary servo = run_simulation(c);
+  c.controller.reference_sampling = control::ControllerConfig::ReferenceSampling::Held;
+  const RunSummary held = run_simulation(c);
+  print("50 Hz, servo rate", servo);
+  print("50 Hz, held", held);
+  EXPECT_FALSE(servo.fell);
+  EXPECT_EQ(servo.qp_failures, 0);
+  EXPECT_LT(servo.hand_orientation_rad.max, kHandOrientationThreshold_rad);
+  EXPECT_LT(servo.hand_position_m.max, kHandPositionThreshold_m);
+  EXPECT_GT(held.hand_orientation_rad.max, kHandOrientationThreshold_rad);
+  EXPECT_GT(held.hand_orientation_rad.max, 5 * servo.hand_orientation_rad.max);
+}
+
 TEST(ClosedLoop, PushOnTheTorsoDoesNotTopple) {
   RunConfig c;
   c.duration_s = 3.0;
@@ -223,6 +245,7 @@ TEST(RunConfigJson, RoundTripAndPartialFiles) {
   c.controller.noise = 1e-3;
   c.controller.seed = 123456789012345ULL;
   c.controller.qp.max_iterations = 77;
+  c.controller.reference_sampling = control::ControllerConfig::ReferenceSampling::Held;
   c.square.sharp = true;
   c.square.side_m = 0.1;
   c.duration_s = 2.5;
@@ -232,6 +255,8 @@ TEST(RunConfigJson, RoundTripAndPartialFiles) {
   EXPECT_EQ(to_json(run_config_from_json(j)), j);
   const RunConfig back = run_config_from_json(j);
   EXPECT_EQ(back.controller.seed, 123456789012345ULL);
+  EXPECT_EQ(j.at("controller").at("reference_sampling"), "held");
+  EXPECT_EQ(back.controller.reference_sampling, control::ControllerConfig::ReferenceSampling::Held);
   ASSERT_TRUE(back.push.has_value());
   EXPECT_TRUE(back.push->force_world_N.isApprox(Eigen::Vector3d(1, 2, 3)));
 
@@ -240,6 +265,7 @@ TEST(RunConfigJson, RoundTripAndPartialFiles) {
   EXPECT_EQ(partial.controller.hand_gain, 4000);
   EXPECT_EQ(partial.controller.control_frequency_hz, 200);
   EXPECT_EQ(partial.duration_s, 8.0);
+  EXPECT_EQ(partial.controller.reference_sampling, control::ControllerConfig::ReferenceSampling::ServoRate);
   EXPECT_FALSE(partial.push.has_value());
 }
 
@@ -259,6 +285,7 @@ TEST(RunConfigJson, ErrorsNameTheKey) {
   expect_error(R"({"controller": {"hand_gain": "high"}})", "'controller.hand_gain'");
   expect_error(R"({"controller": {"update_ratio": 2.5}})", "'controller.update_ratio'");
   expect_error(R"({"controller": {"seed": -1}})", "'controller.seed'");
+  expect_error(R"({"controller": {"reference_sampling": "zoh"}})", "'controller.reference_sampling'");
   expect_error(R"({"push": {"force_world_N": [1, 2]}})", "'push.force_world_N'");
   expect_error(R"({"push": {"force": 1}})", "'push.force'");
   expect_error(R"({"square": 3})", "'square'");
