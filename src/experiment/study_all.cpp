@@ -306,12 +306,20 @@ json run_all_studies(const StudyOptions& o) {
   r += "Data: `frequency/table3.csv`, `frequency/gain_search.csv`, `frequency/ratio_sweeps.csv`.\n\n";
 
   r += "## The cheapest configuration meeting Table I\n\n";
-  r += "Beyond the paper: frequencies below the lowest feasible one of Table III (gain searched, centered on k ∝ f²), "
-       "warm start of the active set on and off, and r as large as Table I allows (not only the 5 % rule). Sweeps "
-       "at the lowest feasible frequencies:\n\n";
-  r += "| f [Hz] | hand gain k |\n|---|---|\n";
+  r += "Beyond the paper: the frequencies of Table III plus 40, 30, 20 and 15 Hz (gain searched at r = 1, centered "
+       "on k ∝ f² from the nearest feasible higher frequency), r swept cold at the three lowest feasible frequencies "
+       "up to the largest r for which every r' ≤ r meets all four Table I thresholds (not only the 5 % rule), then "
+       "warm start of the active set at that r and just below. Every run samples the servo references at the servo "
+       "rate (docs/controller.md), the reference included.\n\n";
+  r += "| f [Hz] | hand gain k (searched) |\n|---|---|\n";
   for (const auto& f : cheapest.at("feasible_frequencies"))
     r += fmt::format("| {:g} | {:g} |\n", f.at("f_hz").get<double>(), f.at("hand_gain").get<double>());
+  if (cheapest.contains("ratio_sweeps") && !cheapest.at("ratio_sweeps").empty()) {
+    r += "\n| f [Hz] | k | highest r meeting Table I | swept up to r |\n|---|---|---|---|\n";
+    for (const auto& sw : cheapest.at("ratio_sweeps"))
+      r += fmt::format("| {:g} | {:g} | {} | {} |\n", sw.at("f_hz").get<double>(), sw.at("hand_gain").get<double>(),
+                       sw.at("highest_r_meeting_table1").get<int>(), sw.at("swept_r_max").get<int>());
+  }
   r += fmt::format("\n{} runs met all four thresholds; the best {} by parallel-run effort were re-measured above. "
                    "Data: `cheapest/candidates.csv`.\n\n",
                    cheapest.at("runs_meeting_accuracy").get<std::size_t>(), cheapest.at("candidates").size());

@@ -19,6 +19,9 @@ using namespace detail;
 
 namespace {
 
+// Control frequencies the cheapest search tries beyond Table III's (whose lowest are 50 and 25 Hz).
+constexpr double kLowFrequencies_hz[] = {40, 30, 20, 15};
+
 double table_gain(double f_hz) {
   for (const auto& r : paper_table3())
     if (r.f_hz == f_hz) return r.k;
@@ -334,21 +337,24 @@ json run_cheapest_search(const StudyOptions& o) {
   }
   std::sort(feasible.begin(), feasible.end(), [](const Feasible& a, const Feasible& b) { return a.f_hz < b.f_hz; });
 
-  // Beyond the paper: control frequencies below the lowest feasible one of Table III, gain searched,
-  // the center scaled as k ∝ f² (the discrete PD's stability limit scales so).
+  // Beyond the paper: control frequencies between and below Table III's lowest ones, each gain-searched
+  // at r = 1 around k ∝ f² from the nearest feasible higher frequency (the discrete PD's stability
+  // limit k·dt² scales so). A frequency is tried only above one that the study found infeasible.
   json extra = json::array();
   if (!o.quick && !feasible.empty()) {
-    const Feasible low = feasible.front();
-    double floor_hz = 0;
-    for (double f : infeasible)
-      if (f < low.f_hz) floor_hz = std::max(floor_hz, f);
+    std::vector<double> study_fs;
+    for (const auto& fj : freq.at("frequencies")) study_fs.push_back(fj.at("f_hz"));
     std::vector<double> fs_extra, centers;
-    for (double frac : {0.8, 0.6}) {
-      const double f = std::round(low.f_hz * frac);
-      if (f > floor_hz && f >= 5) {
-        fs_extra.push_back(f);
-        centers.push_back(round_sig3(low.k * (f / low.f_hz) * (f / low.f_hz)));
-      }
+    for (double f : kLowFrequencies_hz) {
+      if (std::find(study_fs.begin(), study_fs.end(), f) != study_fs.end()) continue;
+      if (std::any_of(infeasible.begin(), infeasible.end(), [&](double g) { return g >= f && g < feasible.back().f_hz; }))
+        continue;  // a higher frequency already failed: lower ones will not meet Table I
+      const Feasible* above = nullptr;
+      for (const auto& c : feasible)
+        if (c.f_hz > f && (!above || c.f_hz < above->f_hz)) above = &c;
+      if (!above) continue;
+      fs_extra.push_back(f);
+      centers.push_back(round_sig3(above->k * (f / above->f_hz) * (f / above->f_hz)));
     }
     if (!fs_extra.empty()) {
       const auto gs = search_gains(o, store, fs_extra, centers, "low f gains");
@@ -362,16 +368,15 @@ json run_cheapest_search(const StudyOptions& o) {
     }
   }
 
-  // Effort falls with f (solves per second) and with r (factorizations per second), so the cheapest
-  // configuration lies among the lowest feasible frequencies: sweep r there (cold) as long as Table I
-  // holds, up to f/r = 2 Hz (beyond, factorizations no longer dominate). Warm start changes the
-  // solver's path, not its optimum, so it is tried at the largest r that met Table I and just below.
-  const std::size_t n_freqs = o.quick ? 1 : 2;
+  // Effort ≈ f × (cost of a warm, frozen solve) + (f / r) × (cost of a factorization), so the cheapest
+  // configuration lies among the lowest feasible frequencies at the largest r that keeps Table I: sweep r
+  // there (cold) up to max_update_ratio, as long as Table I holds. Warm start changes the solver's path,
+  // not its optimum, so it is tried at the largest r that met Table I and just below.
+  const std::size_t n_freqs = o.quick ? 1 : 3;
   std::vector<SweepSpec> specs;
   for (std::size_t i = 0; i < feasible.size() && i < n_freqs; ++i)
     specs.push_back({make_config(o, feasible[i].f_hz, feasible[i].k, 1, false, 0, 0),
-                     o.quick ? std::min(3, o.max_update_ratio)
-                             : std::min(o.max_update_ratio, std::max(4, static_cast<int>(feasible[i].f_hz / 2)))});
+                     o.quick ? std::min(3, o.max_update_ratio) : o.max_update_ratio});
   const auto sweeps = sweep_ratios(o, store, specs, SweepRule::TableI, "cheapest");
   std::vector<RunConfig> warm_configs;
   for (const auto& s : sweeps)
@@ -405,6 +410,12 @@ json run_cheapest_search(const StudyOptions& o) {
   json top = json::array();
   for (std::size_t i = 0; i < all.size() && i < n_top; ++i)
     top.push_back({{"config", to_json(all[i].config)}, {"run", run_json(all[i].config, all[i].run)}});
+  json sweeps_json = json::array();
+  for (const auto& sw : sweeps)
+    sweeps_json.push_back({{"f_hz", sw.base.controller.control_frequency_hz},
+                           {"hand_gain", sw.base.controller.hand_gain},
+                           {"highest_r_meeting_table1", sw.highest_meeting_r},
+                           {"swept_r_max", sw.configs.empty() ? 0 : sw.configs.back().controller.update_ratio}});
   json feasible_json = json::array();
   for (const auto& f : feasible) feasible_json.push_back({{"f_hz", f.f_hz}, {"hand_gain", f.k}});
   json summary = {{"study", "cheapest"},
@@ -414,6 +425,7 @@ json run_cheapest_search(const StudyOptions& o) {
                   {"duration_s", o.duration_s},
                   {"feasible_frequencies", feasible_json},
                   {"extra_frequencies", extra},
+                  {"ratio_sweeps", sweeps_json},
                   {"runs_meeting_accuracy", all.size()},
                   {"candidates", top},
                   {"best", top.empty() ? json(nullptr) : top[0]}};
