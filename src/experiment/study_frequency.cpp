@@ -21,6 +21,8 @@ namespace {
 
 // Control frequencies the cheapest search tries beyond Table III's (whose lowest are 50 and 25 Hz).
 constexpr double kLowFrequencies_hz[] = {40, 30, 20, 15};
+// The cheapest search sweeps r at every feasible control frequency up to this one.
+constexpr double kSweptFrequencyMax_hz = 50;
 
 double table_gain(double f_hz) {
   for (const auto& r : paper_table3())
@@ -369,10 +371,15 @@ json run_cheapest_search(const StudyOptions& o) {
   }
 
   // Effort ≈ f × (cost of a warm, frozen solve) + (f / r) × (cost of a factorization), so the cheapest
-  // configuration lies among the lowest feasible frequencies at the largest r that keeps Table I: sweep r
-  // there (cold) up to max_update_ratio, as long as Table I holds. Warm start changes the solver's path,
-  // not its optimum, so it is tried at the largest r that met Table I and just below.
-  const std::size_t n_freqs = o.quick ? 1 : 3;
+  // configuration lies among the low feasible frequencies at the largest r that keeps Table I: sweep r at
+  // every feasible f ≤ 50 Hz (at least the lowest two) (cold) up to max_update_ratio, as long as Table I
+  // holds. Warm start changes the solver's path, not its optimum, so it is tried at the largest r that
+  // met Table I and just below.
+  std::size_t n_freqs = 1;
+  if (!o.quick) {
+    n_freqs = std::min<std::size_t>(2, feasible.size());
+    while (n_freqs < feasible.size() && feasible[n_freqs].f_hz <= kSweptFrequencyMax_hz) ++n_freqs;
+  }
   std::vector<SweepSpec> specs;
   for (std::size_t i = 0; i < feasible.size() && i < n_freqs; ++i)
     specs.push_back({make_config(o, feasible[i].f_hz, feasible[i].k, 1, false, 0, 0),

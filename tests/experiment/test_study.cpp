@@ -405,6 +405,40 @@ TEST(Study, RatioChoosesByTheRuleAndMatchesTheCsv) {
   EXPECT_EQ(fake.calls.load(), 30);
 }
 
+TEST(Study, CheapestSearchTriesLowerFrequenciesAndLargeRatios) {
+  const std::string dir = fresh_dir("cheapest_full");
+  frugal::testing::FakeLoop fake;
+  StudyOptions o = quick_options(dir, fake);
+  o.quick = false;
+  o.max_update_ratio = 40;
+  const json s = run_cheapest_search(o);
+  // The fake meets Table I at 50 Hz and above only (its errors scale with 200/f): 25 Hz fails, so of the
+  // extra frequencies only those above 25 Hz are searched, centered on k ∝ f² from 50 Hz's best gain.
+  const json freq = json::parse(read_file(dir + "/frequency/summary.json"));
+  double k50 = 0;
+  for (const auto& fj : freq.at("frequencies"))
+    if (fj.at("f_hz").get<double>() == 50) k50 = fj.at("gain_search").at("best").get<double>();
+  ASSERT_GT(k50, 0);
+  const json& extra = s.at("extra_frequencies");
+  ASSERT_EQ(extra.size(), 2u);
+  EXPECT_DOUBLE_EQ(extra[0].at("f_hz").get<double>(), 40);
+  EXPECT_DOUBLE_EQ(extra[1].at("f_hz").get<double>(), 30);
+  EXPECT_DOUBLE_EQ(extra[0].at("k_center").get<double>(), round_sig3(k50 * 0.64));
+  EXPECT_DOUBLE_EQ(extra[1].at("k_center").get<double>(), round_sig3(k50 * 0.36));
+  for (const auto& e : extra) EXPECT_FALSE(e.at("meets_accuracy").get<bool>());
+  // r is swept at every feasible frequency ≤ 50 Hz, at least the two lowest (here 50 and 100 Hz), until
+  // two points past Table I's first failure.
+  const json& sweeps = s.at("ratio_sweeps");
+  ASSERT_EQ(sweeps.size(), 2u);
+  EXPECT_DOUBLE_EQ(sweeps[0].at("f_hz").get<double>(), 50);
+  EXPECT_DOUBLE_EQ(sweeps[1].at("f_hz").get<double>(), 100);
+  EXPECT_EQ(sweeps[0].at("highest_r_meeting_table1").get<int>(), frugal::testing::FakeLoop::r_knee(50));
+  EXPECT_GE(sweeps[0].at("swept_r_max").get<int>(), frugal::testing::FakeLoop::r_knee(50) + 3);
+  EXPECT_LT(sweeps[0].at("swept_r_max").get<int>(), o.max_update_ratio);  // stopped after the failure
+  ASSERT_FALSE(s.at("best").is_null());
+  EXPECT_TRUE(s.at("best").at("run").at("meets_accuracy").get<bool>());
+}
+
 TEST(Study, FrequencyTableAndSharedRunsWithOtherStudies) {
   const std::string dir = fresh_dir("frequency");
   frugal::testing::FakeLoop fake;
