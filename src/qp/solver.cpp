@@ -89,7 +89,10 @@ void upper_solve(const Eigen::MatrixXd& R, int q, double* __restrict b, double* 
 void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int size, const char* name, bool allow_inf) {
   if (v.size() != size)
     fail(std::string(name) + " has size " + std::to_string(v.size()) + ", expected " + std::to_string(size));
-  const bool ok = allow_inf ? !v.hasNaN() : v.allFinite();
+  // One vectorized sum: NaN (or ±inf when not allowed) makes it non-finite; the exact scan below
+  // runs only then (and on harmless false alarms: +inf and −inf together, or overflow).
+  const double sum = v.sum();
+  const bool ok = allow_inf ? !std::isnan(sum) : std::isfinite(sum);
   if (ok) return;
   for (int i = 0; i < size; ++i) {
     const double e = v[i];
@@ -102,7 +105,9 @@ void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int size, const ch
 // lo ≤ hi elementwise, and neither lo = +inf nor hi = −inf (NaN was rejected before).
 void check_bounds(const Eigen::Ref<const Eigen::VectorXd>& lo, const Eigen::Ref<const Eigen::VectorXd>& hi,
                   const char* lo_name, const char* hi_name, const char* what) {
-  if ((lo.array() <= hi.array()).all() && (lo.array() < kInf).all() && (hi.array() > -kInf).all()) return;
+  bool bad = false;  // accumulated without an early exit, so that the loop vectorizes
+  for (Eigen::Index i = 0; i < lo.size(); ++i) bad |= (lo[i] > hi[i]) | (lo[i] == kInf) | (hi[i] == -kInf);
+  if (!bad) return;
   for (Eigen::Index i = 0; i < lo.size(); ++i) {
     const std::string at = "[" + std::to_string(i) + "] = ";
     if (lo[i] > hi[i])
@@ -147,6 +152,8 @@ void Solver::setup(int n, int m, const Settings& settings) {
   J0_.setZero(n, n);
   row_norm_.setZero(m);
   pick_scale_.setZero(m + n);
+  elig_.setZero(m + n);
+  score_.setZero(m + n);
   a_.setZero(n);
   l_.setZero(m);
   u_.setZero(m);
@@ -169,6 +176,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   y_.setZero(n);
   xprev_.setZero(n);
   Cx_.setZero(m);
+  y_rows_.setZero(m);
   Gx_.setZero(n);
   bA_.setZero(n);
   tmp_.setZero(n);
@@ -348,6 +356,7 @@ bool Solver::add_constraint(int id, int sign, bool eq, double multiplier, bool z
   act_eq_[q] = eq ? 1 : 0;
   mult_[q] = multiplier;
   active_pos_[id] = q;
+  elig_[id] = 0.0;
   ++q_;
   ++changes_since_reset_;
   return true;
@@ -357,6 +366,7 @@ bool Solver::add_constraint(int id, int sign, bool eq, double multiplier, bool z
 void Solver::drop_constraint(int k, bool rotate_d) {
   const int q = q_;
   active_pos_[act_id_[k]] = -1;
+  elig_[act_id_[k]] = pick_scale_[act_id_[k]];
   for (int j = k; j + 1 < q; ++j) {
     R_.col(j).head(j + 2) = R_.col(j + 1).head(j + 2);
     act_id_[j] = act_id_[j + 1];
@@ -578,23 +588,24 @@ bool Solver::warm_phase(const Eigen::VectorXd& a) {
 
 Status Solver::dual_loop() {
   const double tol = settings_.feasibility_tol;
+  for (int id = 0; id < m_ + n_; ++id)
+    elig_[id] = active_pos_[id] < 0 && target_[id] != kIgnored ? pick_scale_[id] : 0.0;
   for (;;) {
-    // Step 1: among the violated constraints (beyond tol·‖row‖), the farthest in the diag(G) metric.
+    // Step 1: among the violated constraints (beyond tol·‖row‖), the farthest in the diag(G) metric:
+    // score = eligible scale · (violation − tolerance)⁺, vectorized (elig_ is 0 for active or
+    // skipped constraints; max(·, 0) keeps an infinite bound from meeting a zero scale).
     Cx_.noalias() = Ct_.transpose() * x_;
+    score_.head(m_).array() =
+        elig_.head(m_).array() *
+        ((l_ - Cx_).array().max(Cx_.array() - u_.array()) - tol * row_norm_.array()).max(0.0);
+    score_.tail(n_).array() =
+        elig_.tail(n_).array() * ((xl_ - x_).array().max(x_.array() - xu_.array()) - tol).max(0.0);
+    Eigen::Index best_at = 0;
+    const double best = score_.maxCoeff(&best_at);
     int p = -1, psign = 0;
-    double best = 0;
-    for (int i = 0; i < m_; ++i) {
-      const double nrm = row_norm_[i];
-      if (nrm == 0 || active_pos_[i] >= 0 || target_[i] == kIgnored) continue;
-      const double vlo = l_[i] - Cx_[i], vhi = Cx_[i] - u_[i], s = pick_scale_[i];
-      if (vlo > tol * nrm && vlo * s > best) best = vlo * s, p = i, psign = 1;
-      if (vhi > tol * nrm && vhi * s > best) best = vhi * s, p = i, psign = -1;
-    }
-    for (int j = 0; j < n_; ++j) {
-      if (active_pos_[m_ + j] >= 0 || target_[m_ + j] == kIgnored) continue;
-      const double vlo = xl_[j] - x_[j], vhi = x_[j] - xu_[j], s = pick_scale_[m_ + j];
-      if (vlo > tol && vlo * s > best) best = vlo * s, p = m_ + j, psign = 1;
-      if (vhi > tol && vhi * s > best) best = vhi * s, p = m_ + j, psign = -1;
+    if (best > 0) {
+      p = static_cast<int>(best_at);
+      psign = p < m_ ? (l_[p] - Cx_[p] > Cx_[p] - u_[p] ? 1 : -1) : (xl_[p - m_] - x_[p - m_] > x_[p - m_] - xu_[p - m_] ? 1 : -1);
     }
     if (p < 0) return Status::Optimal;
     const bool peq = p < m_ ? l_[p] == u_[p] : xl_[p - m_] == xu_[p - m_];
@@ -632,6 +643,7 @@ Status Solver::dual_loop() {
         const double terms = std::max({1.0, std::abs(bp), (p < m_ ? row_norm_[p] : 1.0) * x_.lpNorm<Eigen::Infinity>()});
         if (std::abs(sp) <= settings_.dependent_residual_tol * terms) {
           target_[p] = kIgnored;
+          elig_[p] = 0.0;
           break;
         }
       }
@@ -763,26 +775,30 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
     active_out_.push_back(c);
   }
   // Objective and KKT residuals of the returned (x, active set), with the user's G (no ε).
+  // An Optimal run ends right after the dual loop computed Cx for the final x.
+  if (st != Status::Optimal) Cx_.noalias() = Ct_.transpose() * x_;
   Gx_.noalias() = G_ * x_;
   info_.objective = x_.dot(0.5 * Gx_ + a);
   tmp_ = Gx_ + a;
   KKTResiduals& kkt = info_.kkt;
   kkt = KKTResiduals{};
+  // Stationarity Gx + a − Cᵀy − z: the row multipliers y go through one product with Cᵀ.
+  y_rows_.setZero();
   for (int k = 0; k < q_; ++k) {
     const int id = act_id_[k];
     const double lam = act_sign_[k] * mult_[k];
-    if (id < m_) tmp_.noalias() -= lam * Ct_.col(id);
+    const double value = id < m_ ? Cx_[id] : x_[id - m_];
+    if (id < m_) y_rows_[id] += lam;
     else tmp_[id - m_] -= lam;
-    const double slack = normal_dot(id, act_sign_[k], x_) - rhs(id, act_sign_[k], act_eq_[k] != 0);
+    const double slack = (act_sign_[k] > 0 ? value : -value) - rhs(id, act_sign_[k], act_eq_[k] != 0);
     kkt.complementarity = std::max(kkt.complementarity, std::abs(mult_[k] * slack));
     if (!act_eq_[k]) kkt.dual_sign = std::max(kkt.dual_sign, -mult_[k]);
   }
+  tmp_.noalias() -= Ct_ * y_rows_;
   kkt.stationarity = tmp_.lpNorm<Eigen::Infinity>();
-  // An Optimal run ends right after the dual loop computed Cx for the final x.
-  if (st != Status::Optimal) Cx_.noalias() = Ct_.transpose() * x_;
-  for (int i = 0; i < m_; ++i)
-    kkt.primal = std::max({kkt.primal, l_[i] - Cx_[i], Cx_[i] - u_[i]});
-  for (int j = 0; j < n_; ++j) kkt.primal = std::max({kkt.primal, xl_[j] - x_[j], x_[j] - xu_[j]});
+  if (m_ > 0)
+    kkt.primal = std::max({kkt.primal, (l_ - Cx_).maxCoeff(), (Cx_ - u_).maxCoeff()});
+  kkt.primal = std::max({kkt.primal, (xl_ - x_).maxCoeff(), (x_ - xu_).maxCoeff()});
   // Honesty check: an "optimal" answer whose stationarity residual is large against the size of
   // the gradient has lost precision (seen with nearly dependent active sets on ill-conditioned G).
   if (st == Status::Optimal) {

@@ -186,6 +186,7 @@ class Solver {
   double eps_factorized_ = 0;  // the proximal ε added to G's diagonal by the last factorization
   Eigen::VectorXd row_norm_; // m, ‖row i of C‖₂ (0 marks a skipped all-zero row)
   Eigen::VectorXd pick_scale_;  // m+n, 1/‖c‖ in the metric diag(G)⁻¹: ranks violated constraints
+  Eigen::VectorXd elig_, score_;  // m+n, pick_scale_ or 0 (active, skipped) during the dual loop; scores
   // Problem vectors of the current solve.
   Eigen::VectorXd a_, l_, u_, xl_, xu_, a_eff_, xk_;
   // Goldfarb–Idnani state: J = L⁻ᵀQ, JᵀN_A = [R; 0]; it survives a solve so that the next warm
@@ -201,7 +202,7 @@ class Solver {
   int changes_since_reset_ = 0;      // rounding drift guard: rebuild J from L⁻ᵀ now and then
   int iterations_ = 0;
   // Workspace.
-  Eigen::VectorXd d_, z_, r_, w_, y_, xprev_, Cx_, Gx_, bA_, tmp_;
+  Eigen::VectorXd d_, z_, r_, w_, y_, xprev_, Cx_, Gx_, bA_, tmp_, y_rows_;
   Eigen::MatrixXd Nb_, Bb_, V_, T_;  // blocked adds: normals, JᵀN, Householder vectors, WY factor
   Eigen::VectorXd betas_, rowbuf_;
   std::vector<int> cand_;            // m+n, constraints waiting to be added
