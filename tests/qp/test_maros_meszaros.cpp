@@ -78,8 +78,15 @@ Outcome solve_file(const std::string& name, const Settings& settings) {
   if (!s.factorize(p.G, p.C)) return {Status::NonConvex, 0, 0, 0, {}};
   const Status st = s.solve(p.a, p.l, p.u, p.xl, p.xu);
   const KKTResiduals r = kkt_residuals(p.G, p.a, p.C, p.l, p.u, p.xl, p.xu, s.x(), s.active_set());
-  // The solver's own residuals and the independent ones must agree.
-  EXPECT_NEAR(r.stationarity, s.info().kkt.stationarity, 1e-9 * std::max(1.0, r.stationarity)) << name;
+  // The solver's own residuals and the independent ones must agree, to rounding: the two sum the
+  // terms of Gx + a − Cᵀy − z in different orders, so the tolerance follows the terms' size.
+  Eigen::VectorXd terms = p.a.cwiseAbs() + p.G.cwiseAbs() * s.x().cwiseAbs();
+  for (const ActiveConstraint& c : s.active_set()) {
+    if (c.kind == ActiveConstraint::Kind::Row) terms += std::abs(c.multiplier) * p.C.row(c.index).transpose().cwiseAbs();
+    else terms[c.index] += std::abs(c.multiplier);
+  }
+  EXPECT_NEAR(r.stationarity, s.info().kkt.stationarity,
+              1e-9 * std::max(1.0, r.stationarity) + 1e-13 * terms.maxCoeff()) << name;
   EXPECT_NEAR(r.primal, s.info().kkt.primal, 1e-9 * std::max(1.0, r.primal)) << name;
   EXPECT_TRUE(s.x().allFinite()) << name;
   return {st, s.info().objective + p.c0, s.info().iterations,
