@@ -146,7 +146,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   info_ = Info{};
   active_out_.clear();
   active_out_.reserve(n);
-  G_.setZero(n, n);
+  g_diag_.setZero(n);
   Ct_.setZero(n, m);
   L_.setZero(n, n);
   J0_.setZero(n, n);
@@ -203,7 +203,7 @@ void Solver::check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, 
 
 bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   const int n = n_;
-  G_ = G;
+  g_diag_ = G.diagonal();
   eps_factorized_ = settings_.proximal ? settings_.proximal_epsilon : 0.0;
   // Trailing variables whose rows of G (lower triangle, the part the Cholesky reads) are zero off
   // the diagonal are decoupled: their block of L is diagonal, so only the leading block needs the
@@ -253,7 +253,7 @@ void Solver::selection_scales() {
   // The metric is the diagonal of the factorized matrix (G + εI in proximal mode), positive here.
   Eigen::VectorXd& inv_diag = tmp_;
   for (int j = 0; j < n_; ++j) {
-    const double gjj = G_(j, j) + eps_factorized_;
+    const double gjj = g_diag_[j] + eps_factorized_;
     pick_scale_[m_ + j] = std::sqrt(gjj);
     inv_diag[j] = 1.0 / gjj;
   }
@@ -777,24 +777,38 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
   // Objective and KKT residuals of the returned (x, active set), with the user's G (no ε).
   // An Optimal run ends right after the dual loop computed Cx for the final x.
   if (st != Status::Optimal) Cx_.noalias() = Ct_.transpose() * x_;
-  Gx_.noalias() = G_ * x_;
+  // Gx as L(Lᵀx) − εx: the factor is triangular (and diagonal past dense_), half the flops and
+  // memory of G; it equals the user's G to rounding.
+  {
+    const int k = dense_, rest = n_ - dense_;
+    if (k > 0) {
+      const auto Lk = L_.topLeftCorner(k, k).triangularView<Eigen::Lower>();
+      tmp_.head(k).noalias() = Lk.transpose() * x_.head(k);
+      Gx_.head(k).noalias() = Lk * tmp_.head(k);
+    }
+    if (rest > 0) Gx_.tail(rest) = L_.diagonal().tail(rest).cwiseAbs2().cwiseProduct(x_.tail(rest));
+    if (eps_factorized_ > 0) Gx_ -= eps_factorized_ * x_;
+  }
   info_.objective = x_.dot(0.5 * Gx_ + a);
   tmp_ = Gx_ + a;
   KKTResiduals& kkt = info_.kkt;
   kkt = KKTResiduals{};
-  // Stationarity Gx + a − Cᵀy − z: the row multipliers y go through one product with Cᵀ.
-  y_rows_.setZero();
+  // Stationarity Gx + a − Cᵀy − z: the active rows one by one when they are few (less memory
+  // traffic), else all row multipliers y through one product with Cᵀ.
+  const bool by_rows = 3 * q_ < m_;
+  if (!by_rows) y_rows_.setZero();
   for (int k = 0; k < q_; ++k) {
     const int id = act_id_[k];
     const double lam = act_sign_[k] * mult_[k];
     const double value = id < m_ ? Cx_[id] : x_[id - m_];
-    if (id < m_) y_rows_[id] += lam;
-    else tmp_[id - m_] -= lam;
+    if (id >= m_) tmp_[id - m_] -= lam;
+    else if (by_rows) tmp_.noalias() -= lam * Ct_.col(id);
+    else y_rows_[id] += lam;
     const double slack = (act_sign_[k] > 0 ? value : -value) - rhs(id, act_sign_[k], act_eq_[k] != 0);
     kkt.complementarity = std::max(kkt.complementarity, std::abs(mult_[k] * slack));
     if (!act_eq_[k]) kkt.dual_sign = std::max(kkt.dual_sign, -mult_[k]);
   }
-  tmp_.noalias() -= Ct_ * y_rows_;
+  if (!by_rows) tmp_.noalias() -= Ct_ * y_rows_;
   kkt.stationarity = tmp_.lpNorm<Eigen::Infinity>();
   if (m_ > 0)
     kkt.primal = std::max({kkt.primal, (l_ - Cx_).maxCoeff(), (Cx_ - u_).maxCoeff()});

@@ -178,7 +178,7 @@ class Solver {
   std::vector<ActiveConstraint> active_out_;
 
   // Data kept from factorize (copies, so that callers may pass temporaries).
-  Eigen::MatrixXd G_;        // n×n, the user's G (without any proximal ε)
+  Eigen::VectorXd g_diag_;   // n, diagonal of the user's G (without any proximal ε)
   Eigen::MatrixXd Ct_;       // n×m, Cᵀ: column i is row i of C, contiguous
   Eigen::MatrixXd L_;        // n×n, Cholesky factor of G (+εI) in its lower triangle
   Eigen::MatrixXd J0_;       // n×n, L⁻ᵀ (upper triangular)
