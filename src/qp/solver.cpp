@@ -105,9 +105,11 @@ void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int size, const ch
 // lo ≤ hi elementwise, and neither lo = +inf nor hi = −inf (NaN was rejected before).
 void check_bounds(const Eigen::Ref<const Eigen::VectorXd>& lo, const Eigen::Ref<const Eigen::VectorXd>& hi,
                   const char* lo_name, const char* hi_name, const char* what) {
-  bool bad = false;  // accumulated without an early exit, so that the loop vectorizes
-  for (Eigen::Index i = 0; i < lo.size(); ++i) bad |= (lo[i] > hi[i]) | (lo[i] == kInf) | (hi[i] == -kInf);
-  if (!bad) return;
+  // Three vectorized reductions. lo − hi is NaN only when lo = +inf or hi = −inf, which the other
+  // two catch.
+  if (lo.size() == 0 ||
+      (!((lo - hi).maxCoeff() > 0) && lo.maxCoeff() < kInf && hi.minCoeff() > -kInf))
+    return;
   for (Eigen::Index i = 0; i < lo.size(); ++i) {
     const std::string at = "[" + std::to_string(i) + "] = ";
     if (lo[i] > hi[i])
