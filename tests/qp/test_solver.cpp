@@ -271,6 +271,17 @@ TEST(Solver, MisuseThrows) {
   EXPECT_THROW(s.solve(a, lnan, u, xl, xu), std::invalid_argument);
   EXPECT_THROW(s.solve(a, u, l, xl, xu), std::invalid_argument);  // l > u
   EXPECT_THROW(s.solve(a, l, u, xu, xl), std::invalid_argument);  // xl > xu
+  // Infinite bounds on the wrong side: a lower bound of +inf, an upper bound of −inf (even with
+  // the other side infinite too, where lo − hi is NaN).
+  for (const auto& [lo, hi] : {std::pair{kInf, kInf}, std::pair{-kInf, -kInf}}) {
+    Eigen::VectorXd lw = l, uw = u, xlw = xl, xuw = xu;
+    lw[0] = lo;
+    uw[0] = hi;
+    EXPECT_THROW(s.solve(a, lw, uw, xl, xu), std::invalid_argument) << lo << " " << hi;
+    xlw[1] = lo;
+    xuw[1] = hi;
+    EXPECT_THROW(s.solve(a, l, u, xlw, xuw), std::invalid_argument) << lo << " " << hi;
+  }
   try {
     s.solve(a, u, l, xl, xu);
   } catch (const std::invalid_argument& e) {
