@@ -5,6 +5,9 @@
 //   Warm            factorize + solve warm-started from the previous active set
 //   Frozen/R        factorize G, C on every R-th problem only (frozen in between), cold solve
 //   WarmFrozen/R    the same, warm-started
+//   WarmFrozenEvicted/R  the same, with 8 MiB of other memory written between solves (untimed), as
+//                   the simulator and the model do between two control periods in the closed loop:
+//                   the solver then reads its matrices from the outer caches or memory
 //
 // One benchmark iteration is one problem of the sequence (cycling). Each solve is also timed
 // with a steady clock, so the counters give the median and p99 per solve — the figures the
@@ -42,7 +45,8 @@ const std::vector<frugal::qp::Problem>& sequence() {
   return seq;
 }
 
-void run(benchmark::State& state, int update_ratio, bool warm_start) {
+void run(benchmark::State& state, int update_ratio, bool warm_start, std::size_t evict_bytes = 0) {
+  std::vector<double> other(evict_bytes / sizeof(double), 1.0);
   const auto& seq = sequence();
   frugal::qp::Solver solver;
   solver.setup(QpFamily::kN, QpFamily::kM);
@@ -60,6 +64,12 @@ void run(benchmark::State& state, int update_ratio, bool warm_start) {
 
   for (auto _ : state) {
     const frugal::qp::Problem& p = seq[k];
+    if (!other.empty()) {
+      state.PauseTiming();
+      for (std::size_t i = 0; i < other.size(); i += 8) other[i] += 1.0;  // one write per cache line
+      benchmark::DoNotOptimize(other.data());
+      state.ResumeTiming();
+    }
     const double c0 = thread_cpu_us();
     const auto t0 = Clock::now();
     if (k % std::size_t(update_ratio) == 0 || !factorized) factorized = solver.factorize(p.G, p.C);
@@ -103,6 +113,7 @@ void Cold(benchmark::State& state) { run(state, 1, false); }
 void Warm(benchmark::State& state) { run(state, 1, true); }
 void Frozen(benchmark::State& state) { run(state, int(state.range(0)), false); }
 void WarmFrozen(benchmark::State& state) { run(state, int(state.range(0)), true); }
+void WarmFrozenEvicted(benchmark::State& state) { run(state, int(state.range(0)), true, std::size_t(8) << 20); }
 
 // Two passes over the sequence each, so that every benchmark averages over the same problems.
 constexpr benchmark::IterationCount kPasses = 2 * 1000;
@@ -110,6 +121,7 @@ BENCHMARK(Cold)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 BENCHMARK(Warm)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 BENCHMARK(Frozen)->ArgName("R")->Arg(1)->Arg(5)->Arg(10)->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 BENCHMARK(WarmFrozen)->ArgName("R")->Arg(5)->Arg(10)->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(WarmFrozenEvicted)->ArgName("R")->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
