@@ -308,8 +308,8 @@ json run_all_studies(const StudyOptions& o) {
   r += "## The cheapest configuration meeting Table I\n\n";
   r += "Beyond the paper: the frequencies of Table III plus 40, 30, 20 and 15 Hz (gain searched at r = 1, centered "
        "on k ∝ f² from the nearest feasible higher frequency), r swept cold at every feasible frequency up to 50 Hz "
-       "(at least the two lowest), up to the largest r for which every r' ≤ r meets all four Table I thresholds (not only the 5 % rule), then "
-       "warm start of the active set at that r and just below. Every run samples the servo references at the servo "
+       "(at least the two lowest), up to the largest r for which every r' ≤ r meets all four Table I thresholds (not only the 5 % rule), again with the gain √2 lower where r stayed below "
+       "the sweep's end, then warm start of the active set at that r and just below. Every run samples the servo references at the servo "
        "rate (docs/controller.md), the reference included.\n\n";
   r += "| f [Hz] | hand gain k (searched) |\n|---|---|\n";
   for (const auto& f : cheapest.at("feasible_frequencies"))

@@ -384,7 +384,21 @@ json run_cheapest_search(const StudyOptions& o) {
   for (std::size_t i = 0; i < feasible.size() && i < n_freqs; ++i)
     specs.push_back({make_config(o, feasible[i].f_hz, feasible[i].k, 1, false, 0, 0),
                      o.quick ? std::min(3, o.max_update_ratio) : o.max_update_ratio});
-  const auto sweeps = sweep_ratios(o, store, specs, SweepRule::TableI, "cheapest");
+  auto sweeps = sweep_ratios(o, store, specs, SweepRule::TableI, "cheapest");
+  // The gain that tracks best at r = 1 is not the one that tolerates the stalest matrices: where the
+  // sweep stopped short of max_update_ratio, sweep again with the gain a factor √2 lower (more phase
+  // margin in the discrete PD, so more room for stale G and C).
+  if (!o.quick) {
+    std::vector<SweepSpec> softer;
+    for (const auto& sw : sweeps)
+      if (sw.highest_meeting_r > 0 && sw.highest_meeting_r < o.max_update_ratio) {
+        RunConfig c = sw.base;
+        c.controller.hand_gain = round_sig3(c.controller.hand_gain / std::sqrt(2.0));
+        softer.push_back({c, o.max_update_ratio});
+      }
+    const auto more = sweep_ratios(o, store, softer, SweepRule::TableI, "cheapest, k/√2");
+    sweeps.insert(sweeps.end(), more.begin(), more.end());
+  }
   std::vector<RunConfig> warm_configs;
   for (const auto& s : sweeps)
     for (int r = s.highest_meeting_r; r >= 1 && r > s.highest_meeting_r - (o.quick ? 2 : 3); --r) {

@@ -428,10 +428,15 @@ TEST(Study, CheapestSearchTriesLowerFrequenciesAndLargeRatios) {
   for (const auto& e : extra) EXPECT_FALSE(e.at("meets_accuracy").get<bool>());
   // r is swept at every feasible frequency ≤ 50 Hz, at least the two lowest (here 50 and 100 Hz), until
   // two points past Table I's first failure.
+  // Both stop short of max_update_ratio, so each is swept again with its gain √2 lower.
   const json& sweeps = s.at("ratio_sweeps");
-  ASSERT_EQ(sweeps.size(), 2u);
+  ASSERT_EQ(sweeps.size(), 4u);
   EXPECT_DOUBLE_EQ(sweeps[0].at("f_hz").get<double>(), 50);
   EXPECT_DOUBLE_EQ(sweeps[1].at("f_hz").get<double>(), 100);
+  EXPECT_DOUBLE_EQ(sweeps[0].at("hand_gain").get<double>(), k50);
+  EXPECT_DOUBLE_EQ(sweeps[2].at("f_hz").get<double>(), 50);
+  EXPECT_DOUBLE_EQ(sweeps[2].at("hand_gain").get<double>(), round_sig3(k50 / std::sqrt(2.0)));
+  EXPECT_DOUBLE_EQ(sweeps[3].at("f_hz").get<double>(), 100);
   EXPECT_EQ(sweeps[0].at("highest_r_meeting_table1").get<int>(), frugal::testing::FakeLoop::r_knee(50));
   EXPECT_GE(sweeps[0].at("swept_r_max").get<int>(), frugal::testing::FakeLoop::r_knee(50) + 3);
   EXPECT_LT(sweeps[0].at("swept_r_max").get<int>(), o.max_update_ratio);  // stopped after the failure
