@@ -320,7 +320,7 @@ json run_all_studies(const StudyOptions& o) {
       r += fmt::format("| {:g} | {:g} | {} | {} |\n", sw.at("f_hz").get<double>(), sw.at("hand_gain").get<double>(),
                        sw.at("highest_r_meeting_table1").get<int>(), sw.at("swept_r_max").get<int>());
   }
-  r += fmt::format("\n{} runs met all four thresholds; the best {} by parallel-run effort were re-measured above. "
+  r += fmt::format("\n{} runs met all four thresholds; the best {} by parallel-run effort (at most two per frequency) were re-measured above. "
                    "Data: `cheapest/candidates.csv`.\n\n",
                    cheapest.at("runs_meeting_accuracy").get<std::size_t>(), cheapest.at("candidates").size());
 

@@ -427,10 +427,17 @@ json run_cheapest_search(const StudyOptions& o) {
   std::sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) {
     return a.run.qp_solve_ms_per_s < b.run.qp_solve_ms_per_s;
   });
-  const std::size_t n_top = o.quick ? 2 : 3;
+  // The best few by parallel-run effort go to the sequential headline; at most two per control frequency,
+  // so that the timing noise of parallel runs cannot crowd out a frequency whose cost is close.
+  const std::size_t n_top = o.quick ? 2 : 5, per_frequency = o.quick ? n_top : 2;
   json top = json::array();
-  for (std::size_t i = 0; i < all.size() && i < n_top; ++i)
+  std::map<double, std::size_t> taken;
+  for (std::size_t i = 0; i < all.size() && top.size() < n_top; ++i) {
+    std::size_t& n = taken[all[i].config.controller.control_frequency_hz];
+    if (n == per_frequency) continue;
+    ++n;
     top.push_back({{"config", to_json(all[i].config)}, {"run", run_json(all[i].config, all[i].run)}});
+  }
   json sweeps_json = json::array();
   for (const auto& sw : sweeps)
     sweeps_json.push_back({{"f_hz", sw.base.controller.control_frequency_hz},

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 
 #include "experiment/io.hpp"
@@ -442,6 +443,19 @@ TEST(Study, CheapestSearchTriesLowerFrequenciesAndLargeRatios) {
   EXPECT_LT(sweeps[0].at("swept_r_max").get<int>(), o.max_update_ratio);  // stopped after the failure
   ASSERT_FALSE(s.at("best").is_null());
   EXPECT_TRUE(s.at("best").at("run").at("meets_accuracy").get<bool>());
+  // Candidates for the sequential headline: cheapest first, at most two per control frequency.
+  const json& cands = s.at("candidates");
+  ASSERT_GE(cands.size(), 2u);
+  EXPECT_LE(cands.size(), 5u);
+  std::map<double, int> per_f;
+  double last = 0;
+  for (const auto& c : cands) {
+    EXPECT_TRUE(c.at("run").at("meets_accuracy").get<bool>());
+    EXPECT_LE(++per_f[c.at("run").at("control_frequency_hz").get<double>()], 2);
+    const double e = c.at("run").at("qp_solve_ms_per_s").get<double>();
+    EXPECT_GE(e, last);
+    last = e;
+  }
 }
 
 TEST(Study, FrequencyTableAndSharedRunsWithOtherStudies) {
