@@ -1,6 +1,6 @@
-// No heap allocation in the per-step functions. Counts operator new (no_malloc.hpp) and, because
-// Eigen's runtime malloc check is an assert that Release builds compile out, also every malloc /
-// calloc / realloc in the process (glibc: our definitions interpose, __libc_* do the work).
+// No heap allocation in the per-step functions. Counts operator new and, because Eigen's runtime
+// malloc check is an assert that Release builds compile out, also every malloc / calloc / realloc
+// in the process (both from tests/common/no_malloc.hpp).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -14,46 +14,25 @@
 
 FRUGAL_DEFINE_ALLOCATION_COUNTER
 
-namespace {
-std::atomic<long> g_mallocs{0};
-}
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t s) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(n, s);
-}
-void* realloc(void* p, std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-}
+FRUGAL_DEFINE_MALLOC_COUNTER
 
 namespace frugal::model::testing {
 namespace {
 
-struct CountingScope {
-  frugal::testing::NoMallocScope eigen_scope;
-  long mallocs_at_start = g_mallocs.load();
-  long allocations() const { return eigen_scope.allocations() + (g_mallocs.load() - mallocs_at_start); }
-};
+// Counts operator new and every malloc (Eigen's allocations included) inside its lifetime.
+using CountingScope = frugal::testing::NoMallocScope;
 
 TEST(NoMalloc, TheCounterSeesAllocations) {
   long n = 0;
   {
     frugal::testing::NoMallocScope outer;  // (only to show that the counters work; Eigen allowed)
     Eigen::internal::set_is_malloc_allowed(true);
-    const long before = g_mallocs.load();
+    const long before = frugal::testing::g_mallocs.load();
     Eigen::VectorXd x(1000);
     x.setOnes();
     std::vector<int> ints(3, 1);
-    n = outer.allocations() + (g_mallocs.load() - before);
+    n = outer.allocations();
+    EXPECT_GE(frugal::testing::g_mallocs.load() - before, 1);  // the vector's storage, through malloc
     EXPECT_EQ(x.sum() + ints[0], 1001);
   }
   EXPECT_GE(n, 2);

@@ -14,18 +14,9 @@
 #include "random_qp.hpp"
 
 FRUGAL_DEFINE_ALLOCATION_COUNTER
-
-// Under NDEBUG Eigen's EIGEN_RUNTIME_NO_MALLOC check is an eigen_assert, i.e. inert in Release, and
-// Eigen allocates with std::malloc rather than operator new. So this binary also interposes malloc
-// itself (glibc's __libc_malloc is the real allocator) and counts every call, whoever makes it.
-namespace {
-std::atomic<long> g_mallocs{0};
-}
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* malloc(std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
+// Under NDEBUG Eigen's EIGEN_RUNTIME_NO_MALLOC check is inert and Eigen allocates with std::malloc,
+// so this binary also counts every malloc (tests/common/no_malloc.hpp).
+FRUGAL_DEFINE_MALLOC_COUNTER
 
 namespace frugal::qp {
 namespace {
@@ -405,7 +396,7 @@ TEST(Solver, NoAllocation) {
     warm.reserve(p.n());
     long eigen_or_new = 0, mallocs = 0;
     {
-      const long m0 = g_mallocs.load();
+      const long m0 = frugal::testing::g_mallocs.load();
       frugal::testing::NoMallocScope scope;
       ASSERT_TRUE(s.factorize(p.G, p.C));
       s.solve(p.a, p.l, p.u, p.xl, p.xu);
@@ -417,17 +408,17 @@ TEST(Solver, NoAllocation) {
       s.solve(k2.p.a, k2.p.l, k2.p.u, k2.p.xl, k2.p.xu, &warm);
       s.solve(k2.p.a, k2.p.l, k2.p.u, k2.p.xl, k2.p.xu);
       eigen_or_new = scope.allocations();
-      mallocs = g_mallocs.load() - m0;
+      mallocs = frugal::testing::g_mallocs.load() - m0;
     }
     EXPECT_EQ(eigen_or_new, 0) << "proximal=" << proximal;
     EXPECT_EQ(mallocs, 0) << "proximal=" << proximal;
     EXPECT_TRUE(s.x().allFinite());
   }
   // The interposer does see allocations (the check above can fail).
-  const long m0 = g_mallocs.load();
+  const long m0 = frugal::testing::g_mallocs.load();
   Eigen::VectorXd v(1000);
   v.setZero();
-  EXPECT_GT(g_mallocs.load() - m0, 0);
+  EXPECT_GT(frugal::testing::g_mallocs.load() - m0, 0);
 }
 
 }  // namespace
