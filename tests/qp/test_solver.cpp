@@ -284,6 +284,46 @@ TEST(Solver, MisuseThrows) {
   EXPECT_EQ(s.solve(a, l, u, xl, xu), Status::Optimal);
 }
 
+// A G whose trailing variables are decoupled (diagonal rows) is factorized as a diagonal there.
+// The same problem with the variables permuted so that no trailing block is decoupled takes the
+// dense path; both must give the same optimum (and the all-diagonal G, and a decoupled block of
+// size 1, the special cases of the detection).
+TEST(Solver, DecoupledTrailingVariablesGiveTheDenseOptimum) {
+  std::mt19937 rng(23);
+  std::normal_distribution<double> N(0, 1);
+  for (const int dense : {0, 1, 2, 5, 8}) {
+    const int nd = 4, n = dense + nd, m = 6;
+    Eigen::MatrixXd A = Eigen::MatrixXd::NullaryExpr(dense, dense, [&] { return N(rng); });
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
+    G.topLeftCorner(dense, dense) = A * A.transpose() + Eigen::MatrixXd::Identity(dense, dense);
+    for (int j = dense; j < n; ++j) G(j, j) = 0.01 + std::abs(N(rng));
+    const Eigen::MatrixXd C = Eigen::MatrixXd::NullaryExpr(m, n, [&] { return N(rng); });
+    const Eigen::VectorXd a = Eigen::VectorXd::NullaryExpr(n, [&] { return N(rng); });
+    Eigen::VectorXd l = Eigen::VectorXd::Constant(m, -0.5), u = Eigen::VectorXd::Constant(m, 0.5);
+    l[0] = u[0] = 0.2;  // one equality
+    const Eigen::VectorXd xl = Eigen::VectorXd::Constant(n, -0.3), xu = Eigen::VectorXd::Constant(n, 0.3);
+    // Permutation: the decoupled variables first, so that the last variable is coupled (when dense ≥ 2).
+    Eigen::VectorXi perm(n);
+    for (int j = 0; j < n; ++j) perm[j] = (j + nd) % n;  // new index of old variable j
+    Eigen::PermutationMatrix<Eigen::Dynamic> P(perm);
+    const Eigen::MatrixXd Gp = P * G * P.transpose(), Cp = C * P.transpose();
+    const Eigen::VectorXd ap = P * a, xlp = P * xl, xup = P * xu;
+    Solver s, sp;
+    s.setup(n, m);
+    sp.setup(n, m);
+    ASSERT_TRUE(s.factorize(G, C));
+    ASSERT_TRUE(sp.factorize(Gp, Cp));
+    ASSERT_EQ(s.solve(a, l, u, xl, xu), Status::Optimal) << dense;
+    ASSERT_EQ(sp.solve(ap, l, u, xlp, xup), Status::Optimal) << dense;
+    const Eigen::VectorXd x_back = P.transpose() * sp.x();
+    EXPECT_LE((s.x() - x_back).lpNorm<Eigen::Infinity>(), 1e-9) << dense;
+    EXPECT_NEAR(s.info().objective, sp.info().objective, 1e-9 * std::max(1.0, std::abs(s.info().objective))) << dense;
+    const KKTResiduals r = kkt_residuals(G, a, C, l, u, xl, xu, s.x(), s.active_set());
+    EXPECT_LE(r.stationarity, 1e-9) << dense;
+    EXPECT_LE(r.primal, 1e-9) << dense;
+  }
+}
+
 TEST(Solver, NonConvex) {
   Solver s;
   s.setup(3, 1);
