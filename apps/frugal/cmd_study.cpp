@@ -20,7 +20,7 @@ struct StudyArgs {
   double duration_s = 0;       // when not given: 8 s (2 s with --quick)
   bool duration_given = false;
   std::string robot;
-  int repetitions = 3;
+  int repetitions = 5;
   bool no_progress = false;
   bool no_snapshot = false;
 };
@@ -70,7 +70,7 @@ void add_study_command(CLI::App& app, Action& action) {
       },
       "simulated seconds per run (default 8; 2 with --quick)");
   cmd->add_option("--robot", args->robot, "robot description file (default: the shipped humanoid)");
-  cmd->add_option("--repetitions", args->repetitions, "headline: sequential timing repetitions per configuration (default 3)");
+  cmd->add_option("--repetitions", args->repetitions, "headline: sequential timing repetitions per configuration (default 5)");
   cmd->add_flag("--no-progress", args->no_progress, "no progress output on stderr");
   cmd->add_flag("--no-snapshot", args->no_snapshot, "square: skip the rendered robot snapshot");
   cmd->callback([args, &action] {

@@ -31,7 +31,7 @@ struct StudyOptions {
   double duration_s = 8.0;      // simulated seconds per run (two laps of the square)
   std::string robot;            // robot description; empty: the default humanoid
   bool progress = true;         // progress bar / lines on stderr
-  int timing_repetitions = 3;   // headline: sequential, interleaved re-measurements of each configuration
+  int timing_repetitions = 5;   // headline: sequential, interleaved re-measurements of each configuration
   int max_update_ratio = 40;    // upper end of the r sweeps
   bool render_snapshot = true;  // square: also a robot snapshot with the square (sim::render_png, EGL)
   RunFunction run;              // empty: run_simulation (the CLI never sets it; tests inject fakes)
