@@ -97,8 +97,11 @@ std::string mark(double value, double threshold) { return value < threshold ? "â
 
 void print_summary(const experiment::RunConfig& c, const experiment::RunSummary& s, const std::string& out) {
   using namespace experiment;
-  fmt::print("frugal simulate: {:g} s of the square at f = {:g} Hz, k = {:g}, r = {}, noise I = {:g}{}\n",
-             c.duration_s, s.control_frequency_hz, s.hand_gain, s.update_ratio, s.noise,
+  fmt::print("frugal simulate: {:g} s of the square at f = {:g} Hz, k = {:g}, r = {}{}, noise I = {:g}, {} references{}\n",
+             c.duration_s, s.control_frequency_hz, s.hand_gain, s.update_ratio,
+             c.controller.warm_start ? ", warm start" : "", s.noise,
+             c.controller.reference_sampling == control::ControllerConfig::ReferenceSampling::Held ? "held"
+                                                                                                  : "servo-rate",
              c.push ? fmt::format(", push {:g} N for {:g} s at t = {:g} s", c.push->force_world_N.norm(),
                                   c.push->duration_s, c.push->start_s)
                     : "");
