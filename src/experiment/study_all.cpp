@@ -127,7 +127,7 @@ json run_square_study(const StudyOptions& o, const json& cheapest_config) {
   yz.title = "left hand in the y–z plane";
   yz.xlabel = "y [m] (world)";
   yz.ylabel = "z [m] (world)";
-  yz.key = "outside bottom center horizontal";
+  yz.key = "inside center center";  // the square's empty middle: an outside key hid the x label
   yz.commands = {"set size ratio -1", "set format x '%.2f'", "set format y '%.2f'"};
   yz.series.push_back({"desired square", "reference.dat", "2:3", "lines", "lw 5 lc rgb '#66bb66'"});
   yz.series.push_back({"reference (200 Hz, k = 18000, r = 1)", "reference.dat", "4:5", "lines", "lw 2 lc rgb '#1f77b4'"});
@@ -137,7 +137,8 @@ json run_square_study(const StudyOptions& o, const json& cheapest_config) {
   ex.xlabel = "time t [s]";
   ex.ylabel = "hand position error e_x [m]";
   ex.logy = true;
-  ex.key = "outside bottom center horizontal";
+  ex.key = "inside top right";
+  ex.commands = {"set yrange [*:1e-1]"};  // room above the 1e-3 threshold for the key
   ex.series.push_back({"reference", "reference.dat", "1:6", "lines", "lw 2 lc rgb '#1f77b4'"});
   if (jobs.size() > 1) ex.series.push_back({cheap_label, "cheapest.dat", "1:6", "lines", "lw 2 lc rgb '#d62728'"});
   ex.thresholds.push_back({kHandPositionThreshold_m, "Table I: 10^{-3} m"});

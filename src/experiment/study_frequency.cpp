@@ -253,7 +253,9 @@ json run_frequency_study(const StudyOptions& o) {
     p.xlabel = "control frequency f [Hz]";
     p.ylabel = ylabel;
     p.logy = true;
-    p.key = "top right";
+    // Errors fall with f and sit under their threshold line; the effort rises with f, and an opaque
+    // key at the top right would hide the standard point.
+    p.key = threshold > 0 ? "top right" : "bottom right";
     p.series.push_back({"Table III gain, r* by the 5 % rule", "frequency.dat",
                         fmt::format("{}:{}", col(fig_t, "f_hz"), col(fig_t, table_col)), "linespoints", "lw 2 pt 7"});
     p.series.push_back({"searched gain, r*", "frequency.dat",
