@@ -508,8 +508,10 @@ void Solver::solve_on_active_set(const Eigen::VectorXd& a) {
 
 void Solver::mark_targets(Start start, const std::vector<ActiveConstraint>* warm) {
   // Equalities and fixed variables are always wanted; all-zero rows never.
-  for (int i = 0; i < m_; ++i) target_[i] = (row_norm_[i] > 0 && l_[i] == u_[i]) ? kEq : 0;
-  for (int j = 0; j < n_; ++j) target_[m_ + j] = xl_[j] == xu_[j] ? kEq : 0;
+  // (Branch-free, so that the loops vectorize.)
+  for (int i = 0; i < m_; ++i)
+    target_[i] = static_cast<signed char>(kEq * ((row_norm_[i] > 0) & (l_[i] == u_[i])));
+  for (int j = 0; j < n_; ++j) target_[m_ + j] = static_cast<signed char>(kEq * (xl_[j] == xu_[j]));
   auto want = [&](int id, int sign) {
     if (target_[id] == kEq) return;
     if (id < m_ && row_norm_[id] == 0) return;
@@ -542,12 +544,21 @@ bool Solver::warm_phase(const Eigen::VectorXd& a) {
     }
   }
   // The constraints to add, equalities first (they are never dropped).
-  int count = 0;
-  for (int pass = 0; pass < 2; ++pass)
-    for (int id = 0; id < m_ + n_; ++id) {
-      const signed char t = target_[id];
-      if (t != 0 && active_pos_[id] < 0 && (pass == 0) == (t == kEq)) cand_[count++] = id;
-    }
+  // One pass: equalities from the front of cand_, the others from its back, then moved behind.
+  int count = 0, others = 0;
+  const int total = m_ + n_;
+  for (int id = 0; id < total; ++id) {
+    const signed char t = target_[id];
+    if (t == 0 || active_pos_[id] >= 0) continue;
+    if (t == kEq) cand_[count++] = id;
+    else cand_[total - 1 - others++] = id;
+  }
+  // The others sit in cand_[total − others, total) in descending id order: reverse, then move them
+  // down behind the equalities (the ranges may overlap; std::copy allows a destination before them).
+  const auto first_other = cand_.begin() + (total - others);
+  std::reverse(first_other, cand_.end());
+  if (count != total - others) std::copy(first_other, cand_.end(), cand_.begin() + count);
+  count += others;
   int next = 0;
   if (q_ == 0 && count > 1) {
     // From L⁻ᵀ: all at once with blocked Householder (GEMM speed) instead of one rank-1 at a time.
@@ -590,8 +601,8 @@ bool Solver::warm_phase(const Eigen::VectorXd& a) {
 
 Status Solver::dual_loop() {
   const double tol = settings_.feasibility_tol;
-  for (int id = 0; id < m_ + n_; ++id)
-    elig_[id] = active_pos_[id] < 0 && target_[id] != kIgnored ? pick_scale_[id] : 0.0;
+  for (int id = 0; id < m_ + n_; ++id)  // branch-free, so that it vectorizes
+    elig_[id] = pick_scale_[id] * static_cast<double>((active_pos_[id] < 0) & (target_[id] != kIgnored));
   for (;;) {
     // Step 1: among the violated constraints (beyond tol·‖row‖), the farthest in the diag(G) metric:
     // score = eligible scale · (violation − tolerance)⁺, vectorized (elig_ is 0 for active or
@@ -602,11 +613,12 @@ Status Solver::dual_loop() {
         ((l_ - Cx_).array().max(Cx_.array() - u_.array()) - tol * row_norm_.array()).max(0.0);
     score_.tail(n_).array() =
         elig_.tail(n_).array() * ((xl_ - x_).array().max(x_.array() - xu_.array()) - tol).max(0.0);
-    Eigen::Index best_at = 0;
-    const double best = score_.maxCoeff(&best_at);
+    // The maximum by a vectorized reduction, then its first position (maxCoeff(&index) is scalar).
+    const double best = score_.maxCoeff();
     int p = -1, psign = 0;
     if (best > 0) {
-      p = static_cast<int>(best_at);
+      p = 0;
+      while (score_[p] != best) ++p;
       psign = p < m_ ? (l_[p] - Cx_[p] > Cx_[p] - u_[p] ? 1 : -1) : (xl_[p - m_] - x_[p - m_] > x_[p - m_] - xu_[p - m_] ? 1 : -1);
     }
     if (p < 0) return Status::Optimal;
@@ -779,12 +791,13 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
   // Objective and KKT residuals of the returned (x, active set), with the user's G (no ε).
   // An Optimal run ends right after the dual loop computed Cx for the final x.
   if (st != Status::Optimal) Cx_.noalias() = Ct_.transpose() * x_;
-  // Gx as L(Lᵀx) − εx: the factor is triangular (and diagonal past dense_), half the flops and
-  // memory of G; it equals the user's G to rounding.
+  // Gx as L(Lᵀx) − εx: the factor is diagonal past dense_, so this reads the dense block only
+  // (no copy of G is kept); it equals the user's G to rounding.
   {
     const int k = dense_, rest = n_ - dense_;
     if (k > 0) {
-      const auto Lk = L_.topLeftCorner(k, k).triangularView<Eigen::Lower>();
+      // L's strict upper triangle is zero, so plain products (Eigen's fast GEMV) are exact here.
+      const auto Lk = L_.topLeftCorner(k, k);
       tmp_.head(k).noalias() = Lk.transpose() * x_.head(k);
       Gx_.head(k).noalias() = Lk * tmp_.head(k);
     }
