@@ -10,14 +10,18 @@
 // Adding a constraint reflects d₂ onto its first axis (one Householder reflection applied to the
 // columns of J₂: it does the work of the n−q−1 Givens rotations of the original paper with 2/3 of the
 // flops and as a BLAS-2 rank-1 update); dropping one restores R's triangular form with Givens
-// rotations applied to R's rows and J's columns. Both are O(n²).
+// rotations applied to R's rows and J's columns. Both are O(n²). R⁻¹ is kept explicitly next to R
+// (a new column costs O(q) from the r at hand; a drop applies the same rotations to R⁻¹'s columns
+// and deletes one row, O(q²)), so every solve with R or Rᵀ is a product without a sequential chain.
 //
 // Warm start. The state (J, R, active set) survives a solve. A warm solve first turns the stored
 // active set into the requested one (drops and adds, O(n²) each, nothing when they agree), then
 // solves the equality-constrained QP on that set in closed form (y₁ = R⁻ᵀb, y₂ = −J₂ᵀa, x = Jy,
 // u = R⁻¹(y₁ + J₁ᵀa)), drops the inequalities whose multiplier came out negative until the pair
 // (x, A) is dual feasible — the invariant of the dual method — and continues with the normal
-// iterations. A cold solve starts from the unconstrained minimum with the equalities added.
+// iterations. A warm list that names exactly the stored set (a controller passing back
+// active_set() under frozen matrices) skips the target marking and the change pass. A cold solve
+// starts from the unconstrained minimum with the equalities added.
 
 // GCC 12 reports false -Wmaybe-uninitialized positives inside Eigen's AVX-512 packet code.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -70,19 +74,6 @@ void lower_inverse(const Eigen::Ref<const Eigen::MatrixXd>& L, Eigen::Ref<Eigen:
   T.noalias() = L.bottomLeftCorner(b, a) * X.topLeftCorner(a, a).triangularView<Eigen::Lower>();
   T = -T;  // negating inside the next product would make Eigen evaluate it into a heap temporary
   X.bottomLeftCorner(b, a).noalias() = X.bottomRightCorner(b, b).triangularView<Eigen::Lower>() * T;
-}
-
-// Solves R x = b in place for the leading q×q block of an upper-triangular, column-major R:
-// column-oriented back substitution with the reciprocals of the diagonal taken first, so the
-// sequential chain has multiplications instead of divisions (≈1.6× Eigen's trsv at q = 40).
-void upper_solve(const Eigen::MatrixXd& R, int q, double* __restrict b, double* __restrict recip) {
-  for (int j = 0; j < q; ++j) recip[j] = 1.0 / R(j, j);
-  for (int j = q - 1; j >= 0; --j) {
-    const double xj = b[j] * recip[j];
-    b[j] = xj;
-    const double* __restrict col = R.col(j).data();
-    for (int i = 0; i < j; ++i) b[i] -= xj * col[i];
-  }
 }
 
 // Validation of a problem vector without a branch per element in the common case.
@@ -151,6 +142,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   g_diag_.setZero(n);
   Ct_.setZero(n, m);
   L_.setZero(n, n);
+  Gk_.setZero(n, n);
   J0_.setZero(n, n);
   row_norm_.setZero(m);
   pick_scale_.setZero(m + n);
@@ -165,12 +157,14 @@ void Solver::setup(int n, int m, const Settings& settings) {
   xk_.setZero(n);
   J_.setZero(n, n);
   R_.setZero(n, n);
+  Ri_.setZero(n, n);
   mult_.setZero(n);
   act_id_.assign(n, -1);
   act_sign_.assign(n, 0);
   act_eq_.assign(n, 0);
   active_pos_.assign(n + m, -1);
   target_.assign(n + m, 0);
+  ignored_marks_ = false;
   d_.setZero(n);
   z_.setZero(n);
   r_.setZero(n);
@@ -225,6 +219,10 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
     J0_(j, j) = 1.0 / L_(j, j);
   }
   if (k > 0) {
+    // The dense block as factorized (its lower triangle, mirrored), for Gx in the KKT check.
+    auto Gk = Gk_.topLeftCorner(k, k);
+    Gk.triangularView<Eigen::Lower>() = G.topLeftCorner(k, k);
+    Gk.triangularView<Eigen::StrictlyUpper>() = G.topLeftCorner(k, k).transpose();
     auto Lk = L_.topLeftCorner(k, k);
     Lk.triangularView<Eigen::Lower>() = G.topLeftCorner(k, k);
     if (eps_factorized_ > 0) Lk.diagonal().array() += eps_factorized_;
@@ -330,9 +328,21 @@ void Solver::reset_state() {
   state_valid_ = true;
 }
 
+// Column q of R⁻¹ for a new last column [d₁; α] of R: [−R⁻¹d₁/α; 1/α]. With r_valid, r_ already
+// holds R⁻¹d₁ (the dual step computed it). Row q of the earlier columns and the rest of column q are
+// cleared, so that the leading block is exactly upper triangular whatever was stored there before.
+void Solver::extend_inverse(int q, bool r_valid) {
+  if (!r_valid) r_.head(q).noalias() = Ri_.topLeftCorner(q, q) * R_.col(q).head(q);
+  const double inv = 1.0 / R_(q, q);
+  Ri_.col(q).head(q) = -inv * r_.head(q);
+  Ri_(q, q) = inv;
+  Ri_.col(q).tail(n_ - q - 1).setZero();
+  Ri_.row(q).head(q).setZero();
+}
+
 // d_ must hold Jᵀn for this constraint. Returns false (and changes nothing) when n depends
-// linearly on the active normals.
-bool Solver::add_constraint(int id, int sign, bool eq, double multiplier, bool z_valid) {
+// linearly on the active normals. With step_valid, z_ = J₂d₂ and r_ = R⁻¹d₁ are at hand.
+bool Solver::add_constraint(int id, int sign, bool eq, double multiplier, bool step_valid) {
   const int q = q_, nq = n_ - q;
   if (nq <= 0) return false;
   auto d2 = d_.tail(nq);
@@ -347,12 +357,13 @@ bool Solver::add_constraint(int id, int sign, bool eq, double multiplier, bool z
     v = d2;
     v[0] -= alpha;
     auto J2 = J_.rightCols(nq);
-    if (z_valid) w_ = z_ - alpha * J_.col(q);  // J₂v = J₂d₂ − αJ₂e₁, with z = J₂d₂ at hand
+    if (step_valid) w_ = z_ - alpha * J_.col(q);  // J₂v = J₂d₂ − αJ₂e₁, with z = J₂d₂ at hand
     else w_.noalias() = J2 * v;
     J2.noalias() -= (beta * w_) * v.transpose();
   }
   R_.col(q).head(q) = d_.head(q);
   R_(q, q) = alpha;
+  extend_inverse(q, step_valid);
   act_id_[q] = id;
   act_sign_[q] = static_cast<signed char>(sign);
   act_eq_[q] = eq ? 1 : 0;
@@ -402,7 +413,23 @@ void Solver::drop_constraint(int k, bool rotate_d) {
       j0[i] = c * v0 + s * v1;
       j1[i] = -s * v0 + c * v1;
     }
+    // The same rotation on R⁻¹'s column pair: (GR)⁻¹ = R⁻¹Gᵀ. Rows past j+1 are zero in both.
+    double* __restrict t0 = Ri_.col(j).data();
+    double* __restrict t1 = Ri_.col(j + 1).data();
+    for (int i = 0; i <= j + 1; ++i) {
+      const double v0 = t0[i], v1 = t1[i];
+      t0[i] = c * v0 + s * v1;
+      t1[i] = -s * v0 + c * v1;
+    }
   }
+  // R⁻¹(rotations)ᵀ is the inverse of the rotated q columns; the inverse of the q−1 kept ones is
+  // that matrix without row k (the dropped column's row) and without its last column.
+  for (int col = k; col < q; ++col) {
+    double* __restrict t = Ri_.col(col).data();
+    for (int i = k; i + 1 < q; ++i) t[i] = t[i + 1];
+    t[q - 1] = 0.0;
+  }
+  Ri_.col(q - 1).head(q).setZero();
   R_.col(q - 1).head(q).setZero();
   --q_;
   ++changes_since_reset_;
@@ -473,6 +500,7 @@ int Solver::add_block(int k) {
     ++p;
   }
   if (p == 0) return 0;
+  for (int c = 0; c < p; ++c) extend_inverse(c, false);
   // T (upper triangular) of Q = H₀H₁…H_{p−1} = I − V T Vᵀ, forward accumulation as in LAPACK's dlarft.
   for (int i = 0; i < p; ++i) {
     T_(i, i) = betas_[i];
@@ -497,16 +525,25 @@ void Solver::solve_on_active_set(const Eigen::VectorXd& a) {
   const int q = q_, nq = n_ - q;
   for (int k = 0; k < q; ++k) bA_[k] = rhs(act_id_[k], act_sign_[k], act_eq_[k] != 0);
   w_.noalias() = J_.transpose() * a;
-  auto R = R_.topLeftCorner(q, q).triangularView<Eigen::Upper>();
-  y_.head(q) = bA_.head(q);
-  R.transpose().solveInPlace(y_.head(q));
+  // Products with the maintained R⁻¹ instead of substitutions (whose sequential chains cost more).
+  // In proximal mode, whose outer loop needs x to settle to proximal_tol, y₁ (hence x) gets one step
+  // of iterative refinement against R, which restores the accuracy of a substitution. R's strict
+  // lower triangle is exactly zero (see drop_constraint), so plain products apply.
+  const auto Ri = Ri_.topLeftCorner(q, q);
+  y_.head(q).noalias() = Ri.transpose() * bA_.head(q);
+  if (eps_factorized_ > 0) {
+    rowbuf_.head(q) = bA_.head(q);
+    rowbuf_.head(q).noalias() -= R_.topLeftCorner(q, q).transpose() * y_.head(q);
+    y_.head(q).noalias() += Ri.transpose() * rowbuf_.head(q);
+  }
   y_.tail(nq) = -w_.tail(nq);
   x_.noalias() = J_ * y_;
-  mult_.head(q) = y_.head(q) + w_.head(q);
-  upper_solve(R_, q, mult_.data(), rowbuf_.data());
+  tmp_.head(q) = y_.head(q) + w_.head(q);
+  mult_.head(q).noalias() = Ri * tmp_.head(q);
 }
 
 void Solver::mark_targets(Start start, const std::vector<ActiveConstraint>* warm) {
+  ignored_marks_ = false;
   // Equalities and fixed variables are always wanted; all-zero rows never.
   // (Branch-free, so that the loops vectorize.)
   for (int i = 0; i < m_; ++i)
@@ -532,7 +569,38 @@ void Solver::mark_targets(Start start, const std::vector<ActiveConstraint>* warm
   }
 }
 
-bool Solver::warm_phase(const Eigen::VectorXd& a) {
+bool Solver::warm_list_is_state(const std::vector<ActiveConstraint>& warm) const {
+  if (!state_valid_ || ignored_marks_ || changes_since_reset_ > 20 * n_ || static_cast<int>(warm.size()) != q_)
+    return false;
+  using Side = ActiveConstraint::Side;
+  int eq_active = 0;
+  for (int k = 0; k < q_; ++k) {
+    const ActiveConstraint& c = warm[k];
+    const int id = act_id_[k];
+    const bool row = id < m_;
+    if ((c.kind == ActiveConstraint::Kind::Row) != row || c.index != (row ? id : id - m_)) return false;
+    const double lo = row ? l_[id] : xl_[id - m_], hi = row ? u_[id] : xu_[id - m_];
+    if (act_eq_[k]) {
+      if (c.side != Side::Equal || lo != hi) return false;
+      ++eq_active;
+    } else {
+      const bool lower = act_sign_[k] > 0;
+      if (c.side != (lower ? Side::Lower : Side::Upper) || lo == hi || !std::isfinite(lower ? lo : hi)) return false;
+    }
+  }
+  // No equality or fixed variable may have appeared elsewhere (branch-free counts).
+  int eq_total = 0;
+  for (int i = 0; i < m_; ++i) eq_total += (row_norm_[i] > 0) & (l_[i] == u_[i]);
+  for (int j = 0; j < n_; ++j) eq_total += xl_[j] == xu_[j];
+  return eq_total == eq_active;
+}
+
+bool Solver::warm_phase(const Eigen::VectorXd& a, bool change_set) {
+  if (change_set && !change_active_set()) return false;
+  return restore_dual_feasibility(a);
+}
+
+bool Solver::change_active_set() {
   // Keep what matches the target, drop the rest (from the end: cheapest), add what is missing.
   for (int k = q_ - 1; k >= 0; --k) {
     const int id = act_id_[k];
@@ -575,7 +643,11 @@ bool Solver::warm_phase(const Eigen::VectorXd& a) {
     // A dependent one is skipped; the dual loop revisits it if it turns out violated.
     if (add_constraint(id, sign, t == kEq, 0.0, false)) ++iterations_;
   }
-  // Dual feasibility: drop the inequality with the most negative multiplier until none is left.
+  return true;
+}
+
+bool Solver::restore_dual_feasibility(const Eigen::VectorXd& a) {
+  // Drop the inequality with the most negative multiplier until none is left.
   for (;;) {
     solve_on_active_set(a);
     int worst = -1;
@@ -639,8 +711,7 @@ Status Solver::dual_loop() {
         ztn = normal_dot(p, psign, z_);
         dependent = !(ztn > 0);
       }
-      r_.head(q) = d_.head(q);
-      upper_solve(R_, q, r_.data(), rowbuf_.data());
+      r_.head(q).noalias() = Ri_.topLeftCorner(q, q) * d_.head(q);
       double t1 = kInf;
       int k = -1;
       for (int j = 0; j < q; ++j) {
@@ -657,6 +728,7 @@ Status Solver::dual_loop() {
         const double terms = std::max({1.0, std::abs(bp), (p < m_ ? row_norm_[p] : 1.0) * x_.lpNorm<Eigen::Infinity>()});
         if (std::abs(sp) <= settings_.dependent_residual_tol * terms) {
           target_[p] = kIgnored;
+          ignored_marks_ = true;
           elig_[p] = 0.0;
           break;
         }
@@ -688,11 +760,15 @@ Status Solver::dual_loop() {
 }
 
 Status Solver::run(const Eigen::VectorXd& a, Start start, const std::vector<ActiveConstraint>* warm) {
-  // The targets are read from the stored active set (FromState) before any reset.
-  mark_targets(start, warm);
-  // Drift guard: J is rebuilt from L⁻ᵀ after many rank-one changes.
-  if (!state_valid_ || start == Start::Cold || changes_since_reset_ > 20 * n_) reset_state();
-  if (!warm_phase(a)) {
+  // A warm list that names exactly the stored state needs no targets and no changes.
+  const bool same = start == Start::FromList && warm_list_is_state(*warm);
+  if (!same) {
+    // The targets are read from the stored active set (FromState) before any reset.
+    mark_targets(start, warm);
+    // Drift guard: J is rebuilt from L⁻ᵀ after many rank-one changes.
+    if (!state_valid_ || start == Start::Cold || changes_since_reset_ > 20 * n_) reset_state();
+  }
+  if (!warm_phase(a, !same)) {
     solve_on_active_set(a);
     for (int k = 0; k < q_; ++k)
       if (!act_eq_[k]) mult_[k] = std::max(mult_[k], 0.0);
@@ -791,18 +867,11 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
   // Objective and KKT residuals of the returned (x, active set), with the user's G (no ε).
   // An Optimal run ends right after the dual loop computed Cx for the final x.
   if (st != Status::Optimal) Cx_.noalias() = Ct_.transpose() * x_;
-  // Gx as L(Lᵀx) − εx: the factor is diagonal past dense_, so this reads the dense block only
-  // (no copy of G is kept); it equals the user's G to rounding.
+  // Gx with the user's G (no ε): one product with the dense block, the diagonal past it.
   {
     const int k = dense_, rest = n_ - dense_;
-    if (k > 0) {
-      // L's strict upper triangle is zero, so plain products (Eigen's fast GEMV) are exact here.
-      const auto Lk = L_.topLeftCorner(k, k);
-      tmp_.head(k).noalias() = Lk.transpose() * x_.head(k);
-      Gx_.head(k).noalias() = Lk * tmp_.head(k);
-    }
-    if (rest > 0) Gx_.tail(rest) = L_.diagonal().tail(rest).cwiseAbs2().cwiseProduct(x_.tail(rest));
-    if (eps_factorized_ > 0) Gx_ -= eps_factorized_ * x_;
+    if (k > 0) Gx_.head(k).noalias() = Gk_.topLeftCorner(k, k) * x_.head(k);
+    if (rest > 0) Gx_.tail(rest) = g_diag_.tail(rest).cwiseProduct(x_.tail(rest));
   }
   info_.objective = x_.dot(0.5 * Gx_ + a);
   tmp_ = Gx_ + a;

@@ -29,7 +29,7 @@
 // Method (see solver.cpp): G = LLᵀ, J = L⁻ᵀQ, JᵀN_A = [R; 0] for the active normals N_A. Adding a
 // constraint applies one Householder reflection to J's trailing columns (equivalent to the n−q−1
 // Givens rotations of Goldfarb–Idnani, fewer flops); dropping one restores R with Givens rotations.
-// Simple bounds use Jᵀe_j = row j of J (O(n)). From an empty active set, the equalities (and a
+// R⁻¹ is updated alongside R, so that solves with R are products. Simple bounds use Jᵀe_j = row j of J (O(n)). From an empty active set, the equalities (and a
 // warm set) are added in one blocked (compact-WY) step. The state J, R, active set survives a
 // solve: a warm start from (nearly) the previous active set under the same factorization costs a
 // few O(n²) products. A constraint counts as violated when its violation exceeds
@@ -152,11 +152,18 @@ class Solver {
   Status run(const Eigen::VectorXd& a, Start start, const std::vector<ActiveConstraint>* warm);
   void reset_state();                                 // J = L⁻ᵀ, empty active set
   void mark_targets(Start start, const std::vector<ActiveConstraint>* warm);
-  bool warm_phase(const Eigen::VectorXd& a);          // false when the iteration cap was hit
+  // True when warm names exactly the stored active set (in its order), which is still valid for the
+  // current bounds: the common case of a controller passing back active_set() with frozen matrices.
+  // Marking targets and the keep/drop/add pass would then change nothing and are skipped.
+  bool warm_list_is_state(const std::vector<ActiveConstraint>& warm) const;
+  bool warm_phase(const Eigen::VectorXd& a, bool change_set);  // false when the iteration cap was hit
+  bool change_active_set();                           // drops and adds towards target_
+  bool restore_dual_feasibility(const Eigen::VectorXd& a);  // solves on the set, drops negative multipliers
   void solve_on_active_set(const Eigen::VectorXd& a); // x, u of the equality-constrained QP on the active set
   Status dual_loop();                                 // Goldfarb–Idnani iterations
   void compute_d(int id, int sign);                   // d = Jᵀ n
-  bool add_constraint(int id, int sign, bool eq, double multiplier, bool z_valid);  // false when dependent
+  bool add_constraint(int id, int sign, bool eq, double multiplier, bool step_valid);  // false when dependent
+  void extend_inverse(int q, bool r_valid);           // column q of R⁻¹ after R gained column q
   void drop_constraint(int k, bool rotate_d);
   int add_block(int k);                               // adds cand_[0..k) to an empty active set
   void j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const;
@@ -181,6 +188,7 @@ class Solver {
   Eigen::VectorXd g_diag_;   // n, diagonal of the user's G (without any proximal ε)
   Eigen::MatrixXd Ct_;       // n×m, Cᵀ: column i is row i of C, contiguous
   Eigen::MatrixXd L_;        // n×n, Cholesky factor of G (+εI) in its lower triangle
+  Eigen::MatrixXd Gk_;       // n×n, G's leading dense_ × dense_ block (symmetric, without ε), for Gx
   Eigen::MatrixXd J0_;       // n×n, L⁻ᵀ (upper triangular)
   int dense_ = 0;            // G's trailing n − dense_ variables are decoupled (diagonal rows): L, J0 diagonal there
   double eps_factorized_ = 0;  // the proximal ε added to G's diagonal by the last factorization
@@ -192,11 +200,15 @@ class Solver {
   // Goldfarb–Idnani state: J = L⁻ᵀQ, JᵀN_A = [R; 0]; it survives a solve so that the next warm
   // start from (nearly) the same active set costs a few O(n²) operations.
   Eigen::MatrixXd J_, R_;
+  Eigen::MatrixXd Ri_;       // R⁻¹ in the leading q×q block (upper triangular, exact zeros below): kept
+                             // up to date by every add and drop (O(q) and O(q²)), so that the solves
+                             // with R and Rᵀ are matrix–vector products
   Eigen::VectorXd mult_;     // q multipliers of the active set (≥ 0 for inequalities)
   std::vector<int> act_id_;
   std::vector<signed char> act_sign_, act_eq_;
   std::vector<int> active_pos_;      // m+n, position in the active set or -1
-  std::vector<signed char> target_;  // m+n, the warm target side (0 none, ±1, 2 equality)
+  std::vector<signed char> target_;  // m+n, the warm target side (0 none, ±1, 2 equality, 3 ignored)
+  bool ignored_marks_ = false;       // target_ holds marks of redundant constraints from the last run
   int q_ = 0;
   bool state_valid_ = false;         // J_, R_ match the current factorization
   int changes_since_reset_ = 0;      // rounding drift guard: rebuild J from L⁻ᵀ now and then

@@ -4,6 +4,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -199,6 +200,53 @@ TEST(Solver, FrozenFactorizationIsExactForFrozenMatrices) {
     EXPECT_NEAR(frozen.info().objective, fresh.info().objective, 1e-9 * std::max(1.0, std::abs(fresh.info().objective)));
     EXPECT_LE(frozen.info().kkt.stationarity, 1e-7 * std::max(1.0, q.a.lpNorm<Eigen::Infinity>()));
     EXPECT_LE(frozen.info().kkt.primal, 1e-8);
+  }
+}
+
+// A warm list naming exactly the stored active set takes a shortcut (no target marking, no
+// changes); it must still follow bounds that changed meaning: a new equality, a new fixed
+// variable, an active bound that became infinite. Each case against a cold solve.
+TEST(Solver, WarmListOfTheStoredSetFollowsNewBounds) {
+  std::mt19937 rng(11);
+  const KnownQP k = controller_like(rng);
+  for (int variant = 0; variant < 3; ++variant) {
+    Solver warm, cold;
+    warm.setup(k.p.n(), k.p.m());
+    cold.setup(k.p.n(), k.p.m());
+    ASSERT_TRUE(warm.factorize(k.p.G, k.p.C));
+    ASSERT_TRUE(cold.factorize(k.p.G, k.p.C));
+    ASSERT_EQ(warm.solve(k.p.a, k.p.l, k.p.u, k.p.xl, k.p.xu), Status::Optimal);
+    const std::vector<ActiveConstraint> list = warm.active_set();
+    Problem q = k.p;
+    const Eigen::VectorXd Cx = k.p.C * warm.x();
+    bool changed = false;
+    if (variant == 0) {  // an inactive inequality row becomes an equality slightly off the current value
+      for (int i = 0; i < q.m() && !changed; ++i) {
+        const bool active = std::any_of(list.begin(), list.end(), [&](const ActiveConstraint& c) {
+          return c.kind == ActiveConstraint::Kind::Row && c.index == i;
+        });
+        if (!active && q.l[i] < q.u[i] && std::isfinite(q.l[i]) && std::isfinite(q.u[i]))
+          q.l[i] = q.u[i] = Cx[i] + 1e-3, changed = true;
+      }
+    } else if (variant == 1) {  // a free variable gets fixed
+      for (int j = 0; j < q.n() && !changed; ++j)
+        if (q.xl[j] < q.xu[j] && std::isfinite(q.xl[j]) && std::isfinite(q.xu[j]) && q.xl[j] < warm.x()[j] &&
+            warm.x()[j] < q.xu[j])
+          q.xl[j] = q.xu[j] = warm.x()[j] + 1e-3, changed = true;
+    } else {  // the bound of an active inequality row goes to infinity
+      for (const ActiveConstraint& c : list)
+        if (c.kind == ActiveConstraint::Kind::Row && c.side != ActiveConstraint::Side::Equal) {
+          (c.side == ActiveConstraint::Side::Lower ? q.l[c.index] : q.u[c.index]) =
+              c.side == ActiveConstraint::Side::Lower ? -kInf : kInf;
+          changed = true;
+          break;
+        }
+    }
+    ASSERT_TRUE(changed) << variant;
+    ASSERT_EQ(warm.solve(q.a, q.l, q.u, q.xl, q.xu, &list), Status::Optimal) << variant;
+    ASSERT_EQ(cold.solve(q.a, q.l, q.u, q.xl, q.xu), Status::Optimal) << variant;
+    EXPECT_LE(rel_diff(warm.x(), cold.x()), 1e-8) << variant;
+    EXPECT_LE(warm.info().kkt.primal, 1e-8) << variant;
   }
 }
 
