@@ -226,10 +226,9 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
     auto Lk = L_.topLeftCorner(k, k);
     Lk.triangularView<Eigen::Lower>() = G.topLeftCorner(k, k);
     if (eps_factorized_ > 0) Lk.diagonal().array() += eps_factorized_;
-    // In place on preallocated storage: no allocation after setup.
-    Eigen::Ref<Eigen::MatrixXd> Lref(Lk);
-    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(Lref);
-    if (llt.info() != Eigen::Success) return false;
+    // In place on preallocated storage: no allocation after setup. Eigen's unblocked kernel is
+    // faster than its blocked one at these sizes (2.8 against 4.1 µs at 48).
+    if (Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(Lk) != -1) return false;
     // J0 = L⁻ᵀ on the leading block (Bb_ and T_ are scratch here).
     auto X = Bb_.topLeftCorner(k, k);
     lower_inverse(Lk, X, T_);
@@ -340,30 +339,48 @@ void Solver::extend_inverse(int q, bool r_valid) {
   Ri_.row(q).head(q).setZero();
 }
 
+// The Householder reflection H = I − βvvᵀ with H d₂ = α e₁: v (in tmp_) = d₂ − αe₁ and
+// α = −sign(d₂[0])‖d₂‖; with nq = 1 there is nothing to reflect (β = 0, α = d₂[0]).
+void Solver::reflector(int nq, double d2n, double& alpha, double& beta) {
+  const auto d2 = d_.tail(nq);
+  if (nq == 1) {
+    alpha = d2[0];
+    beta = 0.0;
+    return;
+  }
+  alpha = d2[0] >= 0 ? -d2n : d2n;
+  beta = 1.0 / (d2n * (d2n + std::abs(d2[0])));
+  auto v = tmp_.head(nq);
+  v = d2;
+  v[0] -= alpha;
+}
+
 // d_ must hold Jᵀn for this constraint. Returns false (and changes nothing) when n depends
-// linearly on the active normals. With step_valid, z_ = J₂d₂ and r_ = R⁻¹d₁ are at hand.
-bool Solver::add_constraint(int id, int sign, bool eq, double multiplier, bool step_valid) {
+// linearly on the active normals.
+bool Solver::add_constraint(int id, int sign, bool eq, double multiplier) {
   const int q = q_, nq = n_ - q;
   if (nq <= 0) return false;
-  auto d2 = d_.tail(nq);
-  const double d2n = d2.norm();
+  const double d2n = d_.tail(nq).norm();
   if (!(d2n > settings_.dependency_tol * std::max(1.0, d_.norm()))) return false;
-  double alpha = d2[0];
-  if (nq > 1) {
-    // Householder H = I − β v vᵀ with H d₂ = α e₁, v = d₂ − α e₁, α = −sign(d₂[0])‖d₂‖.
-    alpha = d2[0] >= 0 ? -d2n : d2n;
-    const double beta = 1.0 / (d2n * (d2n + std::abs(d2[0])));
-    auto v = tmp_.head(nq);
-    v = d2;
-    v[0] -= alpha;
+  double alpha, beta;
+  reflector(nq, d2n, alpha, beta);
+  if (beta != 0.0) {
     auto J2 = J_.rightCols(nq);
-    if (step_valid) w_ = z_ - alpha * J_.col(q);  // J₂v = J₂d₂ − αJ₂e₁, with z = J₂d₂ at hand
-    else w_.noalias() = J2 * v;
+    const auto v = tmp_.head(nq);
+    w_.noalias() = J2 * v;
     J2.noalias() -= (beta * w_) * v.transpose();
   }
+  record_added(id, sign, eq, multiplier, alpha, false);
+  return true;
+}
+
+// Bookkeeping of an add whose reflection has been applied to J: R's new column [d₁; α], R⁻¹'s
+// (r_valid: r_ holds R⁻¹d₁), the active-set arrays.
+void Solver::record_added(int id, int sign, bool eq, double multiplier, double alpha, bool r_valid) {
+  const int q = q_;
   R_.col(q).head(q) = d_.head(q);
   R_(q, q) = alpha;
-  extend_inverse(q, step_valid);
+  extend_inverse(q, r_valid);
   act_id_[q] = id;
   act_sign_[q] = static_cast<signed char>(sign);
   act_eq_[q] = eq ? 1 : 0;
@@ -372,7 +389,38 @@ bool Solver::add_constraint(int id, int sign, bool eq, double multiplier, bool s
   elig_[id] = 0.0;
   ++q_;
   ++changes_since_reset_;
-  return true;
+}
+
+// A full dual step that ends with the new constraint added, in one pass over J₂ = J[:, q:] by
+// blocks of rows: the primal direction z = J₂d₂, x += t·z, and the reflection
+// J₂ −= β(z − αJ₂e₁)vᵀ (J₂v = z − αJ₂e₁), which needs only the rows of z in the same block. J₂ is
+// read once instead of three times (two products and the rank-1 update).
+void Solver::step_and_reflect(int q, double t, double alpha, double beta) {
+  const int nq = n_ - q;
+  const auto d2 = d_.tail(nq);
+  const auto v = tmp_.head(nq);
+  // 24 rows (three AVX-512 registers) per block: enough independent sums to hide the FMA latency
+  // of the z accumulation, few enough to stay in registers.
+  constexpr int kB = 24;
+  using Block = Eigen::Matrix<double, kB, 1>;
+  int i0 = 0;
+  for (; i0 + kB <= n_; i0 += kB) {
+    Block zb = Block::Zero();
+    for (int j = 0; j < nq; ++j) zb += d2[j] * J_.col(q + j).segment<kB>(i0);
+    x_.segment<kB>(i0) += t * zb;
+    if (beta == 0.0) continue;
+    const Block wb = beta * (zb - alpha * J_.col(q).segment<kB>(i0));
+    for (int j = 0; j < nq; ++j) J_.col(q + j).segment<kB>(i0) -= v[j] * wb;
+  }
+  const int h = n_ - i0;  // the rows left over
+  if (h == 0) return;
+  auto zr = w_.head(h);
+  zr.noalias() = J_.block(i0, q, h, nq) * d2;
+  x_.segment(i0, h) += t * zr;
+  if (beta == 0.0) return;
+  auto wr = rowbuf_.head(h);
+  wr = beta * (zr - alpha * J_.col(q).segment(i0, h));
+  J_.block(i0, q, h, nq).noalias() -= wr * v.transpose();
 }
 
 // With rotate_d, the rotations are applied to d_ too, which keeps d_ = Jᵀn valid for the new J.
@@ -438,14 +486,15 @@ void Solver::drop_constraint(int k, bool rotate_d) {
 // out = J0ᵀM and out = J0·M with J0 = [U 0; 0 D] (U upper triangular of size dense_, D diagonal).
 void Solver::j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
   const int k = dense_, rest = n_ - dense_;
-  if (k > 0)
-    out.topRows(k).noalias() = J0_.topLeftCorner(k, k).triangularView<Eigen::Upper>().transpose() * M.topRows(k);
+  // J0's dense block has exact zeros below its diagonal: a plain product does twice the flops of
+  // a triangular one but runs at matrix-product speed (1.4 against 2.5 µs for 18 columns).
+  if (k > 0) out.topRows(k).noalias() = J0_.topLeftCorner(k, k).transpose() * M.topRows(k);
   if (rest > 0) out.bottomRows(rest) = J0_.diagonal().tail(rest).asDiagonal() * M.bottomRows(rest);
 }
 
 void Solver::j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
   const int k = dense_, rest = n_ - dense_;
-  if (k > 0) out.topRows(k).noalias() = J0_.topLeftCorner(k, k).triangularView<Eigen::Upper>() * M.topRows(k);
+  if (k > 0) out.topRows(k).noalias() = J0_.topLeftCorner(k, k) * M.topRows(k);
   if (rest > 0) out.bottomRows(rest) = J0_.diagonal().tail(rest).asDiagonal() * M.bottomRows(rest);
 }
 
@@ -501,16 +550,15 @@ int Solver::add_block(int k) {
   }
   if (p == 0) return 0;
   for (int c = 0; c < p; ++c) extend_inverse(c, false);
-  // T (upper triangular) of Q = H₀H₁…H_{p−1} = I − V T Vᵀ, forward accumulation as in LAPACK's dlarft.
-  for (int i = 0; i < p; ++i) {
-    T_(i, i) = betas_[i];
-    if (i == 0) continue;
-    rowbuf_.head(i).noalias() = V_.leftCols(i).transpose() * V_.col(i);
-    T_.col(i).head(i).noalias() = T_.topLeftCorner(i, i).triangularView<Eigen::Upper>() * rowbuf_.head(i);
-    T_.col(i).head(i) *= -betas_[i];
-  }
-  j0_times(V_.leftCols(p), Bb_.leftCols(p));
-  Nb_.leftCols(p).noalias() = Bb_.leftCols(p) * T_.topLeftCorner(p, p).triangularView<Eigen::Upper>();
+  // Q = H₀H₁…H_{p−1} = I − V T Vᵀ (compact WY) with T⁻¹ = striu(VᵀV) + diag(1/β) for exact
+  // reflectors (β = 2/vᵀv): one Gram product instead of p matrix–vector steps (the "UT transform"
+  // of Joffrain et al. 2006). A skipped reflector (β = 0, v = 0) gets a harmless 1 on the diagonal.
+  auto U = T_.topLeftCorner(p, p);
+  U.noalias() = V_.leftCols(p).transpose() * V_.leftCols(p);
+  for (int i = 0; i < p; ++i) U(i, i) = betas_[i] != 0.0 ? 1.0 / betas_[i] : 1.0;
+  // Nb = (J0 V) T = (J0 V) U⁻¹: a triangular solve from the right.
+  j0_times(V_.leftCols(p), Nb_.leftCols(p));
+  U.triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(Nb_.leftCols(p));
   J_ = J0_;
   J_.noalias() -= Nb_.leftCols(p) * V_.leftCols(p).transpose();
   q_ = p;
@@ -641,7 +689,7 @@ bool Solver::change_active_set() {
     const int sign = t == kEq ? 1 : t;
     compute_d(id, sign);
     // A dependent one is skipped; the dual loop revisits it if it turns out violated.
-    if (add_constraint(id, sign, t == kEq, 0.0, false)) ++iterations_;
+    if (add_constraint(id, sign, t == kEq, 0.0)) ++iterations_;
   }
   return true;
 }
@@ -704,13 +752,9 @@ Status Solver::dual_loop() {
       const int q = q_, nq = n_ - q;
       if (!d_valid) compute_d(p, psign);
       const double d2n = nq > 0 ? d_.tail(nq).norm() : 0.0;
-      bool dependent = !(d2n > settings_.dependency_tol * std::max(1.0, d_.norm()));
-      double ztn = 0;
-      if (!dependent) {
-        z_.noalias() = J_.rightCols(nq) * d_.tail(nq);
-        ztn = normal_dot(p, psign, z_);
-        dependent = !(ztn > 0);
-      }
+      const bool dependent = !(d2n > settings_.dependency_tol * std::max(1.0, d_.norm()));
+      // The slope of p's slack along z = J₂d₂: n_pᵀJ₂d₂ = ‖d₂‖², since J₂ᵀn_p = d₂.
+      const double ztn = d2n * d2n;
       r_.head(q).noalias() = Ri_.topLeftCorner(q, q) * d_.head(q);
       double t1 = kInf;
       int k = -1;
@@ -737,20 +781,29 @@ Status Solver::dual_loop() {
       if (iterations_ >= settings_.max_iterations) return Status::MaxIterations;
       const double t = std::min(t1, t2);
       if (!std::isfinite(t)) return Status::NumericalFailure;
+      const bool full = !dependent && t2 <= t1;
+      double alpha = 0.0;
       if (!dependent) {
         xprev_ = x_;
-        x_.noalias() += t * z_;
+        if (full) {
+          double beta;
+          reflector(nq, d2n, alpha, beta);
+          step_and_reflect(q, t, alpha, beta);
+        } else {
+          z_.noalias() = J_.rightCols(nq) * d_.tail(nq);
+          x_.noalias() += t * z_;
+        }
         if (!x_.allFinite()) {
-          x_ = xprev_;
+          x_ = xprev_;  // J may be reflected already: the status invalidates the state
           return Status::NumericalFailure;
         }
       }
       mult_.head(q).noalias() -= t * r_.head(q);
       up += t;
       ++iterations_;
-      if (!dependent && t2 <= t1) {
-        // d_ still holds Jᵀn_p for the unchanged J.
-        add_constraint(p, psign, peq, up, true);
+      if (full) {
+        // d_ = Jᵀn_p and r_ = R⁻¹d₁ still hold for the R before the add.
+        record_added(p, psign, peq, up, alpha, true);
         break;
       }
       drop_constraint(k, true);  // O(q) update of d instead of a new O(n²) product

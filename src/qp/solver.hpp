@@ -162,7 +162,10 @@ class Solver {
   void solve_on_active_set(const Eigen::VectorXd& a); // x, u of the equality-constrained QP on the active set
   Status dual_loop();                                 // Goldfarb–Idnani iterations
   void compute_d(int id, int sign);                   // d = Jᵀ n
-  bool add_constraint(int id, int sign, bool eq, double multiplier, bool step_valid);  // false when dependent
+  bool add_constraint(int id, int sign, bool eq, double multiplier);  // false when dependent
+  void reflector(int nq, double d2n, double& alpha, double& beta);  // v = d₂ − αe₁ into tmp_
+  void record_added(int id, int sign, bool eq, double multiplier, double alpha, bool r_valid);
+  void step_and_reflect(int q, double t, double alpha, double beta);  // z, x += tz, J₂ reflected: one pass
   void extend_inverse(int q, bool r_valid);           // column q of R⁻¹ after R gained column q
   void drop_constraint(int k, bool rotate_d);
   int add_block(int k);                               // adds cand_[0..k) to an empty active set
