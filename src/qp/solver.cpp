@@ -328,15 +328,15 @@ void Solver::reset_state() {
 }
 
 // Column q of R⁻¹ for a new last column [d₁; α] of R: [−R⁻¹d₁/α; 1/α]. With r_valid, r_ already
-// holds R⁻¹d₁ (the dual step computed it). Row q of the earlier columns and the rest of column q are
-// cleared, so that the leading block is exactly upper triangular whatever was stored there before.
+// holds R⁻¹d₁ (the dual step computed it). The rest of column q is cleared, whatever was stored
+// there before: every column is then zero below its diagonal from its creation on, and drops keep
+// it so (drop_constraint), so the leading block is exactly upper triangular.
 void Solver::extend_inverse(int q, bool r_valid) {
   if (!r_valid) r_.head(q).noalias() = Ri_.topLeftCorner(q, q) * R_.col(q).head(q);
   const double inv = 1.0 / R_(q, q);
   Ri_.col(q).head(q) = -inv * r_.head(q);
   Ri_(q, q) = inv;
   Ri_.col(q).tail(n_ - q - 1).setZero();
-  Ri_.row(q).head(q).setZero();
 }
 
 // The Householder reflection H = I − βvvᵀ with H d₂ = α e₁: v (in tmp_) = d₂ − αe₁ and
