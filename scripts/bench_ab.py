@@ -1,0 +1,62 @@
+#!/usr/bin/python3
+"""Compares two bench_qp binaries in alternating runs, as the README's solver table does.
+
+    scripts/bench_ab.py OLD/bench_qp NEW/bench_qp [--pairs 7] [--pause 2]
+
+This machine changes speed from one process to the next, and the second of two back-to-back
+processes is often the slower one, so the runs alternate in order (old, new, new, old, ...) with a
+pause between them. Prints, per benchmark, the median over the runs of each binary of its
+median_us counter, and the median of the per-pair ratios new/old.
+"""
+import argparse
+import re
+import statistics
+import subprocess
+import sys
+import time
+
+FILTER = "Cold|Warm/|WarmFrozen/|WarmFrozenEvicted"
+
+
+def run(binary):
+    try:
+        out = subprocess.run([binary, f"--benchmark_filter={FILTER}"], capture_output=True, text=True)
+    except OSError as e:
+        sys.exit(f"cannot run {binary}: {e.strerror}")
+    if out.returncode != 0:
+        sys.exit(f"{binary} failed: {out.stderr.strip()}")
+    medians = {}
+    for line in out.stdout.splitlines():
+        m = re.match(r"^((?:Cold|Warm\w*)(?:/R:\d+)?)/iterations:\d+\s.*median_us=([0-9.]+)", line)
+        if m:
+            medians[m.group(1)] = float(m.group(2))
+    if not medians:
+        sys.exit(f"{binary}: no median_us counters in its output")
+    return medians
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("old")
+    p.add_argument("new")
+    p.add_argument("--pairs", type=int, default=7)
+    p.add_argument("--pause", type=float, default=2.0, help="seconds between runs")
+    a = p.parse_args()
+    if a.pairs < 1:
+        sys.exit("--pairs must be at least 1")
+    runs = {"old": [], "new": []}
+    for i in range(a.pairs):
+        for which in (("old", "new") if i % 2 == 0 else ("new", "old")):
+            time.sleep(a.pause)
+            runs[which].append(run(getattr(a, which)))
+    names = [k for k in runs["old"][0] if all(k in r for r in runs["old"] + runs["new"])]
+    print(f"{'benchmark':26s} {'old µs':>9s} {'new µs':>9s} {'new/old':>8s}   ({a.pairs} pairs, medians)")
+    for k in names:
+        old = statistics.median(r[k] for r in runs["old"])
+        new = statistics.median(r[k] for r in runs["new"])
+        ratio = statistics.median(n[k] / o[k] for o, n in zip(runs["old"], runs["new"]))
+        print(f"{k:26s} {old:9.2f} {new:9.2f} {ratio:8.3f}")
+
+
+if __name__ == "__main__":
+    main()
