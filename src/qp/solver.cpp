@@ -595,8 +595,8 @@ void Solver::mark_targets(Start start, const std::vector<ActiveConstraint>* warm
   // Equalities and fixed variables are always wanted; all-zero rows never.
   // (Branch-free, so that the loops vectorize.)
   for (int i = 0; i < m_; ++i)
-    target_[i] = static_cast<signed char>(kEq * ((row_norm_[i] > 0) & (l_[i] == u_[i])));
-  for (int j = 0; j < n_; ++j) target_[m_ + j] = static_cast<signed char>(kEq * (xl_[j] == xu_[j]));
+    target_[i] = static_cast<signed char>(kEq * row_is_equality(i));
+  for (int j = 0; j < n_; ++j) target_[m_ + j] = static_cast<signed char>(kEq * var_is_fixed(j));
   auto want = [&](int id, int sign) {
     if (target_[id] == kEq) return;
     if (id < m_ && row_norm_[id] == 0) return;
@@ -618,7 +618,7 @@ void Solver::mark_targets(Start start, const std::vector<ActiveConstraint>* warm
 }
 
 bool Solver::warm_list_is_state(const std::vector<ActiveConstraint>& warm) const {
-  if (!state_valid_ || ignored_marks_ || changes_since_reset_ > 20 * n_ || static_cast<int>(warm.size()) != q_)
+  if (!state_valid_ || ignored_marks_ || drift_reset_due() || static_cast<int>(warm.size()) != q_)
     return false;
   using Side = ActiveConstraint::Side;
   int eq_active = 0;
@@ -638,8 +638,8 @@ bool Solver::warm_list_is_state(const std::vector<ActiveConstraint>& warm) const
   }
   // No equality or fixed variable may have appeared elsewhere (branch-free counts).
   int eq_total = 0;
-  for (int i = 0; i < m_; ++i) eq_total += (row_norm_[i] > 0) & (l_[i] == u_[i]);
-  for (int j = 0; j < n_; ++j) eq_total += xl_[j] == xu_[j];
+  for (int i = 0; i < m_; ++i) eq_total += row_is_equality(i);
+  for (int j = 0; j < n_; ++j) eq_total += var_is_fixed(j);
   return eq_total == eq_active;
 }
 
@@ -818,8 +818,7 @@ Status Solver::run(const Eigen::VectorXd& a, Start start, const std::vector<Acti
   if (!same) {
     // The targets are read from the stored active set (FromState) before any reset.
     mark_targets(start, warm);
-    // Drift guard: J is rebuilt from L⁻ᵀ after many rank-one changes.
-    if (!state_valid_ || start == Start::Cold || changes_since_reset_ > 20 * n_) reset_state();
+    if (!state_valid_ || start == Start::Cold || drift_reset_due()) reset_state();
   }
   if (!warm_phase(a, !same)) {
     solve_on_active_set(a);

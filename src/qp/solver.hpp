@@ -152,6 +152,12 @@ class Solver {
   Status run(const Eigen::VectorXd& a, Start start, const std::vector<ActiveConstraint>* warm);
   void reset_state();                                 // J = L⁻ᵀ, empty active set
   void mark_targets(Start start, const std::vector<ActiveConstraint>* warm);
+  // What every solve adds whatever the warm list says (mark_targets and warm_list_is_state must
+  // agree): a row whose bounds meet (not an all-zero row), a variable whose bounds meet.
+  bool row_is_equality(int i) const { return (row_norm_[i] > 0) & (l_[i] == u_[i]); }
+  bool var_is_fixed(int j) const { return xl_[j] == xu_[j]; }
+  // Drift guard: J is rebuilt from L⁻ᵀ after many rank-one changes.
+  bool drift_reset_due() const { return changes_since_reset_ > 20 * n_; }
   // True when warm names exactly the stored active set (in its order), which is still valid for the
   // current bounds: the common case of a controller passing back active_set() with frozen matrices.
   // Marking targets and the keep/drop/add pass would then change nothing and are skipped.
