@@ -27,7 +27,8 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "qp/solver.hpp"
 
-#include <Eigen/Cholesky>
+#include "qp/cholesky.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -49,32 +50,6 @@ double micros_since(Clock::time_point t0) {
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("frugal::qp::Solver: " + what); }
 
-
-// X = L⁻¹ (lower triangle written) for a lower-triangular L, by blocks: with L = [A 0; B C],
-// L⁻¹ = [A⁻¹ 0; −C⁻¹BA⁻¹ C⁻¹], so that most of the n³/3 flops run as matrix products. W is
-// scratch of at least n/2 × n/2. Columns below 16 are done one at a time from the right.
-void lower_inverse(const Eigen::Ref<const Eigen::MatrixXd>& L, Eigen::Ref<Eigen::MatrixXd> X,
-                   Eigen::Ref<Eigen::MatrixXd> W) {
-  const Eigen::Index k = L.rows();
-  if (k <= 16) {
-    for (Eigen::Index j = k - 1; j >= 0; --j) {
-      const double djj = 1.0 / L(j, j);
-      X(j, j) = djj;
-      const Eigen::Index t = k - j - 1;
-      if (t == 0) continue;
-      X.col(j).tail(t).noalias() = X.bottomRightCorner(t, t).triangularView<Eigen::Lower>() * L.col(j).tail(t);
-      X.col(j).tail(t) *= -djj;
-    }
-    return;
-  }
-  const Eigen::Index a = k / 2, b = k - a;
-  lower_inverse(L.topLeftCorner(a, a), X.topLeftCorner(a, a), W);
-  lower_inverse(L.bottomRightCorner(b, b), X.bottomRightCorner(b, b), W);
-  auto T = W.topLeftCorner(b, a);
-  T.noalias() = L.bottomLeftCorner(b, a) * X.topLeftCorner(a, a).triangularView<Eigen::Lower>();
-  T = -T;  // negating inside the next product would make Eigen evaluate it into a heap temporary
-  X.bottomLeftCorner(b, a).noalias() = X.bottomRightCorner(b, b).triangularView<Eigen::Lower>() * T;
-}
 
 // Validation of a problem vector without a branch per element in the common case.
 void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int size, const char* name, bool allow_inf) {
@@ -141,9 +116,18 @@ void Solver::setup(int n, int m, const Settings& settings) {
   active_out_.reserve(n);
   g_diag_.setZero(n);
   Ct_.setZero(n, m);
-  L_.setZero(n, n);
+  tile_start_.assign(row_blocks() + 1, 0);
+  zero_start_.assign(row_blocks() + 1, 0);
+  tile_col_.assign(static_cast<std::size_t>(row_blocks()) * n, 0);
+  zero_col_.assign(static_cast<std::size_t>(row_blocks()) * n, 0);
+  tiles_packed_ = false;
+  tile_val_.setZero(static_cast<Eigen::Index>(row_blocks()) * n * kTile);
+  // The dense block is factorized padded to a multiple of the kernel's block (cholesky.hpp).
+  const int np = cholesky_padded(n);
+  Lp_.setZero(np, np);
   Gk_.setZero(n, n);
-  J0_.setZero(n, n);
+  J0_.setZero(np, np);
+  j0_dense_ = -1;
   row_norm_.setZero(m);
   pick_scale_.setZero(m + n);
   elig_.setZero(m + n);
@@ -204,48 +188,115 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   // Trailing variables whose rows of G (lower triangle, the part the Cholesky reads) are zero off
   // the diagonal are decoupled: their block of L is diagonal, so only the leading block needs the
   // O(k³) work. In a whole-body controller these are the contact forces with their ε‖f‖² cost
-  // (k = 48 of n = 72: 0.3 of the dense flops).
-  int k = n;
-  while (k > 0 && (G.row(k - 1).head(k - 1).array() == 0.0).all()) --k;
+  // (k = 48 of n = 72: 0.3 of the dense flops). k is one past the last row with a nonzero in the
+  // strict lower triangle, found column by column from the bottom (contiguous reads).
+  int k = 0;
+  for (int j = 0; j + 1 < n; ++j) {
+    const double* col = G.col(j).data();
+    int i = n - 1;
+    const int stop = std::max(j, k - 1);
+    while (i > stop && col[i] == 0.0) --i;
+    if (i > stop) k = i + 1;
+  }
   // A leading block of size 1 is diagonal too; treat it so (k = 0: G diagonal).
   if (k == 1) k = 0;
   dense_ = k;
-  L_.setZero();
-  J0_.setZero();
-  for (int j = k; j < n; ++j) {
-    const double djj = G(j, j) + eps_factorized_;
-    if (!(djj > 0)) return false;
-    L_(j, j) = std::sqrt(djj);
-    J0_(j, j) = 1.0 / L_(j, j);
+  // J0 = [U 0; 0 D]: the kernel writes U's upper triangle (and the pad), the loop below D; the
+  // zeros elsewhere stay from the last clear, which is needed only when the layout changes.
+  if (k != j0_dense_) {
+    J0_.setZero();
+    j0_dense_ = k;
   }
+  double dmin = kInf, dmax = 0;  // of L's diagonal: a numerically singular G is rejected below
   if (k > 0) {
     // The dense block as factorized (its lower triangle, mirrored), for Gx in the KKT check.
     auto Gk = Gk_.topLeftCorner(k, k);
     Gk.triangularView<Eigen::Lower>() = G.topLeftCorner(k, k);
     Gk.triangularView<Eigen::StrictlyUpper>() = G.topLeftCorner(k, k).transpose();
-    auto Lk = L_.topLeftCorner(k, k);
-    Lk.triangularView<Eigen::Lower>() = G.topLeftCorner(k, k);
-    if (eps_factorized_ > 0) Lk.diagonal().array() += eps_factorized_;
-    // In place on preallocated storage: no allocation after setup. Eigen's unblocked kernel is
-    // faster than its blocked one at these sizes (2.8 against 4.1 µs at 48).
-    if (Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(Lk) != -1) return false;
-    // J0 = L⁻ᵀ on the leading block (Bb_ and T_ are scratch here).
-    auto X = Bb_.topLeftCorner(k, k);
-    lower_inverse(Lk, X, T_);
-    J0_.topLeftCorner(k, k).triangularView<Eigen::Upper>() = X.transpose();
+    const int kp = cholesky_padded(k);
+    auto A = Lp_.topLeftCorner(kp, kp);
+    A.topLeftCorner(k, k) = Gk;
+    if (eps_factorized_ > 0) A.diagonal().head(k).array() += eps_factorized_;
+    if (kp > k) {
+      A.bottomRows(kp - k).setZero();
+      A.rightCols(kp - k).setZero();
+      A.diagonal().tail(kp - k).setOnes();
+    }
+    // In place on preallocated storage: no allocation after setup.
+    if (!cholesky_with_inverse(A, J0_.topLeftCorner(kp, kp))) return false;
+    dmin = A.diagonal().head(k).minCoeff();
+    dmax = A.diagonal().head(k).maxCoeff();
+    if (!J0_.topLeftCorner(k, k).allFinite()) return false;
+  }
+  for (int j = k; j < n; ++j) {  // after the kernel, which wrote the pad's ones over this diagonal
+    const double djj = G(j, j) + eps_factorized_;
+    if (!(djj > 0)) return false;
+    const double ljj = std::sqrt(djj);
+    dmin = std::min(dmin, ljj);
+    dmax = std::max(dmax, ljj);
+    J0_(j, j) = 1.0 / ljj;
   }
   // A Cholesky that "succeeds" on a numerically singular G gives a useless J; reject it.
-  const double dmax = L_.diagonal().maxCoeff(), dmin = L_.diagonal().minCoeff();
-  if (!(dmin > 0) || dmin < 1e-12 * dmax) return false;
-  return J0_.allFinite();
+  return dmin > 0 && dmin >= 1e-12 * dmax && std::isfinite(dmax);
 }
 
 void Solver::products_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   Ct_ = C.transpose();
+  pack_tiles(C);
   for (int i = 0; i < m_; ++i) {
     const double nrm = Ct_.col(i).norm();
     row_norm_[i] = nrm > settings_.zero_row_tol ? nrm : 0.0;
   }
+}
+
+// C by tiles of kTile rows × 1 column, for Cx: the nonzero tiles of each block of rows, packed.
+// C's zero pattern rarely changes from one factorization to the next (a controller's structure is
+// fixed), so the pattern of the last packing is reused when C's tiles outside it are still zero:
+// then only the listed tiles are copied. Otherwise the pattern is rebuilt. (A listed tile that has
+// become zero is harmless.) The loops are branch-free over the tiles: branches on an irregular
+// pattern mispredict, and a write position that depends on the previous test chains them all.
+void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
+  using Tile = Eigen::Matrix<double, kTile, 1>;
+  const int blocks = row_blocks(), full = m_ / kTile;
+  const double* c = C.data();
+  const Eigen::Index ld = C.outerStride();
+  // Tile (b, j) as a vector; the rows past m of a last partial block read as zero. (Raw maps: the
+  // same through Ref::segment with a runtime branch ran 8× slower.)
+  auto tile = [&](int b, int j) -> Tile {
+    const double* p = c + j * ld + kTile * b;
+    if (b < full) return Eigen::Map<const Tile>(p);
+    Tile v = Tile::Zero();
+    for (int i = 0; i < m_ - kTile * b; ++i) v[i] = p[i];
+    return v;
+  };
+  if (tiles_packed_) {
+    Tile outside = Tile::Zero();
+    for (int b = 0; b < blocks; ++b)
+      for (int z = zero_start_[b]; z < zero_start_[b + 1]; ++z) outside = outside.cwiseMax(tile(b, zero_col_[z]).cwiseAbs());
+    if (outside.maxCoeff() == 0.0) {
+      for (int b = 0; b < blocks; ++b)
+        for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t)
+          tile_val_.segment<kTile>(kTile * t) = tile(b, tile_col_[t]);
+      return;
+    }
+  }
+  int t = 0, z = 0;
+  for (int b = 0; b < blocks; ++b) {
+    tile_start_[b] = t;
+    zero_start_[b] = z;
+    for (int j = 0; j < n_; ++j) {
+      const Tile v = tile(b, j);
+      const bool nonzero = v.cwiseAbs().maxCoeff() > 0.0;
+      tile_val_.segment<kTile>(kTile * t) = v;  // kept when nonzero, else overwritten by the next
+      tile_col_[t] = j;
+      zero_col_[z] = j;
+      t += nonzero;
+      z += !nonzero;
+    }
+  }
+  tile_start_[blocks] = t;
+  zero_start_[blocks] = z;
+  tiles_packed_ = true;
 }
 
 void Solver::selection_scales() {
@@ -303,6 +354,33 @@ double Solver::normal_dot(int id, int sign, const Eigen::VectorXd& v) const {
   return sign > 0 ? dot : -dot;
 }
 
+// Cx from the packed tiles. At n = 72, m = 92 the dense product reads 53 KB from the L2 cache,
+// which bounds its speed (0.43 µs); the controller family's C has half of its tiles zero (friction
+// rows touch the forces only, the feet rows the base and a leg), so this reads half as much and
+// takes 0.21 µs. Four accumulators per block of rows break the FMA dependency chain.
+void Solver::compute_Cx() {
+  using Tile = Eigen::Matrix<double, kTile, 1>;
+  const double* val = tile_val_.data();
+  const int* col = tile_col_.data();
+  const double* x = x_.data();
+  for (int b = 0; b < row_blocks(); ++b) {
+    Tile a0 = Tile::Zero(), a1 = Tile::Zero(), a2 = Tile::Zero(), a3 = Tile::Zero();
+    int t = tile_start_[b];
+    const int end = tile_start_[b + 1];
+    for (; t + 4 <= end; t += 4) {
+      a0 += Eigen::Map<const Tile>(val + kTile * t) * x[col[t]];
+      a1 += Eigen::Map<const Tile>(val + kTile * (t + 1)) * x[col[t + 1]];
+      a2 += Eigen::Map<const Tile>(val + kTile * (t + 2)) * x[col[t + 2]];
+      a3 += Eigen::Map<const Tile>(val + kTile * (t + 3)) * x[col[t + 3]];
+    }
+    for (; t < end; ++t) a0 += Eigen::Map<const Tile>(val + kTile * t) * x[col[t]];
+    const Tile sum = (a0 + a1) + (a2 + a3);
+    const int r0 = kTile * b, h = std::min(kTile, m_ - r0);
+    if (h == kTile) Cx_.segment<kTile>(r0) = sum;
+    else Cx_.segment(r0, h) = sum.head(h);
+  }
+}
+
 double Solver::rhs(int id, int sign, bool eq) const {
   const double lo = id < m_ ? l_[id] : xl_[id - m_];
   const double hi = id < m_ ? u_[id] : xu_[id - m_];
@@ -320,7 +398,7 @@ void Solver::compute_d(int id, int sign) {
 }
 
 void Solver::reset_state() {
-  J_ = J0_;
+  J_ = J0_.topLeftCorner(n_, n_);
   for (int k = 0; k < q_; ++k) active_pos_[act_id_[k]] = -1;
   q_ = 0;
   changes_since_reset_ = 0;
@@ -489,13 +567,13 @@ void Solver::j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Ei
   // J0's dense block has exact zeros below its diagonal: a plain product does twice the flops of
   // a triangular one but runs at matrix-product speed (1.4 against 2.5 µs for 18 columns).
   if (k > 0) out.topRows(k).noalias() = J0_.topLeftCorner(k, k).transpose() * M.topRows(k);
-  if (rest > 0) out.bottomRows(rest) = J0_.diagonal().tail(rest).asDiagonal() * M.bottomRows(rest);
+  if (rest > 0) out.bottomRows(rest) = J0_.diagonal().segment(k, rest).asDiagonal() * M.bottomRows(rest);
 }
 
 void Solver::j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
   const int k = dense_, rest = n_ - dense_;
   if (k > 0) out.topRows(k).noalias() = J0_.topLeftCorner(k, k) * M.topRows(k);
-  if (rest > 0) out.bottomRows(rest) = J0_.diagonal().tail(rest).asDiagonal() * M.bottomRows(rest);
+  if (rest > 0) out.bottomRows(rest) = J0_.diagonal().segment(k, rest).asDiagonal() * M.bottomRows(rest);
 }
 
 // Adds cand_[0..k) to an empty active set (J = L⁻ᵀ): B = J0ᵀN in one product, Householder QR of B
@@ -559,7 +637,7 @@ int Solver::add_block(int k) {
   // Nb = (J0 V) T = (J0 V) U⁻¹: a triangular solve from the right.
   j0_times(V_.leftCols(p), Nb_.leftCols(p));
   U.triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(Nb_.leftCols(p));
-  J_ = J0_;
+  J_ = J0_.topLeftCorner(n, n);
   J_.noalias() -= Nb_.leftCols(p) * V_.leftCols(p).transpose();
   q_ = p;
   changes_since_reset_ += p;
@@ -727,7 +805,7 @@ Status Solver::dual_loop() {
     // Step 1: among the violated constraints (beyond tol·‖row‖), the farthest in the diag(G) metric:
     // score = eligible scale · (violation − tolerance)⁺, vectorized (elig_ is 0 for active or
     // skipped constraints; max(·, 0) keeps an infinite bound from meeting a zero scale).
-    Cx_.noalias() = Ct_.transpose() * x_;
+    compute_Cx();
     score_.head(m_).array() =
         elig_.head(m_).array() *
         ((l_ - Cx_).array().max(Cx_.array() - u_.array()) - tol * row_norm_.array()).max(0.0);
@@ -918,7 +996,7 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
   }
   // Objective and KKT residuals of the returned (x, active set), with the user's G (no ε).
   // An Optimal run ends right after the dual loop computed Cx for the final x.
-  if (st != Status::Optimal) Cx_.noalias() = Ct_.transpose() * x_;
+  if (st != Status::Optimal) compute_Cx();
   // Gx with the user's G (no ε): one product with the dense block, the diagonal past it.
   {
     const int k = dense_, rest = n_ - dense_;

@@ -179,6 +179,8 @@ class Solver {
   void j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const;
   void selection_scales();                            // pick_scale_ from diag(G) and C
   double normal_dot(int id, int sign, const Eigen::VectorXd& v) const;
+  void compute_Cx();                                  // Cx_ = C x_ from the tiles
+  void pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C);
   double rhs(int id, int sign, bool eq) const;
   void finish(Status st, const Eigen::VectorXd& a_orig);
   bool factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G);
@@ -196,10 +198,19 @@ class Solver {
   // Data kept from factorize (copies, so that callers may pass temporaries).
   Eigen::VectorXd g_diag_;   // n, diagonal of the user's G (without any proximal ε)
   Eigen::MatrixXd Ct_;       // n×m, Cᵀ: column i is row i of C, contiguous
-  Eigen::MatrixXd L_;        // n×n, Cholesky factor of G (+εI) in its lower triangle
+  // C's nonzero tiles of kTile rows × 1 column, block of rows by block of rows: tiles
+  // tile_start_[b]..tile_start_[b+1] of row block b, column tile_col_[t], values at kTile·t; the
+  // zero tiles likewise in zero_start_, zero_col_ (to check that the pattern still holds).
+  static constexpr int kTile = 8;
+  int row_blocks() const { return (m_ + kTile - 1) / kTile; }
+  std::vector<int> tile_start_, tile_col_, zero_start_, zero_col_;
+  Eigen::VectorXd tile_val_;
+  bool tiles_packed_ = false;
+  Eigen::MatrixXd Lp_;       // Cholesky factor of G's dense block (+εI) in its lower triangle, padded (cholesky.hpp)
   Eigen::MatrixXd Gk_;       // n×n, G's leading dense_ × dense_ block (symmetric, without ε), for Gx
-  Eigen::MatrixXd J0_;       // n×n, L⁻ᵀ (upper triangular)
+  Eigen::MatrixXd J0_;       // L⁻ᵀ (upper triangular) in the leading n×n block; padded like Lp_
   int dense_ = 0;            // G's trailing n − dense_ variables are decoupled (diagonal rows): L, J0 diagonal there
+  int j0_dense_ = -1;        // dense_ when J0_ was last cleared (its zeros outside the blocks are kept)
   double eps_factorized_ = 0;  // the proximal ε added to G's diagonal by the last factorization
   Eigen::VectorXd row_norm_; // m, ‖row i of C‖₂ (0 marks a skipped all-zero row)
   Eigen::VectorXd pick_scale_;  // m+n, 1/‖c‖ in the metric diag(G)⁻¹: ranks violated constraints

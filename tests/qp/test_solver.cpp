@@ -277,6 +277,35 @@ TEST(Solver, PartialUpdatesEqualFullFactorize) {
   EXPECT_GE(s.info().factorize_time_us, 0.0);
 }
 
+// Cx runs on C's nonzero tiles, whose pattern is kept from one factorization to the next while it
+// holds. A C whose zeros fill in, then reappear, must give the optimum of each problem, checked with
+// KKT residuals computed from the user's matrices.
+TEST(Solver, ZeroPatternOfCMayChangeBetweenFactorizations) {
+  std::mt19937 rng(31);
+  const KnownQP k = controller_like(rng);
+  const Problem& p = k.p;
+  Eigen::MatrixXd sparse = p.C;
+  sparse.block(8, 0, 16, 30).setZero();   // two whole blocks of rows over 30 columns
+  sparse.block(88, 10, 4, 40).setZero();  // the partial last block (m = 92)
+  sparse.col(71).setZero();
+  Solver s;
+  s.setup(p.n(), p.m());
+  const Eigen::MatrixXd* sequence[] = {&sparse, &p.C, &sparse, &p.C};
+  for (const Eigen::MatrixXd* C : sequence) {
+    ASSERT_TRUE(s.factorize(p.G, *C));
+    Solver fresh;
+    fresh.setup(p.n(), p.m());
+    ASSERT_TRUE(fresh.factorize(p.G, *C));
+    const Status st = s.solve(p.a, p.l, p.u, p.xl, p.xu);
+    ASSERT_EQ(st, fresh.solve(p.a, p.l, p.u, p.xl, p.xu));
+    if (st != Status::Optimal) continue;
+    EXPECT_LE(rel_diff(s.x(), fresh.x()), 1e-10);
+    const KKTResiduals r = kkt_residuals(p.G, p.a, *C, p.l, p.u, p.xl, p.xu, s.x(), s.active_set());
+    EXPECT_LE(r.primal, 1e-7);
+    EXPECT_LE(r.stationarity, 1e-6 * std::max(1.0, p.a.lpNorm<Eigen::Infinity>()));
+  }
+}
+
 TEST(Solver, MisuseThrows) {
   Solver s;
   Eigen::MatrixXd G = Eigen::MatrixXd::Identity(3, 3), C = Eigen::MatrixXd::Ones(2, 3);

@@ -1,0 +1,74 @@
+// The blocked Cholesky-with-inverse kernel against Eigen's LLT and the definition of the inverse.
+#include "qp/cholesky.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+#include <random>
+
+namespace frugal::qp {
+namespace {
+
+Eigen::MatrixXd random_spd(int k, double spread, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixXd B(k, k);
+  for (int i = 0; i < k * k; ++i) B.data()[i] = u(rng);
+  // Eigenvalues spread over `spread` decades, as in a weighted whole-body cost.
+  Eigen::VectorXd w(k);
+  for (int i = 0; i < k; ++i) w[i] = std::pow(10.0, spread * i / std::max(1, k - 1));
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(B);
+  const Eigen::MatrixXd Q = qr.householderQ();
+  return Q * w.asDiagonal() * Q.transpose();
+}
+
+TEST(Cholesky, MatchesEigenAndInvertsTheFactor) {
+  std::mt19937 rng(5);
+  for (int k : {8, 16, 24, 48, 64}) {
+    const Eigen::MatrixXd G = random_spd(k, 4.0, rng);
+    Eigen::MatrixXd A = G, U = Eigen::MatrixXd::Constant(k, k, 7.0);  // 7: the kernel must not need zeros
+    ASSERT_TRUE(cholesky_with_inverse(A, U)) << k;
+    const Eigen::MatrixXd L = A.triangularView<Eigen::Lower>();
+    const Eigen::MatrixXd Ueig = Eigen::LLT<Eigen::MatrixXd>(G).matrixL().toDenseMatrix();
+    EXPECT_LE((L - Ueig).norm(), 1e-12 * Ueig.norm()) << k;
+    const Eigen::MatrixXd Ut = U.triangularView<Eigen::Upper>();
+    EXPECT_LE((Ut.transpose() * L - Eigen::MatrixXd::Identity(k, k)).norm(), 1e-10) << k;
+    // Strictly lower blocks are left alone; the strictly lower part of a diagonal block is zero.
+    for (int j = 0; j < k; ++j)
+      for (int i = j + 1; i < k; ++i)
+        EXPECT_EQ(U(i, j), i / kCholeskyBlock == j / kCholeskyBlock ? 0.0 : 7.0) << k << " " << i << " " << j;
+  }
+}
+
+TEST(Cholesky, IdentityPadGivesExactZeros) {
+  std::mt19937 rng(6);
+  const int k = 45, kp = cholesky_padded(k);
+  ASSERT_EQ(kp, 48);
+  const Eigen::MatrixXd G = random_spd(k, 3.0, rng);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(kp, kp), U = Eigen::MatrixXd::Zero(kp, kp);
+  A.topLeftCorner(k, k) = G;
+  ASSERT_TRUE(cholesky_with_inverse(A, U));
+  const Eigen::MatrixXd L = A.topLeftCorner(k, k).triangularView<Eigen::Lower>();
+  EXPECT_LE((L * L.transpose() - G).norm(), 1e-12 * G.norm());
+  EXPECT_TRUE((U.rightCols(kp - k).topRows(k).array() == 0.0).all());
+  EXPECT_TRUE((A.bottomRows(kp - k).leftCols(k).array() == 0.0).all());
+  EXPECT_TRUE((U.bottomRightCorner(kp - k, kp - k).array() ==
+               Eigen::MatrixXd::Identity(kp - k, kp - k).array()).all());
+}
+
+TEST(Cholesky, RejectsIndefiniteAndBadSizes) {
+  std::mt19937 rng(7);
+  for (int bad_at : {0, 5, 13, 30}) {  // a negative eigen-direction, found in whichever block it hits
+    Eigen::MatrixXd G = random_spd(32, 2.0, rng);
+    G(bad_at, bad_at) = -50.0;
+    Eigen::MatrixXd A = G, U = Eigen::MatrixXd::Zero(32, 32);
+    EXPECT_FALSE(cholesky_with_inverse(A, U)) << bad_at;
+  }
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(12, 12), U = A;
+  EXPECT_THROW(cholesky_with_inverse(A, U), std::invalid_argument);
+  Eigen::MatrixXd A2 = Eigen::MatrixXd::Identity(16, 16), U2 = Eigen::MatrixXd::Identity(8, 8);
+  EXPECT_THROW(cholesky_with_inverse(A2, U2), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace frugal::qp
