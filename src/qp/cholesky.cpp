@@ -62,8 +62,11 @@ inline bool factor_diagonal_block(Block S, Block& L, Block& Y) {
 
 }  // namespace
 
-bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> U) {
+bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> U, Eigen::Ref<Eigen::MatrixXd> X) {
   const Eigen::Index k = A.rows();
+  const bool want_x = X.size() > 0;
+  if (want_x && (X.rows() != k || X.cols() != k))
+    throw std::invalid_argument("frugal::qp::cholesky_with_inverse: X must be empty or of A's size");
   if (A.cols() != k || U.rows() != k || U.cols() != k || k % kB != 0)
     throw std::invalid_argument("frugal::qp::cholesky_with_inverse: A and U must be square, of the same size, "
                                 "a multiple of " + std::to_string(kB) + "; got " + std::to_string(A.rows()) + "×" +
@@ -96,6 +99,15 @@ bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::Matr
       for (Eigen::Index c = j; c < i; ++c) subtract_abt(acc, u(j, c), ldu, a(i, c), lda);
       store_product(u(j, i), ldu, acc, Uii);  // acc holds −Σ already
     }
+  }
+  if (want_x) {  // X = Uᵀ block by block (register transposes)
+    const Eigen::Index ldx = X.outerStride();
+    for (Eigen::Index i = 0; i < nb; ++i)
+      for (Eigen::Index j = 0; j <= i; ++j) {
+        const Block Uji = Eigen::Map<const Block, 0, Eigen::OuterStride<>>(u(j, i), Eigen::OuterStride<>(ldu));
+        Eigen::Map<Block, 0, Eigen::OuterStride<>>(X.data() + kB * (i + j * ldx), Eigen::OuterStride<>(ldx)) =
+            Uji.transpose();
+      }
   }
   return true;
 }

@@ -21,6 +21,8 @@ constexpr int cholesky_padded(int k) { return (k + kCholeskyBlock - 1) / kCholes
 // pivot is not positive (A is not positive definite to working precision). Pad a smaller matrix
 // with an identity block: the factor and the inverse of [M 0; 0 I] are [L 0; 0 I] and [L⁻ᵀ 0; 0 I],
 // with exact zeros off the diagonal of the pad.
-bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> U);
+// With a non-empty X (of A's size), X's lower triangle also receives L⁻¹ = Uᵀ (its strictly upper
+// blocks are not written, like U's strictly lower ones).
+bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> U, Eigen::Ref<Eigen::MatrixXd> X);
 
 }  // namespace frugal::qp

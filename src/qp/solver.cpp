@@ -28,6 +28,7 @@
 #include "qp/solver.hpp"
 
 #include "qp/cholesky.hpp"
+#include "qp/panel.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -50,6 +51,32 @@ double micros_since(Clock::time_point t0) {
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("frugal::qp::Solver: " + what); }
 
+
+// Σᵢ a[i]b[i] and b += s·a over rows [r0, n), by whole 8-row chunks from r0 rounded down to a
+// multiple of 8: a must be zero in the rows between (a Householder vector is zero above its row).
+// Fixed-size chunks instead of Eigen's dynamic segments, whose set-up cost dominated at these lengths.
+using Chunk = Eigen::Matrix<double, 8, 1>;
+double dot_tail(const double* a, const double* b, int r0, int n) {
+  int i = r0 & ~7;
+  Chunk acc = Chunk::Zero();
+  for (; i + 8 <= n; i += 8) acc += Eigen::Map<const Chunk>(a + i).cwiseProduct(Eigen::Map<const Chunk>(b + i));
+  double sum = acc.sum();
+  for (; i < n; ++i) sum += a[i] * b[i];
+  return sum;
+}
+void axpy_tail(double s, const double* a, double* b, int r0, int n) {
+  int i = r0 & ~7;
+  for (; i + 8 <= n; i += 8) Eigen::Map<Chunk>(b + i) += s * Eigen::Map<const Chunk>(a + i);
+  for (; i < n; ++i) b[i] += s * a[i];
+}
+// b += s·a over rows [0, rows), by whole chunks up to rows rounded up (at most n): a must be zero
+// in the rows between.
+void axpy_head(double s, const double* a, double* b, int rows, int n) {
+  const int end = std::min((rows + 7) & ~7, n);
+  int i = 0;
+  for (; i + 8 <= end; i += 8) Eigen::Map<Chunk>(b + i) += s * Eigen::Map<const Chunk>(a + i);
+  for (; i < end; ++i) b[i] += s * a[i];
+}
 
 // Validation of a problem vector without a branch per element in the common case.
 void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int size, const char* name, bool allow_inf) {
@@ -127,6 +154,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   Lp_.setZero(np, np);
   Gk_.setZero(n, n);
   J0_.setZero(np, np);
+  Linv_.setZero(np, np);
   j0_dense_ = -1;
   row_norm_.setZero(m);
   pick_scale_.setZero(m + n);
@@ -205,6 +233,7 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   // zeros elsewhere stay from the last clear, which is needed only when the layout changes.
   if (k != j0_dense_) {
     J0_.setZero();
+    Linv_.setZero();
     j0_dense_ = k;
   }
   double dmin = kInf, dmax = 0;  // of L's diagonal: a numerically singular G is rejected below
@@ -223,7 +252,7 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
       A.diagonal().tail(kp - k).setOnes();
     }
     // In place on preallocated storage: no allocation after setup.
-    if (!cholesky_with_inverse(A, J0_.topLeftCorner(kp, kp))) return false;
+    if (!cholesky_with_inverse(A, J0_.topLeftCorner(kp, kp), Linv_.topLeftCorner(kp, kp))) return false;
     dmin = A.diagonal().head(k).minCoeff();
     dmax = A.diagonal().head(k).maxCoeff();
     if (!J0_.topLeftCorner(k, k).allFinite()) return false;
@@ -561,18 +590,29 @@ void Solver::drop_constraint(int k, bool rotate_d) {
   ++changes_since_reset_;
 }
 
-// out = J0ᵀM and out = J0·M with J0 = [U 0; 0 D] (U upper triangular of size dense_, D diagonal).
+// out = J0ᵀM and out = J0·M with J0 = [U 0; 0 D] (U upper triangular of size dense_, D diagonal),
+// by panel products on the padded blocks of the factorization (J0_ and Linv_ = J0ᵀ's block): their
+// pad rows come out as the identity's and are then overwritten by D's rows.
 void Solver::j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
-  const int k = dense_, rest = n_ - dense_;
-  // J0's dense block has exact zeros below its diagonal: a plain product does twice the flops of
-  // a triangular one but runs at matrix-product speed (1.4 against 2.5 µs for 18 columns).
-  if (k > 0) out.topRows(k).noalias() = J0_.topLeftCorner(k, k).transpose() * M.topRows(k);
+  const int k = dense_, rest = n_ - dense_, kp = cholesky_padded(k);
+  if (k > 0 && kp <= n_ && kp <= kMaxPanelRows) {
+    panel_product(kp, kp, static_cast<int>(M.cols()), Linv_.data(), Linv_.outerStride(),
+                  {M.data(), 1, M.outerStride()}, KRange::All, 1.0, nullptr, 0, out.data(), out.outerStride());
+  } else if (k > 0) {
+    out.topRows(k).noalias() = J0_.topLeftCorner(k, k).transpose() * M.topRows(k);
+  }
   if (rest > 0) out.bottomRows(rest) = J0_.diagonal().segment(k, rest).asDiagonal() * M.bottomRows(rest);
 }
 
 void Solver::j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
-  const int k = dense_, rest = n_ - dense_;
-  if (k > 0) out.topRows(k).noalias() = J0_.topLeftCorner(k, k) * M.topRows(k);
+  const int k = dense_, rest = n_ - dense_, kp = cholesky_padded(k);
+  if (k > 0 && kp <= n_ && kp <= kMaxPanelRows) {
+    // M = V (Householder vectors): column c has entries in rows j ≥ c only.
+    panel_product(kp, kp, static_cast<int>(M.cols()), J0_.data(), J0_.outerStride(),
+                  {M.data(), 1, M.outerStride()}, KRange::From, 1.0, nullptr, 0, out.data(), out.outerStride());
+  } else if (k > 0) {
+    out.topRows(k).noalias() = J0_.topLeftCorner(k, k) * M.topRows(k);
+  }
   if (rest > 0) out.bottomRows(rest) = J0_.diagonal().segment(k, rest).asDiagonal() * M.bottomRows(rest);
 }
 
@@ -607,15 +647,26 @@ int Solver::add_block(int k) {
       beta = 1.0 / (xn * (xn + std::abs(x[0])));
       v.tail(nq) = x;
       v[p] -= alpha;
-      const int rest = k - c - 1;
-      if (rest > 0) {
-        auto Brest = Bb_.block(p, c + 1, nq, rest);
-        rowbuf_.head(rest).noalias() = Brest.transpose() * v.tail(nq);
-        Brest.noalias() -= (beta * v.tail(nq)) * rowbuf_.head(rest).transpose();
+      // The reflection on the remaining columns, column by column over whole 8-row chunks (v is
+      // zero above row p, so the chunk that straddles p changes nothing above it).
+      for (int c2 = c + 1; c2 < k; ++c2) {
+        double* col = Bb_.col(c2).data();
+        axpy_tail(-beta * dot_tail(v.data(), col, p, n), v.data(), col, p, n);
       }
     } else {
       v.tail(nq).setZero();
     }
+    // Column p of T (compact WY, Q = I − V T Vᵀ), by the recurrence of LAPACK's dlarft:
+    // T(0:p, p) = −β T(0:p, 0:p) Vᵀv_p, T(p, p) = β. v_p is zero above row p, so the products
+    // Vᵀv_p run over rows ≥ p only.
+    // T's columns are zero below their diagonal, so whole chunks past it add nothing.
+    double* tp = T_.col(p).data();
+    Eigen::Map<Eigen::VectorXd>(tp, p).setZero();
+    for (int j = 0; j < p; ++j) {
+      const double g = dot_tail(V_.col(j).data(), v.data(), p, n);
+      axpy_head(-beta * g, T_.col(j).data(), tp, j + 1, p);
+    }
+    T_(p, p) = beta;
     betas_[p] = beta;
     R_.col(p).head(p) = Bb_.col(c).head(p);
     R_(p, p) = alpha;
@@ -628,17 +679,21 @@ int Solver::add_block(int k) {
   }
   if (p == 0) return 0;
   for (int c = 0; c < p; ++c) extend_inverse(c, false);
-  // Q = H₀H₁…H_{p−1} = I − V T Vᵀ (compact WY) with T⁻¹ = striu(VᵀV) + diag(1/β) for exact
-  // reflectors (β = 2/vᵀv): one Gram product instead of p matrix–vector steps (the "UT transform"
-  // of Joffrain et al. 2006). A skipped reflector (β = 0, v = 0) gets a harmless 1 on the diagonal.
-  auto U = T_.topLeftCorner(p, p);
-  U.noalias() = V_.leftCols(p).transpose() * V_.leftCols(p);
-  for (int i = 0; i < p; ++i) U(i, i) = betas_[i] != 0.0 ? 1.0 / betas_[i] : 1.0;
-  // Nb = (J0 V) T = (J0 V) U⁻¹: a triangular solve from the right.
+  // Q = H₀H₁…H_{p−1} = I − V T Vᵀ, so J = J0 Q = J0 − (J0 V T) Vᵀ: two panel products and
+  // one with the small triangular T (a skipped reflector has β = 0, v = 0: a zero column of T).
   j0_times(V_.leftCols(p), Nb_.leftCols(p));
-  U.triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(Nb_.leftCols(p));
-  J_ = J0_.topLeftCorner(n, n);
-  J_.noalias() -= Nb_.leftCols(p) * V_.leftCols(p).transpose();
+  if (n % 8 == 0 && n <= kMaxPanelRows) {
+    // Bb = (J0 V) T, then J = J0 − Bb Vᵀ; Vᵀ's column c has entries in rows k ≤ c only.
+    panel_product(n, p, p, Nb_.data(), Nb_.outerStride(), {T_.data(), 1, T_.outerStride()}, KRange::UpTo, 1.0,
+                  nullptr, 0, Bb_.data(), Bb_.outerStride());
+    panel_product(n, p, n, Bb_.data(), Bb_.outerStride(), {V_.data(), V_.outerStride(), 1}, KRange::UpTo, -1.0,
+                  J0_.data(), J0_.outerStride(), J_.data(), J_.outerStride());
+  } else {
+    // T's strict lower triangle is zero (only columns' heads are ever written).
+    Bb_.leftCols(p).noalias() = Nb_.leftCols(p) * T_.topLeftCorner(p, p);
+    J_ = J0_.topLeftCorner(n, n);
+    J_.noalias() -= Bb_.leftCols(p) * V_.leftCols(p).transpose();
+  }
   q_ = p;
   changes_since_reset_ += p;
   return p;

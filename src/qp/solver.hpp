@@ -176,7 +176,7 @@ class Solver {
   void drop_constraint(int k, bool rotate_d);
   int add_block(int k);                               // adds cand_[0..k) to an empty active set
   void j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const;
-  void j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const;
+  void j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const;  // M lower trapezoidal
   void selection_scales();                            // pick_scale_ from diag(G) and C
   double normal_dot(int id, int sign, const Eigen::VectorXd& v) const;
   void compute_Cx();                                  // Cx_ = C x_ from the tiles
@@ -209,6 +209,7 @@ class Solver {
   Eigen::MatrixXd Lp_;       // Cholesky factor of G's dense block (+εI) in its lower triangle, padded (cholesky.hpp)
   Eigen::MatrixXd Gk_;       // n×n, G's leading dense_ × dense_ block (symmetric, without ε), for Gx
   Eigen::MatrixXd J0_;       // L⁻ᵀ (upper triangular) in the leading n×n block; padded like Lp_
+  Eigen::MatrixXd Linv_;     // L⁻¹ of the dense block (lower triangular, = J0ᵀ there), padded like Lp_
   int dense_ = 0;            // G's trailing n − dense_ variables are decoupled (diagonal rows): L, J0 diagonal there
   int j0_dense_ = -1;        // dense_ when J0_ was last cleared (its zeros outside the blocks are kept)
   double eps_factorized_ = 0;  // the proximal ε added to G's diagonal by the last factorization

@@ -27,16 +27,21 @@ TEST(Cholesky, MatchesEigenAndInvertsTheFactor) {
   for (int k : {8, 16, 24, 48, 64}) {
     const Eigen::MatrixXd G = random_spd(k, 4.0, rng);
     Eigen::MatrixXd A = G, U = Eigen::MatrixXd::Constant(k, k, 7.0);  // 7: the kernel must not need zeros
-    ASSERT_TRUE(cholesky_with_inverse(A, U)) << k;
+    Eigen::MatrixXd X = Eigen::MatrixXd::Constant(k, k, 7.0);
+    ASSERT_TRUE(cholesky_with_inverse(A, U, X)) << k;
     const Eigen::MatrixXd L = A.triangularView<Eigen::Lower>();
     const Eigen::MatrixXd Ueig = Eigen::LLT<Eigen::MatrixXd>(G).matrixL().toDenseMatrix();
     EXPECT_LE((L - Ueig).norm(), 1e-12 * Ueig.norm()) << k;
     const Eigen::MatrixXd Ut = U.triangularView<Eigen::Upper>();
     EXPECT_LE((Ut.transpose() * L - Eigen::MatrixXd::Identity(k, k)).norm(), 1e-10) << k;
-    // Strictly lower blocks are left alone; the strictly lower part of a diagonal block is zero.
+    // Strictly lower blocks of U (upper of X) are left alone; the rest of a diagonal block is zero.
     for (int j = 0; j < k; ++j)
-      for (int i = j + 1; i < k; ++i)
+      for (int i = j + 1; i < k; ++i) {
         EXPECT_EQ(U(i, j), i / kCholeskyBlock == j / kCholeskyBlock ? 0.0 : 7.0) << k << " " << i << " " << j;
+        EXPECT_EQ(X(j, i), i / kCholeskyBlock == j / kCholeskyBlock ? 0.0 : 7.0) << k << " " << i << " " << j;
+      }
+    const Eigen::MatrixXd Xl = X.triangularView<Eigen::Lower>();
+    EXPECT_EQ((Xl - Ut.transpose()).norm(), 0.0) << k;
   }
 }
 
@@ -45,9 +50,9 @@ TEST(Cholesky, IdentityPadGivesExactZeros) {
   const int k = 45, kp = cholesky_padded(k);
   ASSERT_EQ(kp, 48);
   const Eigen::MatrixXd G = random_spd(k, 3.0, rng);
-  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(kp, kp), U = Eigen::MatrixXd::Zero(kp, kp);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(kp, kp), U = Eigen::MatrixXd::Zero(kp, kp), none;
   A.topLeftCorner(k, k) = G;
-  ASSERT_TRUE(cholesky_with_inverse(A, U));
+  ASSERT_TRUE(cholesky_with_inverse(A, U, none));  // no X wanted
   const Eigen::MatrixXd L = A.topLeftCorner(k, k).triangularView<Eigen::Lower>();
   EXPECT_LE((L * L.transpose() - G).norm(), 1e-12 * G.norm());
   EXPECT_TRUE((U.rightCols(kp - k).topRows(k).array() == 0.0).all());
@@ -61,13 +66,15 @@ TEST(Cholesky, RejectsIndefiniteAndBadSizes) {
   for (int bad_at : {0, 5, 13, 30}) {  // a negative eigen-direction, found in whichever block it hits
     Eigen::MatrixXd G = random_spd(32, 2.0, rng);
     G(bad_at, bad_at) = -50.0;
-    Eigen::MatrixXd A = G, U = Eigen::MatrixXd::Zero(32, 32);
-    EXPECT_FALSE(cholesky_with_inverse(A, U)) << bad_at;
+    Eigen::MatrixXd A = G, U = Eigen::MatrixXd::Zero(32, 32), X = U;
+    EXPECT_FALSE(cholesky_with_inverse(A, U, X)) << bad_at;
   }
-  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(12, 12), U = A;
-  EXPECT_THROW(cholesky_with_inverse(A, U), std::invalid_argument);
-  Eigen::MatrixXd A2 = Eigen::MatrixXd::Identity(16, 16), U2 = Eigen::MatrixXd::Identity(8, 8);
-  EXPECT_THROW(cholesky_with_inverse(A2, U2), std::invalid_argument);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(12, 12), U = A, X = A;
+  EXPECT_THROW(cholesky_with_inverse(A, U, X), std::invalid_argument);
+  Eigen::MatrixXd A2 = Eigen::MatrixXd::Identity(16, 16), U2 = Eigen::MatrixXd::Identity(8, 8), X2 = A2;
+  EXPECT_THROW(cholesky_with_inverse(A2, U2, X2), std::invalid_argument);
+  Eigen::MatrixXd U3 = A2, X3 = Eigen::MatrixXd::Identity(8, 8);
+  EXPECT_THROW(cholesky_with_inverse(A2, U3, X3), std::invalid_argument);
 }
 
 }  // namespace
