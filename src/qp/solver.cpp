@@ -69,6 +69,34 @@ void axpy_tail(double s, const double* a, double* b, int r0, int n) {
   for (; i + 8 <= n; i += 8) Eigen::Map<Chunk>(b + i) += s * Eigen::Map<const Chunk>(a + i);
   for (; i < n; ++i) b[i] += s * a[i];
 }
+// out[j] = vᵀ(column first + j of the matrix at base, leading dimension ld) over rows [r0, n) for
+// j < count, v zero in the rows between r0 rounded down and r0 as for dot_tail. Four columns at a
+// time: one dot product alone is a chain of dependent FMAs, four interleave (2.0 against 2.7 µs
+// for the reflections of a 72×18 QR).
+void dots_tail(const double* v, const double* base, Eigen::Index ld, int first, int count, int r0, int n,
+               double* out) {
+  const int i0 = r0 & ~7, n8 = i0 + (n - i0) / 8 * 8;
+  int j = 0;
+  for (; j + 4 <= count; j += 4) {
+    const double* a = base + (first + j) * ld;
+    const double* b = a + ld;
+    const double* c = b + ld;
+    const double* d = c + ld;
+    Chunk sa = Chunk::Zero(), sb = Chunk::Zero(), sc = Chunk::Zero(), sd = Chunk::Zero();
+    for (int i = i0; i < n8; i += 8) {
+      const Chunk vi = Eigen::Map<const Chunk>(v + i);
+      sa += vi.cwiseProduct(Eigen::Map<const Chunk>(a + i));
+      sb += vi.cwiseProduct(Eigen::Map<const Chunk>(b + i));
+      sc += vi.cwiseProduct(Eigen::Map<const Chunk>(c + i));
+      sd += vi.cwiseProduct(Eigen::Map<const Chunk>(d + i));
+    }
+    double ra = sa.sum(), rb = sb.sum(), rc = sc.sum(), rd = sd.sum();
+    for (int i = n8; i < n; ++i) ra += v[i] * a[i], rb += v[i] * b[i], rc += v[i] * c[i], rd += v[i] * d[i];
+    out[j] = ra, out[j + 1] = rb, out[j + 2] = rc, out[j + 3] = rd;
+  }
+  for (; j < count; ++j) out[j] = dot_tail(v, base + (first + j) * ld, r0, n);
+}
+
 // b += s·a over rows [0, rows), by whole chunks up to rows rounded up (at most n): a must be zero
 // in the rows between.
 void axpy_head(double s, const double* a, double* b, int rows, int n) {
@@ -636,25 +664,29 @@ int Solver::add_block(int k) {
   for (int c = 0; c < k && p < n; ++c) {
     const int id = cand_[c];
     const int nq = n - p;
-    auto x = Bb_.col(c).segment(p, nq);
-    const double xn = x.norm();
-    if (!(xn > settings_.dependency_tol * std::max(1.0, Bb_.col(c).norm()))) continue;
-    auto v = V_.col(p);
-    v.head(p).setZero();
-    double alpha = x[0], beta = 0.0;
+    // v = [0; x] with x = Bb(p:n, c), the part to reflect (written at V_'s column p, which the next
+    // column reuses when this one is skipped). Raw loops and chunks: at these lengths the set-up
+    // of Eigen's dynamic-size operations cost more than their arithmetic.
+    const double* bc = Bb_.col(c).data();
+    double* v = V_.col(p).data();
+    double head2 = 0.0;
+    for (int i = 0; i < p; ++i) head2 += bc[i] * bc[i], v[i] = 0.0;
+    for (int i = p; i < n; ++i) v[i] = bc[i];
+    const double xn2 = dot_tail(v, v, p, n), x0 = v[p];
+    const double xn = std::sqrt(xn2);
+    if (!(xn > settings_.dependency_tol * std::max(1.0, std::sqrt(xn2 + head2)))) continue;
+    double alpha = x0, beta = 0.0;
     if (nq > 1) {
-      alpha = x[0] >= 0 ? -xn : xn;
-      beta = 1.0 / (xn * (xn + std::abs(x[0])));
-      v.tail(nq) = x;
+      alpha = x0 >= 0 ? -xn : xn;
+      beta = 1.0 / (xn * (xn + std::abs(x0)));
       v[p] -= alpha;
       // The reflection on the remaining columns, column by column over whole 8-row chunks (v is
       // zero above row p, so the chunk that straddles p changes nothing above it).
-      for (int c2 = c + 1; c2 < k; ++c2) {
-        double* col = Bb_.col(c2).data();
-        axpy_tail(-beta * dot_tail(v.data(), col, p, n), v.data(), col, p, n);
-      }
+      const int rest = k - c - 1;
+      dots_tail(v, Bb_.data(), Bb_.outerStride(), c + 1, rest, p, n, rowbuf_.data());
+      for (int j = 0; j < rest; ++j) axpy_tail(-beta * rowbuf_[j], v, Bb_.col(c + 1 + j).data(), p, n);
     } else {
-      v.tail(nq).setZero();
+      v[p] = 0.0;
     }
     // Column p of T (compact WY, Q = I − V T Vᵀ), by the recurrence of LAPACK's dlarft:
     // T(0:p, p) = −β T(0:p, 0:p) Vᵀv_p, T(p, p) = β. v_p is zero above row p, so the products
@@ -662,10 +694,8 @@ int Solver::add_block(int k) {
     // T's columns are zero below their diagonal, so whole chunks past it add nothing.
     double* tp = T_.col(p).data();
     Eigen::Map<Eigen::VectorXd>(tp, p).setZero();
-    for (int j = 0; j < p; ++j) {
-      const double g = dot_tail(V_.col(j).data(), v.data(), p, n);
-      axpy_head(-beta * g, T_.col(j).data(), tp, j + 1, p);
-    }
+    dots_tail(v, V_.data(), V_.outerStride(), 0, p, p, n, rowbuf_.data());
+    for (int j = 0; j < p; ++j) axpy_head(-beta * rowbuf_[j], T_.col(j).data(), tp, j + 1, p);
     T_(p, p) = beta;
     betas_[p] = beta;
     R_.col(p).head(p) = Bb_.col(c).head(p);
