@@ -246,13 +246,17 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   // O(k³) work. In a whole-body controller these are the contact forces with their ε‖f‖² cost
   // (k = 48 of n = 72: 0.3 of the dense flops). k is one past the last row with a nonzero in the
   // strict lower triangle, found column by column from the bottom (contiguous reads).
+  // Each column is first tested whole below the current k by a vectorized max (the common case:
+  // nothing there); only a column with a nonzero is scanned.
   int k = 0;
   for (int j = 0; j + 1 < n; ++j) {
     const double* col = G.col(j).data();
-    int i = n - 1;
     const int stop = std::max(j, k - 1);
-    while (i > stop && col[i] == 0.0) --i;
-    if (i > stop) k = i + 1;
+    if (stop + 1 >= n) break;  // k = n: nothing left to find
+    if (Eigen::Map<const Eigen::VectorXd>(col + stop + 1, n - stop - 1).cwiseAbs().maxCoeff() == 0.0) continue;
+    int i = n - 1;
+    while (col[i] == 0.0) --i;
+    k = i + 1;
   }
   // A leading block of size 1 is diagonal too; treat it so (k = 0: G diagonal).
   if (k == 1) k = 0;
@@ -331,9 +335,12 @@ void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
     for (int b = 0; b < blocks; ++b)
       for (int z = zero_start_[b]; z < zero_start_[b + 1]; ++z) outside = outside.cwiseMax(tile(b, zero_col_[z]).cwiseAbs());
     if (outside.maxCoeff() == 0.0) {
-      for (int b = 0; b < blocks; ++b)
+      double* val = tile_val_.data();
+      for (int b = 0; b < full; ++b)
         for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t)
-          tile_val_.segment<kTile>(kTile * t) = tile(b, tile_col_[t]);
+          Eigen::Map<Tile>(val + kTile * t) = Eigen::Map<const Tile>(c + tile_col_[t] * ld + kTile * b);
+      for (int b = full; b < blocks; ++b)
+        for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) Eigen::Map<Tile>(val + kTile * t) = tile(b, tile_col_[t]);
       return;
     }
   }
