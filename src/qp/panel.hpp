@@ -2,9 +2,10 @@
 // Small dense products by panels of 8-row register blocks: out.col(c) = init.col(c) + sign·A·b_c for
 // a column-major A with rows a multiple of 8 (up to 96) and coefficients b_c read through two
 // strides, so that B and Bᵀ serve alike. One output column is one set of accumulator registers,
-// with no packing and no dispatch: at the solver's sizes (72×18 times 18×72) Eigen's general
-// product spends more time packing than multiplying (3.7 against 1.9 µs, Release, this project's
-// 2-core EPYC VM). Trapezoidal B (Householder vectors) skips its structural zeros.
+// with no packing and no dispatch. At the solver's sizes Eigen's general product spends much of its
+// time packing: J = J0 − W Vᵀ (72×18 times 18×72, J0 copied in) took 3.7 µs with Eigen and takes
+// about 2.6 µs here (Release, this project's 2-core EPYC VM). Trapezoidal B (Householder vectors)
+// skips its structural zeros.
 #include <Eigen/Core>
 
 namespace frugal::qp {
