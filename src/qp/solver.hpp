@@ -236,7 +236,7 @@ class Solver {
   int iterations_ = 0;
   // Workspace.
   Eigen::VectorXd d_, z_, r_, w_, y_, xprev_, Cx_, Gx_, bA_, tmp_, y_rows_;
-  Eigen::MatrixXd Nb_, Bb_, V_, T_;  // blocked adds: normals, JᵀN, Householder vectors, WY factor
+  Eigen::MatrixXd Nb_, Bb_, V_, T_;  // blocked adds: normals then J0V, JᵀN then J0VT, Householder vectors, WY T
   Eigen::VectorXd betas_, rowbuf_;
   std::vector<int> cand_;            // m+n, constraints waiting to be added
 };
