@@ -317,7 +317,6 @@ void Solver::products_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
 // become zero is harmless.) The loops are branch-free over the tiles: branches on an irregular
 // pattern mispredict, and a write position that depends on the previous test chains them all.
 void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
-  using Tile = Eigen::Matrix<double, kTile, 1>;
   const int blocks = row_blocks(), full = m_ / kTile;
   const double* c = C.data();
   const Eigen::Index ld = C.outerStride();
@@ -423,7 +422,6 @@ double Solver::normal_dot(int id, int sign, const Eigen::VectorXd& v) const {
 // rows touch the forces only, the feet rows the base and a leg), so this reads half as much and
 // takes 0.21 µs. Four accumulators per block of rows break the FMA dependency chain.
 void Solver::compute_Cx() {
-  using Tile = Eigen::Matrix<double, kTile, 1>;
   const double* val = tile_val_.data();
   const int* col = tile_col_.data();
   const double* x = x_.data();

@@ -202,6 +202,7 @@ class Solver {
   // tile_start_[b]..tile_start_[b+1] of row block b, column tile_col_[t], values at kTile·t; the
   // zero tiles likewise in zero_start_, zero_col_ (to check that the pattern still holds).
   static constexpr int kTile = 8;
+  using Tile = Eigen::Matrix<double, kTile, 1>;
   int row_blocks() const { return (m_ + kTile - 1) / kTile; }
   std::vector<int> tile_start_, tile_col_, zero_start_, zero_col_;
   Eigen::VectorXd tile_val_;
