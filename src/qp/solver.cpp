@@ -220,7 +220,6 @@ void Solver::setup(int n, int m, const Settings& settings) {
   Bb_.setZero(n, n);
   V_.setZero(n, n);
   T_.setZero(n, n);
-  betas_.setZero(n);
   rowbuf_.setZero(n);
   cand_.assign(n + m, 0);
 }
@@ -702,7 +701,6 @@ int Solver::add_block(int k) {
     dots_tail(v, V_.data(), V_.outerStride(), 0, p, p, n, rowbuf_.data());
     for (int j = 0; j < p; ++j) axpy_head(-beta * rowbuf_[j], T_.col(j).data(), tp, j + 1, p);
     T_(p, p) = beta;
-    betas_[p] = beta;
     R_.col(p).head(p) = Bb_.col(c).head(p);
     R_(p, p) = alpha;
     act_id_[p] = id;

@@ -29,9 +29,9 @@
 // Method (see solver.cpp): G = LLᵀ, J = L⁻ᵀQ, JᵀN_A = [R; 0] for the active normals N_A. Adding a
 // constraint applies one Householder reflection to J's trailing columns (equivalent to the n−q−1
 // Givens rotations of Goldfarb–Idnani, fewer flops); dropping one restores R with Givens rotations.
-// R⁻¹ is updated alongside R, so that solves with R are products. Simple bounds use Jᵀe_j = row j of J (O(n)). From an empty active set, the equalities (and a
-// warm set) are added in one blocked (compact-WY) step. The state J, R, active set survives a
-// solve: a warm start from (nearly) the previous active set under the same factorization costs a
+// R⁻¹ is updated alongside R, so that solves with R are products. Simple bounds use Jᵀe_j = row j
+// of J (O(n)). From an empty active set, the equalities (and a warm set) are added in one blocked
+// (compact-WY) step. The state J, R, active set survives a solve: a warm start from (nearly) the previous active set under the same factorization costs a
 // few O(n²) products. A constraint counts as violated when its violation exceeds
 // feasibility_tol·‖row of C‖₂; among the violated ones the dual loop adds the one farthest away in
 // the metric of diag(G) (violation / ‖c‖ in diag(G)⁻¹), a cheap stand-in for the G⁻¹ metric of
@@ -238,7 +238,7 @@ class Solver {
   // Workspace.
   Eigen::VectorXd d_, z_, r_, w_, y_, xprev_, Cx_, Gx_, bA_, tmp_, y_rows_;
   Eigen::MatrixXd Nb_, Bb_, V_, T_;  // blocked adds: normals then J0V, JᵀN then J0VT, Householder vectors, WY T
-  Eigen::VectorXd betas_, rowbuf_;
+  Eigen::VectorXd rowbuf_;
   std::vector<int> cand_;            // m+n, constraints waiting to be added
 };
 
