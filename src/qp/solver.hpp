@@ -31,8 +31,8 @@
 // Givens rotations of Goldfarb–Idnani, fewer flops); dropping one restores R with Givens rotations.
 // R⁻¹ is updated alongside R, so that solves with R are products. Simple bounds use Jᵀe_j = row j
 // of J (O(n)). From an empty active set, the equalities (and a warm set) are added in one blocked
-// (compact-WY) step. The state J, R, active set survives a solve: a warm start from (nearly) the previous active set under the same factorization costs a
-// few O(n²) products. A constraint counts as violated when its violation exceeds
+// (compact-WY) step. The state J, R, active set survives a solve: a warm start from (nearly) the
+// previous active set under the same factorization costs a few O(n²) products. A constraint counts as violated when its violation exceeds
 // feasibility_tol·‖row of C‖₂; among the violated ones the dual loop adds the one farthest away in
 // the metric of diag(G) (violation / ‖c‖ in diag(G)⁻¹), a cheap stand-in for the G⁻¹ metric of
 // the dual step that cuts the active-set changes by about a third on weighted whole-body QPs,
