@@ -106,6 +106,78 @@ void axpy_head(double s, const double* a, double* b, int rows, int n) {
   for (; i < end; ++i) b[i] += s * a[i];
 }
 
+// out[0, q) = U·v for the leading q×q block of U, upper triangular with exact zeros below its
+// diagonal: by 8-row chunks, each summing only the columns from its first row on (half the flops of
+// the dense product, none of the set-up cost of Eigen's), with two accumulators to halve the chain
+// of dependent adds.
+void upper_times(const Eigen::MatrixXd& U, int q, const double* v, double* out) {
+  const int n = static_cast<int>(U.rows());
+  const Eigen::Index ld = U.outerStride();
+  const double* u = U.data();
+  int i0 = 0;
+  for (; i0 < q && i0 + 8 <= n; i0 += 8) {
+    Chunk a0 = Chunk::Zero(), a1 = Chunk::Zero();
+    int j = i0;
+    for (; j + 2 <= q; j += 2) {
+      a0 += v[j] * Eigen::Map<const Chunk>(u + j * ld + i0);
+      a1 += v[j + 1] * Eigen::Map<const Chunk>(u + (j + 1) * ld + i0);
+    }
+    if (j < q) a0 += v[j] * Eigen::Map<const Chunk>(u + j * ld + i0);
+    Eigen::Map<Chunk>(out + i0) = a0 + a1;
+  }
+  for (int i = i0; i < q; ++i) {  // rows past the last whole chunk
+    double sum = 0.0;
+    for (int j = i; j < q; ++j) sum += u[j * ld + i] * v[j];
+    out[i] = sum;
+  }
+}
+
+// Whether every entry is finite: x − x is 0 for a finite x and NaN for ±∞ or NaN, and NaN survives
+// the sums. Four independent sums, so that loads rather than the latency of dependent adds bound it
+// (a single sum, as in M.sum(), took 1.9 µs of a 12 µs factorization); a matrix without gaps
+// between its columns is scanned as one array.
+bool all_finite(const double* p, Eigen::Index len) {
+  Chunk s0 = Chunk::Zero(), s1 = Chunk::Zero(), s2 = Chunk::Zero(), s3 = Chunk::Zero();
+  Eigen::Index i = 0;
+  for (; i + 32 <= len; i += 32) {
+    const Chunk c0 = Eigen::Map<const Chunk>(p + i), c1 = Eigen::Map<const Chunk>(p + i + 8);
+    const Chunk c2 = Eigen::Map<const Chunk>(p + i + 16), c3 = Eigen::Map<const Chunk>(p + i + 24);
+    s0 += c0 - c0, s1 += c1 - c1, s2 += c2 - c2, s3 += c3 - c3;
+  }
+  double tail = 0.0;
+  for (; i < len; ++i) tail += p[i] - p[i];
+  return ((s0 + s1) + (s2 + s3)).sum() + tail == 0.0;
+}
+bool all_finite(const Eigen::Ref<const Eigen::MatrixXd>& M) {
+  if (M.outerStride() == M.rows()) return all_finite(M.data(), M.size());
+  for (Eigen::Index j = 0; j < M.cols(); ++j)
+    if (!all_finite(M.col(j).data(), M.rows())) return false;
+  return true;
+}
+
+// out[0, k) = S·v for the symmetric k×k S held in the lower triangle of the leading block of M:
+// one pass over each column's lower part, adding it times v[j] below the diagonal and its dot
+// with v into out[j]. (Eigen's selfadjoint product has a set-up cost that dominates at k = 48.)
+void symmetric_lower_times(const Eigen::MatrixXd& M, int k, const double* v, double* out) {
+  const Eigen::Index ld = M.outerStride();
+  for (int i = 0; i < k; ++i) out[i] = 0.0;
+  for (int j = 0; j < k; ++j) {
+    const double* c = M.data() + j * ld;
+    const double vj = v[j];
+    double dot = c[j] * vj;
+    int i = j + 1;
+    for (; i < k && (i & 7); ++i) out[i] += c[i] * vj, dot += c[i] * v[i];
+    Chunk acc = Chunk::Zero();
+    for (; i + 8 <= k; i += 8) {
+      const Chunk ci = Eigen::Map<const Chunk>(c + i);
+      Eigen::Map<Chunk>(out + i) += ci * vj;
+      acc += ci.cwiseProduct(Eigen::Map<const Chunk>(v + i));
+    }
+    for (; i < k; ++i) out[i] += c[i] * vj, dot += c[i] * v[i];
+    out[j] += dot + acc.sum();
+  }
+}
+
 // Validation of a problem vector without a branch per element in the common case.
 void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int size, const char* name, bool allow_inf) {
   if (v.size() != size)
@@ -170,7 +242,6 @@ void Solver::setup(int n, int m, const Settings& settings) {
   active_out_.clear();
   active_out_.reserve(n);
   g_diag_.setZero(n);
-  Ct_.setZero(n, m);
   tile_start_.assign(row_blocks() + 1, 0);
   zero_start_.assign(row_blocks() + 1, 0);
   tile_col_.assign(static_cast<std::size_t>(row_blocks()) * n, 0);
@@ -185,6 +256,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   Linv_.setZero(np, np);
   j0_dense_ = -1;
   row_norm_.setZero(m);
+  Ct_.setZero(n, m);
   pick_scale_.setZero(m + n);
   elig_.setZero(m + n);
   score_.setZero(m + n);
@@ -229,7 +301,7 @@ void Solver::check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, 
   if (M.rows() != rows || M.cols() != cols)
     fail(std::string(name) + " is " + std::to_string(M.rows()) + "×" + std::to_string(M.cols()) + ", expected " +
          std::to_string(rows) + "×" + std::to_string(cols));
-  if (std::isfinite(M.sum())) return;  // vectorized; the exact scan below only runs on failure (or overflow)
+  if (all_finite(M)) return;  // the exact scan below only runs on failure
   for (Eigen::Index j = 0; j < M.cols(); ++j)
     for (Eigen::Index i = 0; i < M.rows(); ++i)
       if (!std::isfinite(M(i, j)))
@@ -269,16 +341,22 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   }
   double dmin = kInf, dmax = 0;  // of L's diagonal: a numerically singular G is rejected below
   if (k > 0) {
-    // The dense block as factorized (its lower triangle, mirrored), for Gx in the KKT check.
-    auto Gk = Gk_.topLeftCorner(k, k);
-    Gk.triangularView<Eigen::Lower>() = G.topLeftCorner(k, k);
-    Gk.triangularView<Eigen::StrictlyUpper>() = G.topLeftCorner(k, k).transpose();
+    // The dense block's lower triangle, in one pass over G's columns: into Gk_ (without ε, for Gx
+    // in the KKT check) and into the kernel's padded input A, whose strict upper triangle within
+    // the diagonal blocks is read too and gets zeros. (Mirroring the upper triangle, a strided
+    // transpose, cost more than the rest of the copy.)
     const int kp = cholesky_padded(k);
     auto A = Lp_.topLeftCorner(kp, kp);
-    A.topLeftCorner(k, k) = Gk;
+    for (int j = 0; j < k; ++j) {
+      const double* g = G.col(j).data();
+      double* gk = Gk_.col(j).data();
+      double* aj = A.col(j).data();
+      for (int i = j & ~7; i < j; ++i) aj[i] = 0.0;
+      for (int i = j; i < k; ++i) gk[i] = aj[i] = g[i];
+      for (int i = k; i < kp; ++i) aj[i] = 0.0;
+    }
     if (eps_factorized_ > 0) A.diagonal().head(k).array() += eps_factorized_;
     if (kp > k) {
-      A.bottomRows(kp - k).setZero();
       A.rightCols(kp - k).setZero();
       A.diagonal().tail(kp - k).setOnes();
     }
@@ -300,20 +378,27 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   return dmin > 0 && dmin >= 1e-12 * dmax && std::isfinite(dmax);
 }
 
+// The row norms from the tiles, eight rows at a time (pack_tiles also writes Cᵀ).
 void Solver::products_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
-  Ct_ = C.transpose();
   pack_tiles(C);
-  for (int i = 0; i < m_; ++i) {
-    const double nrm = Ct_.col(i).norm();
-    row_norm_[i] = nrm > settings_.zero_row_tol ? nrm : 0.0;
+  const double* val = tile_val_.data();
+  for (int b = 0; b < row_blocks(); ++b) {
+    Tile sq = Tile::Zero();
+    for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) sq += Eigen::Map<const Tile>(val + kTile * t).cwiseAbs2();
+    for (int r = 0; r < kTile && kTile * b + r < m_; ++r) {
+      const double nrm = std::sqrt(sq[r]);
+      row_norm_[kTile * b + r] = nrm > settings_.zero_row_tol ? nrm : 0.0;
+    }
   }
 }
+
 
 // C by tiles of kTile rows × 1 column, for Cx: the nonzero tiles of each block of rows, packed.
 // C's zero pattern rarely changes from one factorization to the next (a controller's structure is
 // fixed), so the pattern of the last packing is reused when C's tiles outside it are still zero:
-// then only the listed tiles are copied. Otherwise the pattern is rebuilt. (A listed tile that has
-// become zero is harmless.) The loops are branch-free over the tiles: branches on an irregular
+// then only the listed tiles are copied, into the packing and into Cᵀ (whose other entries stay
+// zero from the last rebuild, which writes all of it: a whole strided transpose cost 1.2 µs).
+// Otherwise the pattern is rebuilt. (A listed tile that has become zero is harmless.) The loops are branch-free over the tiles: branches on an irregular
 // pattern mispredict, and a write position that depends on the previous test chains them all.
 void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   const int blocks = row_blocks(), full = m_ / kTile;
@@ -333,12 +418,24 @@ void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
     for (int b = 0; b < blocks; ++b)
       for (int z = zero_start_[b]; z < zero_start_[b + 1]; ++z) outside = outside.cwiseMax(tile(b, zero_col_[z]).cwiseAbs());
     if (outside.maxCoeff() == 0.0) {
+      // Cᵀ too, from the listed tiles only: its other entries are zeros written at the last rebuild.
       double* val = tile_val_.data();
+      double* ct = Ct_.data();
+      const int n = n_;
       for (int b = 0; b < full; ++b)
-        for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t)
-          Eigen::Map<Tile>(val + kTile * t) = Eigen::Map<const Tile>(c + tile_col_[t] * ld + kTile * b);
+        for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) {
+          const int j = tile_col_[t];
+          const Tile v = Eigen::Map<const Tile>(c + j * ld + kTile * b);
+          Eigen::Map<Tile>(val + kTile * t) = v;
+          for (int r = 0; r < kTile; ++r) ct[j + (kTile * b + r) * n] = v[r];
+        }
       for (int b = full; b < blocks; ++b)
-        for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) Eigen::Map<Tile>(val + kTile * t) = tile(b, tile_col_[t]);
+        for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) {
+          const int j = tile_col_[t];
+          const Tile v = tile(b, j);
+          Eigen::Map<Tile>(val + kTile * t) = v;
+          for (int r = 0; r < m_ - kTile * b; ++r) ct[j + (kTile * b + r) * n] = v[r];
+        }
       return;
     }
   }
@@ -359,6 +456,7 @@ void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   tile_start_[blocks] = t;
   zero_start_[blocks] = z;
   tiles_packed_ = true;
+  Ct_ = C.transpose();
 }
 
 void Solver::selection_scales() {
@@ -369,9 +467,15 @@ void Solver::selection_scales() {
     pick_scale_[m_ + j] = std::sqrt(gjj);
     inv_diag[j] = 1.0 / gjj;
   }
-  for (int i = 0; i < m_; ++i) {
-    const double s = Ct_.col(i).cwiseAbs2().dot(inv_diag);
-    pick_scale_[i] = row_norm_[i] == 0 ? 0.0 : 1.0 / std::sqrt(s);
+  const double* val = tile_val_.data();
+  for (int b = 0; b < row_blocks(); ++b) {
+    Tile s = Tile::Zero();
+    for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t)
+      s += Eigen::Map<const Tile>(val + kTile * t).cwiseAbs2() * inv_diag[tile_col_[t]];
+    for (int r = 0; r < kTile && kTile * b + r < m_; ++r) {
+      const int i = kTile * b + r;
+      pick_scale_[i] = row_norm_[i] == 0 ? 0.0 : 1.0 / std::sqrt(s[r]);
+    }
   }
 }
 
@@ -451,7 +555,7 @@ double Solver::rhs(int id, int sign, bool eq) const {
 
 void Solver::compute_d(int id, int sign) {
   if (id < m_) {
-    d_.noalias() = J_.transpose() * Ct_.col(id);
+    dots_tail(Ct_.col(id).data(), J_.data(), J_.outerStride(), 0, n_, 0, n_, d_.data());
   } else {
     d_ = J_.row(id - m_).transpose();  // Jᵀe_j is row j of J: O(n)
   }
@@ -459,11 +563,17 @@ void Solver::compute_d(int id, int sign) {
 }
 
 void Solver::reset_state() {
-  J_ = J0_.topLeftCorner(n_, n_);
+  j_is_j0_pending_ = true;  // copied on first use, unless a block add writes all of J first
   for (int k = 0; k < q_; ++k) active_pos_[act_id_[k]] = -1;
   q_ = 0;
   changes_since_reset_ = 0;
   state_valid_ = true;
+}
+
+void Solver::materialize_J() {
+  if (!j_is_j0_pending_) return;
+  J_ = J0_.topLeftCorner(n_, n_);
+  j_is_j0_pending_ = false;
 }
 
 // Column q of R⁻¹ for a new last column [d₁; α] of R: [−R⁻¹d₁/α; 1/α]. With r_valid, r_ already
@@ -471,7 +581,7 @@ void Solver::reset_state() {
 // there before: every column is then zero below its diagonal from its creation on, and drops keep
 // it so (drop_constraint), so the leading block is exactly upper triangular.
 void Solver::extend_inverse(int q, bool r_valid) {
-  if (!r_valid) r_.head(q).noalias() = Ri_.topLeftCorner(q, q) * R_.col(q).head(q);
+  if (!r_valid) upper_times(Ri_, q, R_.col(q).data(), r_.data());
   const double inv = 1.0 / R_(q, q);
   Ri_.col(q).head(q) = -inv * r_.head(q);
   Ri_(q, q) = inv;
@@ -657,8 +767,9 @@ int Solver::add_block(int k) {
   for (int c = 0; c < k; ++c) {
     const int id = cand_[c];
     const double sign = target_[id] == kEq ? 1.0 : target_[id];
-    if (id < m_) Nb_.col(c) = sign * Ct_.col(id);
-    else {
+    if (id < m_) {
+      Nb_.col(c) = sign * Ct_.col(id);
+    } else {
       Nb_.col(c).setZero();
       Nb_(id - m_, c) = sign;
     }
@@ -727,6 +838,7 @@ int Solver::add_block(int k) {
     J_ = J0_.topLeftCorner(n, n);
     J_.noalias() -= Bb_.leftCols(p) * V_.leftCols(p).transpose();
   }
+  j_is_j0_pending_ = false;
   q_ = p;
   changes_since_reset_ += p;
   return p;
@@ -736,6 +848,7 @@ int Solver::add_block(int k) {
 // Solve
 
 void Solver::solve_on_active_set(const Eigen::VectorXd& a) {
+  materialize_J();
   const int q = q_, nq = n_ - q;
   for (int k = 0; k < q; ++k) bA_[k] = rhs(act_id_[k], act_sign_[k], act_eq_[k] != 0);
   w_.noalias() = J_.transpose() * a;
@@ -753,7 +866,7 @@ void Solver::solve_on_active_set(const Eigen::VectorXd& a) {
   y_.tail(nq) = -w_.tail(nq);
   x_.noalias() = J_ * y_;
   tmp_.head(q) = y_.head(q) + w_.head(q);
-  mult_.head(q).noalias() = Ri * tmp_.head(q);
+  upper_times(Ri_, q, tmp_.data(), mult_.data());
 }
 
 void Solver::mark_targets(Start start, const std::vector<ActiveConstraint>* warm) {
@@ -848,6 +961,7 @@ bool Solver::change_active_set() {
     if (next > 1) iterations_ += add_block(next);
     else next = 0;
   }
+  materialize_J();
   for (; next < count; ++next) {
     const int id = cand_[next];
     const signed char t = target_[id];
@@ -921,13 +1035,19 @@ Status Solver::dual_loop() {
       const bool dependent = !(d2n > settings_.dependency_tol * std::max(1.0, d_.norm()));
       // The slope of p's slack along z = J₂d₂: n_pᵀJ₂d₂ = ‖d₂‖², since J₂ᵀn_p = d₂.
       const double ztn = d2n * d2n;
-      r_.head(q).noalias() = Ri_.topLeftCorner(q, q) * d_.head(q);
-      double t1 = kInf;
-      int k = -1;
+      upper_times(Ri_, q, d_.data(), r_.data());
+      // Ratio test, branch-free (whether r_j > 0 is unpredictable): the ratios of the inequalities
+      // with r_j > 0, +∞ for the others, then the first position of their minimum.
+      double* ratio = rowbuf_.data();
       for (int j = 0; j < q; ++j) {
-        if (act_eq_[j] || !(r_[j] > 0)) continue;
-        const double ratio = mult_[j] / r_[j];
-        if (ratio < t1) t1 = ratio, k = j;
+        const double rj = r_[j], quotient = mult_[j] / rj;
+        ratio[j] = (act_eq_[j] == 0) & (rj > 0) ? quotient : kInf;
+      }
+      const double t1 = q > 0 ? rowbuf_.head(q).minCoeff() : kInf;
+      int k = -1;
+      if (t1 < kInf) {
+        k = 0;
+        while (ratio[k] != t1) ++k;
       }
       const double sp = normal_dot(p, psign, x_) - bp;
       const double t2 = dependent ? kInf : std::max(0.0, -sp / ztn);
@@ -1088,7 +1208,7 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
   // Gx with the user's G (no ε): one product with the dense block, the diagonal past it.
   {
     const int k = dense_, rest = n_ - dense_;
-    if (k > 0) Gx_.head(k).noalias() = Gk_.topLeftCorner(k, k) * x_.head(k);
+    if (k > 0) symmetric_lower_times(Gk_, k, x_.data(), Gx_.data());
     if (rest > 0) Gx_.tail(rest) = g_diag_.tail(rest).cwiseProduct(x_.tail(rest));
   }
   info_.objective = x_.dot(0.5 * Gx_ + a);
@@ -1103,9 +1223,13 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
     const int id = act_id_[k];
     const double lam = act_sign_[k] * mult_[k];
     const double value = id < m_ ? Cx_[id] : x_[id - m_];
-    if (id >= m_) tmp_[id - m_] -= lam;
-    else if (by_rows) tmp_.noalias() -= lam * Ct_.col(id);
-    else y_rows_[id] += lam;
+    if (id >= m_) {
+      tmp_[id - m_] -= lam;
+    } else if (by_rows) {
+      tmp_.noalias() -= lam * Ct_.col(id);
+    } else {
+      y_rows_[id] += lam;
+    }
     const double slack = (act_sign_[k] > 0 ? value : -value) - rhs(id, act_sign_[k], act_eq_[k] != 0);
     kkt.complementarity = std::max(kkt.complementarity, std::abs(mult_[k] * slack));
     if (!act_eq_[k]) kkt.dual_sign = std::max(kkt.dual_sign, -mult_[k]);

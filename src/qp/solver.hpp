@@ -150,7 +150,8 @@ class Solver {
   // from below; -1: normal -c, bound from above), so that it reads  act_sign·cᵀx ≥ b  (or = b).
   enum class Start { Cold, FromList, FromState };
   Status run(const Eigen::VectorXd& a, Start start, const std::vector<ActiveConstraint>* warm);
-  void reset_state();                                 // J = L⁻ᵀ, empty active set
+  void reset_state();                                 // J = L⁻ᵀ (copied lazily), empty active set
+  void materialize_J();                               // the pending copy of J = L⁻ᵀ, if any
   void mark_targets(Start start, const std::vector<ActiveConstraint>* warm);
   // What every solve adds whatever the warm list says (mark_targets and warm_list_is_state must
   // agree): a row whose bounds meet (not an all-zero row), a variable whose bounds meet.
@@ -184,7 +185,7 @@ class Solver {
   double rhs(int id, int sign, bool eq) const;
   void finish(Status st, const Eigen::VectorXd& a_orig);
   bool factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G);
-  void products_C(const Eigen::Ref<const Eigen::MatrixXd>& C);
+  void products_C(const Eigen::Ref<const Eigen::MatrixXd>& C);  // tiles, Cᵀ, row norms
   void check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, int cols, const char* name) const;
 
   // All buffers are sized in setup().
@@ -197,7 +198,7 @@ class Solver {
 
   // Data kept from factorize (copies, so that callers may pass temporaries).
   Eigen::VectorXd g_diag_;   // n, diagonal of the user's G (without any proximal ε)
-  Eigen::MatrixXd Ct_;       // n×m, Cᵀ: column i is row i of C, contiguous
+  Eigen::MatrixXd Ct_;       // n×m, Cᵀ: column i is row i of C, contiguous (zeros kept, see pack_tiles)
   // C's nonzero tiles of kTile rows × 1 column, block of rows by block of rows: tiles
   // tile_start_[b]..tile_start_[b+1] of row block b, column tile_col_[t], values at kTile·t; the
   // zero tiles likewise in zero_start_, zero_col_ (to check that the pattern still holds).
@@ -208,7 +209,7 @@ class Solver {
   Eigen::VectorXd tile_val_;
   bool tiles_packed_ = false;
   Eigen::MatrixXd Lp_;       // Cholesky factor of G's dense block (+εI) in its lower triangle, padded (cholesky.hpp)
-  Eigen::MatrixXd Gk_;       // n×n, G's leading dense_ × dense_ block (symmetric, without ε), for Gx
+  Eigen::MatrixXd Gk_;       // n×n, G's leading dense_ × dense_ block (lower triangle, without ε), for Gx
   Eigen::MatrixXd J0_;       // L⁻ᵀ (upper triangular) in the leading n×n block; padded like Lp_
   Eigen::MatrixXd Linv_;     // L⁻¹ of the dense block (lower triangular, = J0ᵀ there), padded like Lp_
   int dense_ = 0;            // G's trailing n − dense_ variables are decoupled (diagonal rows): L, J0 diagonal there
@@ -233,6 +234,7 @@ class Solver {
   bool ignored_marks_ = false;       // target_ holds marks of redundant constraints from the last run
   int q_ = 0;
   bool state_valid_ = false;         // J_, R_ match the current factorization
+  bool j_is_j0_pending_ = false;    // J_ should be J0 (reset) but is not copied yet: a block add writes it whole
   int changes_since_reset_ = 0;      // rounding drift guard: rebuild J from L⁻ᵀ now and then
   int iterations_ = 0;
   // Workspace.
