@@ -155,29 +155,6 @@ bool all_finite(const Eigen::Ref<const Eigen::MatrixXd>& M) {
   return true;
 }
 
-// out[0, k) = S·v for the symmetric k×k S held in the lower triangle of the leading block of M:
-// one pass over each column's lower part, adding it times v[j] below the diagonal and its dot
-// with v into out[j]. (Eigen's selfadjoint product has a set-up cost that dominates at k = 48.)
-void symmetric_lower_times(const Eigen::MatrixXd& M, int k, const double* v, double* out) {
-  const Eigen::Index ld = M.outerStride();
-  for (int i = 0; i < k; ++i) out[i] = 0.0;
-  for (int j = 0; j < k; ++j) {
-    const double* c = M.data() + j * ld;
-    const double vj = v[j];
-    double dot = c[j] * vj;
-    int i = j + 1;
-    for (; i < k && (i & 7); ++i) out[i] += c[i] * vj, dot += c[i] * v[i];
-    Chunk acc = Chunk::Zero();
-    for (; i + 8 <= k; i += 8) {
-      const Chunk ci = Eigen::Map<const Chunk>(c + i);
-      Eigen::Map<Chunk>(out + i) += ci * vj;
-      acc += ci.cwiseProduct(Eigen::Map<const Chunk>(v + i));
-    }
-    for (; i < k; ++i) out[i] += c[i] * vj, dot += c[i] * v[i];
-    out[j] += dot + acc.sum();
-  }
-}
-
 // Validation of a problem vector without a branch per element in the common case.
 void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int size, const char* name, bool allow_inf) {
   if (v.size() != size)
@@ -242,6 +219,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   active_out_.clear();
   active_out_.reserve(n);
   g_diag_.setZero(n);
+  Ct_.setZero(n, m);
   tile_start_.assign(row_blocks() + 1, 0);
   zero_start_.assign(row_blocks() + 1, 0);
   tile_col_.assign(static_cast<std::size_t>(row_blocks()) * n, 0);
@@ -256,7 +234,6 @@ void Solver::setup(int n, int m, const Settings& settings) {
   Linv_.setZero(np, np);
   j0_dense_ = -1;
   row_norm_.setZero(m);
-  Ct_.setZero(n, m);
   pick_scale_.setZero(m + n);
   elig_.setZero(m + n);
   score_.setZero(m + n);
@@ -341,18 +318,19 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   }
   double dmin = kInf, dmax = 0;  // of L's diagonal: a numerically singular G is rejected below
   if (k > 0) {
-    // The dense block's lower triangle, in one pass over G's columns: into Gk_ (without ε, for Gx
-    // in the KKT check) and into the kernel's padded input A, whose strict upper triangle within
-    // the diagonal blocks is read too and gets zeros. (Mirroring the upper triangle, a strided
-    // transpose, cost more than the rest of the copy.)
+    // The dense block in one pass over G's columns: whole into Gk_ (without ε, for Gx in the KKT
+    // check), its lower triangle into the kernel's padded input A, whose strict upper triangle
+    // within the diagonal blocks is read too and gets zeros. (Mirroring the lower triangle into
+    // the upper one, a strided transpose, cost more than the rest of the copy.)
     const int kp = cholesky_padded(k);
     auto A = Lp_.topLeftCorner(kp, kp);
     for (int j = 0; j < k; ++j) {
       const double* g = G.col(j).data();
       double* gk = Gk_.col(j).data();
       double* aj = A.col(j).data();
+      Eigen::Map<Eigen::VectorXd>(gk, k) = Eigen::Map<const Eigen::VectorXd>(g, k);
       for (int i = j & ~7; i < j; ++i) aj[i] = 0.0;
-      for (int i = j; i < k; ++i) gk[i] = aj[i] = g[i];
+      for (int i = j; i < k; ++i) aj[i] = g[i];
       for (int i = k; i < kp; ++i) aj[i] = 0.0;
     }
     if (eps_factorized_ > 0) A.diagonal().head(k).array() += eps_factorized_;
@@ -392,14 +370,14 @@ void Solver::products_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   }
 }
 
-
 // C by tiles of kTile rows × 1 column, for Cx: the nonzero tiles of each block of rows, packed.
 // C's zero pattern rarely changes from one factorization to the next (a controller's structure is
 // fixed), so the pattern of the last packing is reused when C's tiles outside it are still zero:
 // then only the listed tiles are copied, into the packing and into Cᵀ (whose other entries stay
 // zero from the last rebuild, which writes all of it: a whole strided transpose cost 1.2 µs).
-// Otherwise the pattern is rebuilt. (A listed tile that has become zero is harmless.) The loops are branch-free over the tiles: branches on an irregular
-// pattern mispredict, and a write position that depends on the previous test chains them all.
+// Otherwise the pattern is rebuilt. (A listed tile that has become zero is harmless.) The loops
+// are branch-free over the tiles: branches on an irregular pattern mispredict, and a write
+// position that depends on the previous test chains them all.
 void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   const int blocks = row_blocks(), full = m_ / kTile;
   const double* c = C.data();
@@ -767,9 +745,8 @@ int Solver::add_block(int k) {
   for (int c = 0; c < k; ++c) {
     const int id = cand_[c];
     const double sign = target_[id] == kEq ? 1.0 : target_[id];
-    if (id < m_) {
-      Nb_.col(c) = sign * Ct_.col(id);
-    } else {
+    if (id < m_) Nb_.col(c) = sign * Ct_.col(id);
+    else {
       Nb_.col(c).setZero();
       Nb_(id - m_, c) = sign;
     }
@@ -1208,7 +1185,7 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
   // Gx with the user's G (no ε): one product with the dense block, the diagonal past it.
   {
     const int k = dense_, rest = n_ - dense_;
-    if (k > 0) symmetric_lower_times(Gk_, k, x_.data(), Gx_.data());
+    if (k > 0) Gx_.head(k).noalias() = Gk_.topLeftCorner(k, k) * x_.head(k);
     if (rest > 0) Gx_.tail(rest) = g_diag_.tail(rest).cwiseProduct(x_.tail(rest));
   }
   info_.objective = x_.dot(0.5 * Gx_ + a);
@@ -1223,13 +1200,9 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
     const int id = act_id_[k];
     const double lam = act_sign_[k] * mult_[k];
     const double value = id < m_ ? Cx_[id] : x_[id - m_];
-    if (id >= m_) {
-      tmp_[id - m_] -= lam;
-    } else if (by_rows) {
-      tmp_.noalias() -= lam * Ct_.col(id);
-    } else {
-      y_rows_[id] += lam;
-    }
+    if (id >= m_) tmp_[id - m_] -= lam;
+    else if (by_rows) tmp_.noalias() -= lam * Ct_.col(id);
+    else y_rows_[id] += lam;
     const double slack = (act_sign_[k] > 0 ? value : -value) - rhs(id, act_sign_[k], act_eq_[k] != 0);
     kkt.complementarity = std::max(kkt.complementarity, std::abs(mult_[k] * slack));
     if (!act_eq_[k]) kkt.dual_sign = std::max(kkt.dual_sign, -mult_[k]);

@@ -209,7 +209,7 @@ class Solver {
   Eigen::VectorXd tile_val_;
   bool tiles_packed_ = false;
   Eigen::MatrixXd Lp_;       // Cholesky factor of G's dense block (+εI) in its lower triangle, padded (cholesky.hpp)
-  Eigen::MatrixXd Gk_;       // n×n, G's leading dense_ × dense_ block (lower triangle, without ε), for Gx
+  Eigen::MatrixXd Gk_;       // n×n, G's leading dense_ × dense_ block as given (without ε), for Gx
   Eigen::MatrixXd J0_;       // L⁻ᵀ (upper triangular) in the leading n×n block; padded like Lp_
   Eigen::MatrixXd Linv_;     // L⁻¹ of the dense block (lower triangular, = J0ᵀ there), padded like Lp_
   int dense_ = 0;            // G's trailing n − dense_ variables are decoupled (diagonal rows): L, J0 diagonal there
@@ -234,7 +234,7 @@ class Solver {
   bool ignored_marks_ = false;       // target_ holds marks of redundant constraints from the last run
   int q_ = 0;
   bool state_valid_ = false;         // J_, R_ match the current factorization
-  bool j_is_j0_pending_ = false;    // J_ should be J0 (reset) but is not copied yet: a block add writes it whole
+  bool j_is_j0_pending_ = false;     // J_ should be J0 (reset) but is not copied yet: a block add writes it whole
   int changes_since_reset_ = 0;      // rounding drift guard: rebuild J from L⁻ᵀ now and then
   int iterations_ = 0;
   // Workspace.
