@@ -261,7 +261,6 @@ void Solver::setup(int n, int m, const Settings& settings) {
   y_.setZero(n);
   xprev_.setZero(n);
   Cx_.setZero(m);
-  y_rows_.setZero(m);
   Gx_.setZero(n);
   bA_.setZero(n);
   tmp_.setZero(n);
@@ -828,7 +827,7 @@ void Solver::solve_on_active_set(const Eigen::VectorXd& a) {
   materialize_J();
   const int q = q_, nq = n_ - q;
   for (int k = 0; k < q; ++k) bA_[k] = rhs(act_id_[k], act_sign_[k], act_eq_[k] != 0);
-  w_.noalias() = J_.transpose() * a;
+  dots_tail(a.data(), J_.data(), J_.outerStride(), 0, n_, 0, n_, w_.data());  // w = Jᵀa
   // Products with the maintained R⁻¹ instead of substitutions (whose sequential chains cost more).
   // In proximal mode, whose outer loop needs x to settle to proximal_tol, y₁ (hence x) gets one step
   // of iterative refinement against R, which restores the accuracy of a substitution. R's strict
@@ -841,7 +840,11 @@ void Solver::solve_on_active_set(const Eigen::VectorXd& a) {
     y_.head(q).noalias() += Ri.transpose() * rowbuf_.head(q);
   }
   y_.tail(nq) = -w_.tail(nq);
-  x_.noalias() = J_ * y_;
+  if (n_ % 8 == 0 && n_ <= kMaxPanelRows)  // x = J y, register-blocked (no set-up cost)
+    panel_product(n_, n_, 1, J_.data(), J_.outerStride(), {y_.data(), 1, 0}, KRange::All, 1.0, nullptr, 0, x_.data(),
+                  n_);
+  else
+    x_.noalias() = J_ * y_;
   tmp_.head(q) = y_.head(q) + w_.head(q);
   upper_times(Ri_, q, tmp_.data(), mult_.data());
 }
@@ -1192,22 +1195,41 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
   tmp_ = Gx_ + a;
   KKTResiduals& kkt = info_.kkt;
   kkt = KKTResiduals{};
-  // Stationarity Gx + a − Cᵀy − z: the active rows one by one when they are few (less memory
-  // traffic), else all row multipliers y through one product with Cᵀ.
-  const bool by_rows = 3 * q_ < m_;
-  if (!by_rows) y_rows_.setZero();
+  // Stationarity Gx + a − Cᵀy − z. Only the active rows of C count: they are gathered (ids in
+  // cand_, multipliers in rowbuf_) and summed by 8-row chunks in registers, reading those columns
+  // of Cᵀ only (the full product with Cᵀ read all m of them: 9 % of a warm frozen solve).
+  int rows = 0;
   for (int k = 0; k < q_; ++k) {
     const int id = act_id_[k];
     const double lam = act_sign_[k] * mult_[k];
     const double value = id < m_ ? Cx_[id] : x_[id - m_];
-    if (id >= m_) tmp_[id - m_] -= lam;
-    else if (by_rows) tmp_.noalias() -= lam * Ct_.col(id);
-    else y_rows_[id] += lam;
+    if (id >= m_) {
+      tmp_[id - m_] -= lam;
+    } else {
+      cand_[rows] = id;
+      rowbuf_[rows++] = lam;
+    }
     const double slack = (act_sign_[k] > 0 ? value : -value) - rhs(id, act_sign_[k], act_eq_[k] != 0);
     kkt.complementarity = std::max(kkt.complementarity, std::abs(mult_[k] * slack));
     if (!act_eq_[k]) kkt.dual_sign = std::max(kkt.dual_sign, -mult_[k]);
   }
-  if (!by_rows) tmp_.noalias() -= Ct_ * y_rows_;
+  {
+    const double* ct = Ct_.data();
+    const Eigen::Index ld = Ct_.outerStride();
+    int i = 0;
+    for (; i + 8 <= n_; i += 8) {
+      Chunk a0 = Chunk::Zero(), a1 = Chunk::Zero();
+      int r = 0;
+      for (; r + 2 <= rows; r += 2) {
+        a0 += rowbuf_[r] * Eigen::Map<const Chunk>(ct + cand_[r] * ld + i);
+        a1 += rowbuf_[r + 1] * Eigen::Map<const Chunk>(ct + cand_[r + 1] * ld + i);
+      }
+      if (r < rows) a0 += rowbuf_[r] * Eigen::Map<const Chunk>(ct + cand_[r] * ld + i);
+      tmp_.segment<8>(i) -= a0 + a1;
+    }
+    for (; i < n_; ++i)
+      for (int r = 0; r < rows; ++r) tmp_[i] -= rowbuf_[r] * ct[cand_[r] * ld + i];
+  }
   kkt.stationarity = tmp_.lpNorm<Eigen::Infinity>();
   if (m_ > 0)
     kkt.primal = std::max({kkt.primal, (l_ - Cx_).maxCoeff(), (Cx_ - u_).maxCoeff()});

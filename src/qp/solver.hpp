@@ -238,10 +238,10 @@ class Solver {
   int changes_since_reset_ = 0;      // rounding drift guard: rebuild J from L⁻ᵀ now and then
   int iterations_ = 0;
   // Workspace.
-  Eigen::VectorXd d_, z_, r_, w_, y_, xprev_, Cx_, Gx_, bA_, tmp_, y_rows_;
+  Eigen::VectorXd d_, z_, r_, w_, y_, xprev_, Cx_, Gx_, bA_, tmp_;
   Eigen::MatrixXd Nb_, Bb_, V_, T_;  // blocked adds: normals then J0V, JᵀN then J0VT, Householder vectors, WY T
   Eigen::VectorXd rowbuf_;
-  std::vector<int> cand_;            // m+n, constraints waiting to be added
+  std::vector<int> cand_;            // m+n, constraints waiting to be added (finish: the active rows)
 };
 
 // Convenience: KKT residuals of (x, active set) for the problem, independent of the solver's internals.
