@@ -1059,7 +1059,7 @@ Status Solver::dual_loop() {
           z_.noalias() = J_.rightCols(nq) * d_.tail(nq);
           x_.noalias() += t * z_;
         }
-        if (!x_.allFinite()) {
+        if (!all_finite(x_.data(), n_)) {  // (Eigen's allFinite is a scalar loop with a branch per entry)
           x_ = xprev_;  // J may be reflected already: the status invalidates the state
           return Status::NumericalFailure;
         }
