@@ -144,6 +144,10 @@ bool all_finite(const double* p, Eigen::Index len) {
     const Chunk c2 = Eigen::Map<const Chunk>(p + i + 16), c3 = Eigen::Map<const Chunk>(p + i + 24);
     s0 += c0 - c0, s1 += c1 - c1, s2 += c2 - c2, s3 += c3 - c3;
   }
+  for (; i + 8 <= len; i += 8) {
+    const Chunk c0 = Eigen::Map<const Chunk>(p + i);
+    s1 += c0 - c0;
+  }
   double tail = 0.0;
   for (; i < len; ++i) tail += p[i] - p[i];
   return ((s0 + s1) + (s2 + s3)).sum() + tail == 0.0;
@@ -159,10 +163,9 @@ bool all_finite(const Eigen::Ref<const Eigen::MatrixXd>& M) {
 void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int size, const char* name, bool allow_inf) {
   if (v.size() != size)
     fail(std::string(name) + " has size " + std::to_string(v.size()) + ", expected " + std::to_string(size));
-  // One vectorized sum: NaN (or ±inf when not allowed) makes it non-finite; the exact scan below
-  // runs only then (and on harmless false alarms: +inf and −inf together, or overflow).
-  const double sum = v.sum();
-  const bool ok = allow_inf ? !std::isnan(sum) : std::isfinite(sum);
+  // Vectorized: with ±inf allowed, one sum, which NaN makes NaN (the exact scan below runs only
+  // then, and on the harmless false alarm of +inf and −inf together); else all_finite.
+  const bool ok = allow_inf ? !std::isnan(v.sum()) : all_finite(v.data(), size);
   if (ok) return;
   for (int i = 0; i < size; ++i) {
     const double e = v[i];
@@ -341,7 +344,7 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
     if (!cholesky_with_inverse(A, J0_.topLeftCorner(kp, kp), Linv_.topLeftCorner(kp, kp))) return false;
     dmin = A.diagonal().head(k).minCoeff();
     dmax = A.diagonal().head(k).maxCoeff();
-    if (!J0_.topLeftCorner(k, k).allFinite()) return false;
+    if (!all_finite(J0_.topLeftCorner(k, k))) return false;
   }
   for (int j = k; j < n; ++j) {  // after the kernel, which wrote the pad's ones over this diagonal
     const double djj = G(j, j) + eps_factorized_;
