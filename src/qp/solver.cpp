@@ -358,17 +358,27 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   return dmin > 0 && dmin >= 1e-12 * dmax && std::isfinite(dmax);
 }
 
-// The row norms from the tiles, eight rows at a time (pack_tiles also writes Cᵀ).
+// The row norms from the tiles (pack_tiles also writes Cᵀ).
 void Solver::products_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   pack_tiles(C);
+  row_squares(nullptr, row_norm_.data());
+  for (int i = 0; i < m_; ++i) {
+    const double nrm = std::sqrt(row_norm_[i]);
+    row_norm_[i] = nrm > settings_.zero_row_tol ? nrm : 0.0;
+  }
+}
+
+// out[i] = Σ_j C(i, j)² w_j (w_j = 1 without w) from the tiles, eight rows at a time.
+void Solver::row_squares(const double* w, double* out) const {
   const double* val = tile_val_.data();
   for (int b = 0; b < row_blocks(); ++b) {
-    Tile sq = Tile::Zero();
-    for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) sq += Eigen::Map<const Tile>(val + kTile * t).cwiseAbs2();
-    for (int r = 0; r < kTile && kTile * b + r < m_; ++r) {
-      const double nrm = std::sqrt(sq[r]);
-      row_norm_[kTile * b + r] = nrm > settings_.zero_row_tol ? nrm : 0.0;
+    Tile sum = Tile::Zero();
+    for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) {
+      const Tile sq = Eigen::Map<const Tile>(val + kTile * t).cwiseAbs2();
+      sum += w ? Tile(sq * w[tile_col_[t]]) : sq;
     }
+    const int r0 = kTile * b, h = std::min(kTile, m_ - r0);
+    Eigen::Map<Eigen::VectorXd>(out + r0, h) = sum.head(h);
   }
 }
 
@@ -447,16 +457,8 @@ void Solver::selection_scales() {
     pick_scale_[m_ + j] = std::sqrt(gjj);
     inv_diag[j] = 1.0 / gjj;
   }
-  const double* val = tile_val_.data();
-  for (int b = 0; b < row_blocks(); ++b) {
-    Tile s = Tile::Zero();
-    for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t)
-      s += Eigen::Map<const Tile>(val + kTile * t).cwiseAbs2() * inv_diag[tile_col_[t]];
-    for (int r = 0; r < kTile && kTile * b + r < m_; ++r) {
-      const int i = kTile * b + r;
-      pick_scale_[i] = row_norm_[i] == 0 ? 0.0 : 1.0 / std::sqrt(s[r]);
-    }
-  }
+  row_squares(inv_diag.data(), pick_scale_.data());
+  for (int i = 0; i < m_; ++i) pick_scale_[i] = row_norm_[i] == 0 ? 0.0 : 1.0 / std::sqrt(pick_scale_[i]);
 }
 
 bool Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C) {
@@ -535,11 +537,16 @@ double Solver::rhs(int id, int sign, bool eq) const {
 
 void Solver::compute_d(int id, int sign) {
   if (id < m_) {
-    dots_tail(Ct_.col(id).data(), J_.data(), J_.outerStride(), 0, n_, 0, n_, d_.data());
+    jt_times(Ct_.col(id).data(), d_.data());
   } else {
     d_ = J_.row(id - m_).transpose();  // Jᵀe_j is row j of J: O(n)
   }
   if (sign < 0) d_ = -d_;
+}
+
+// out = Jᵀv by four interleaved dots (no set-up cost of Eigen's product at these sizes).
+void Solver::jt_times(const double* v, double* out) const {
+  dots_tail(v, J_.data(), J_.outerStride(), 0, n_, 0, n_, out);
 }
 
 void Solver::reset_state() {
@@ -830,7 +837,7 @@ void Solver::solve_on_active_set(const Eigen::VectorXd& a) {
   materialize_J();
   const int q = q_, nq = n_ - q;
   for (int k = 0; k < q; ++k) bA_[k] = rhs(act_id_[k], act_sign_[k], act_eq_[k] != 0);
-  dots_tail(a.data(), J_.data(), J_.outerStride(), 0, n_, 0, n_, w_.data());  // w = Jᵀa
+  jt_times(a.data(), w_.data());
   // Products with the maintained R⁻¹ instead of substitutions (whose sequential chains cost more).
   // In proximal mode, whose outer loop needs x to settle to proximal_tol, y₁ (hence x) gets one step
   // of iterative refinement against R, which restores the accuracy of a substitution. R's strict

@@ -186,6 +186,8 @@ class Solver {
   void finish(Status st, const Eigen::VectorXd& a_orig);
   bool factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G);
   void products_C(const Eigen::Ref<const Eigen::MatrixXd>& C);  // tiles, Cᵀ, row norms
+  void row_squares(const double* w, double* out) const;  // out[i] = Σ_j C(i, j)² w_j, from the tiles
+  void jt_times(const double* v, double* out) const;  // out = Jᵀv
   void check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, int cols, const char* name) const;
 
   // All buffers are sized in setup().
