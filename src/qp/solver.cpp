@@ -225,6 +225,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   Ct_.setZero(n, m);
   tile_start_.assign(row_blocks() + 1, 0);
   zero_start_.assign(row_blocks() + 1, 0);
+  cx_live_.assign(row_blocks(), 1);
   tile_col_.assign(static_cast<std::size_t>(row_blocks()) * n, 0);
   zero_col_.assign(static_cast<std::size_t>(row_blocks()) * n, 0);
   tiles_packed_ = false;
@@ -502,15 +503,17 @@ double Solver::normal_dot(int id, int sign, const Eigen::VectorXd& v) const {
   return sign > 0 ? dot : -dot;
 }
 
-// Cx from the packed tiles. At n = 72, m = 92 the dense product reads 53 KB from the L2 cache,
-// which bounds its speed (0.43 µs); the controller family's C has half of its tiles zero (friction
-// rows touch the forces only, the feet rows the base and a leg), so this reads half as much and
-// takes 0.21 µs. Four accumulators per block of rows break the FMA dependency chain.
-void Solver::compute_Cx() {
+// Cx from the packed tiles, for the row blocks whose flag in cx_live_ equals live. At n = 72, m = 92 the
+// dense product reads 53 KB from the L2 cache, which bounds its speed (0.43 µs); the controller
+// family's C has half of its tiles zero (friction rows touch the forces only, the feet rows the base
+// and a leg), so this reads half as much and takes 0.21 µs. Four accumulators per block of rows
+// break the FMA dependency chain.
+void Solver::compute_Cx(bool live) {
   const double* val = tile_val_.data();
   const int* col = tile_col_.data();
   const double* x = x_.data();
   for (int b = 0; b < row_blocks(); ++b) {
+    if ((cx_live_[b] != 0) != live) continue;
     Tile a0 = Tile::Zero(), a1 = Tile::Zero(), a2 = Tile::Zero(), a3 = Tile::Zero();
     int t = tile_start_[b];
     const int end = tile_start_[b + 1];
@@ -526,6 +529,11 @@ void Solver::compute_Cx() {
     if (h == kTile) Cx_.segment<kTile>(r0) = sum;
     else Cx_.segment(r0, h) = sum.head(h);
   }
+}
+
+void Solver::compute_Cx() {
+  compute_Cx(true);
+  compute_Cx(false);
 }
 
 double Solver::rhs(int id, int sign, bool eq) const {
@@ -664,6 +672,7 @@ void Solver::drop_constraint(int k, bool rotate_d) {
   const int q = q_;
   active_pos_[act_id_[k]] = -1;
   elig_[act_id_[k]] = pick_scale_[act_id_[k]];
+  if (act_id_[k] < m_) cx_live_[act_id_[k] / kTile] = 1;
   for (int j = k; j + 1 < q; ++j) {
     R_.col(j).head(j + 2) = R_.col(j + 1).head(j + 2);
     act_id_[j] = act_id_[j + 1];
@@ -993,11 +1002,17 @@ Status Solver::dual_loop() {
   const double tol = settings_.feasibility_tol;
   for (int id = 0; id < m_ + n_; ++id)  // branch-free, so that it vectorizes
     elig_[id] = pick_scale_[id] * static_cast<double>((active_pos_[id] < 0) & (target_[id] != kIgnored));
+  // The loop computes Cx only for the blocks of rows that hold an eligible one (a drop revives its
+  // block); the others (e.g. the equality rows, always active) get theirs in finish, once.
+  for (int b = 0; b < row_blocks(); ++b) {
+    const int r0 = kTile * b, h = std::min(kTile, m_ - r0);
+    cx_live_[b] = elig_.segment(r0, h).maxCoeff() > 0.0;
+  }
   for (;;) {
     // Step 1: among the violated constraints (beyond tol·‖row‖), the farthest in the diag(G) metric:
     // score = eligible scale · (violation − tolerance)⁺, vectorized (elig_ is 0 for active or
     // skipped constraints; max(·, 0) keeps an infinite bound from meeting a zero scale).
-    compute_Cx();
+    compute_Cx(true);
     score_.head(m_).array() =
         elig_.head(m_).array() *
         ((l_ - Cx_).array().max(Cx_.array() - u_.array()) - tol * row_norm_.array()).max(0.0);
@@ -1193,8 +1208,9 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
     active_out_.push_back(c);
   }
   // Objective and KKT residuals of the returned (x, active set), with the user's G (no ε).
-  // An Optimal run ends right after the dual loop computed Cx for the final x.
+  // An Optimal run ends right after the dual loop computed Cx for the final x, in its live blocks.
   if (st != Status::Optimal) compute_Cx();
+  else compute_Cx(false);
   // Gx with the user's G (no ε): one product with the dense block, the diagonal past it.
   {
     const int k = dense_, rest = n_ - dense_;
