@@ -1158,20 +1158,23 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
       const double a_scale = std::max(1.0, a_.lpNorm<Eigen::Infinity>());
       for (int outer = 0; outer < settings_.proximal_max_outer; ++outer) {
         a_eff_ = a_ - eps * xk_;
-        const int before = iterations_;
         const Status inner = run(a_eff_, outer == 0 ? first : Start::FromState, warm);
         if (inner != Status::Optimal) {
           st = inner;
           break;
         }
-        const bool same_set = outer > 0 && iterations_ == before;
         const double step = (x_ - xk_).lpNorm<Eigen::Infinity>();
         xk_ = x_;
-        // ε(x_{k+1} − x_k) is exactly the stationarity residual of the original problem, so a small
-        // one on an unchanged active set means converged, even when rounding keeps x from settling
-        // to proximal_tol on very ill-conditioned G + εI.
+        // (G + εI)x_{k+1} + a − εx_k = Nλ, so G x_{k+1} + a − Nλ = −ε(x_{k+1} − x_k): ε·step is exactly
+        // the stationarity residual of the original problem at (x_{k+1}, λ), whose other KKT conditions
+        // the dual method meets. A small one means converged whether or not the active set changed
+        // in this outer iteration: on degenerate PSD problems (Maros–Meszaros QSCTAP1, QSCSD1, QSTAIR)
+        // constraints with zero multipliers keep entering while x no longer moves beyond rounding,
+        // and waiting for an unchanged set took up to 12 more outer iterations, or hit the cap.
+        // (Not after the first solve: its x carries the rounding of G + εI's conditioning, ~1/ε; DUALC2
+        // then stopped there and came out as NumericalFailure, its objective 3e-4 off.)
         if (outer > 0 && (step <= settings_.proximal_tol * std::max(1.0, x_.lpNorm<Eigen::Infinity>()) ||
-                          (same_set && eps * step <= settings_.proximal_stationarity_tol * a_scale))) {
+                          eps * step <= settings_.proximal_stationarity_tol * a_scale)) {
           st = Status::Optimal;
           break;
         }

@@ -76,8 +76,9 @@ struct Settings {
   bool proximal = false;
   double proximal_epsilon = 1e-6;
   int proximal_max_outer = 200;
-  double proximal_tol = 1e-10;      // stop outer iterations when ‖x_{k+1} − x_k‖∞ ≤ this·max(1, ‖x‖∞), or when
-  double proximal_stationarity_tol = 1e-9;  // the active set is unchanged and ε‖x_{k+1} − x_k‖∞ ≤ this·max(1, ‖a‖∞)
+  double proximal_tol = 1e-10;      // stop outer iterations (from the second on) when ‖x_{k+1} − x_k‖∞ ≤ this·max(1, ‖x‖∞),
+  double proximal_stationarity_tol = 1e-9;  // or when ε‖x_{k+1} − x_k‖∞, the original problem's stationarity
+                                            // residual, is ≤ this·max(1, ‖a‖∞) (whether or not the active set changed)
 };
 
 // Identifies one constraint: general row i of C (kind Row) or variable bound j (kind Bound),

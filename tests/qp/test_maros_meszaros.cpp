@@ -157,6 +157,23 @@ TEST_F(MarosMeszaros, PsdProximal) {
   EXPECT_EQ(solved, 52);
 }
 
+// On these degenerate PSD problems constraints with zero multipliers keep entering the active set
+// after x has settled to rounding. The outer loop must stop on the stationarity residual ε·step all
+// the same: waiting for an outer iteration without set changes took 6–14 outer iterations here and
+// ended in max_iterations with a cap of 4.
+TEST_F(MarosMeszaros, ProximalStopsOnStationarityWhileDegenerateConstraintsEnter) {
+  for (const std::string name : {"QSCTAP1", "QSCSD1", "QSTAIR"}) {
+    Settings st;
+    st.proximal = true;
+    st.max_iterations = 20000;
+    st.proximal_max_outer = 4;
+    const Outcome o = solve_file(name, st);
+    ASSERT_EQ(o.status, Status::Optimal) << name << " iterations " << o.iterations;
+    EXPECT_NEAR(o.objective, ref_[name].objective, objective_tolerance(name, ref_[name].objective)) << name;
+    expect_kkt(name, o, 1e-6 * std::max(1.0, std::abs(ref_[name].objective)));
+  }
+}
+
 // The one PSD problem proximal mode does not solve must not come back as a wrong "optimal".
 TEST_F(MarosMeszaros, QforplanIsNotAWrongOptimal) {
   Settings st;
