@@ -1004,9 +1004,13 @@ Status Solver::dual_loop() {
     elig_[id] = pick_scale_[id] * static_cast<double>((active_pos_[id] < 0) & (target_[id] != kIgnored));
   // The loop computes Cx only for the blocks of rows that hold an eligible one (a drop revives its
   // block); the others (e.g. the equality rows, always active) get theirs in finish, once.
-  for (int b = 0; b < row_blocks(); ++b) {
-    const int r0 = kTile * b, h = std::min(kTile, m_ - r0);
-    cx_live_[b] = elig_.segment(r0, h).maxCoeff() > 0.0;
+  // (Fixed-size maps for the whole blocks: a dynamic segment's set-up cost more than its maximum.)
+  const int full = m_ / kTile;
+  for (int b = 0; b < full; ++b) cx_live_[b] = Eigen::Map<const Tile>(elig_.data() + kTile * b).maxCoeff() > 0.0;
+  if (full < row_blocks()) {
+    double most = 0.0;
+    for (int i = kTile * full; i < m_; ++i) most = std::max(most, elig_[i]);
+    cx_live_[full] = most > 0.0;
   }
   for (;;) {
     // Step 1: among the violated constraints (beyond tol·‖row‖), the farthest in the diag(G) metric:
