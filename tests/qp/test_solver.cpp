@@ -181,6 +181,45 @@ TEST(Solver, WarmStartFromJunkIsHarmless) {
   }
 }
 
+// A warm start that lists every row (m = 8: one block of C's tiles) leaves the dual loop no row to
+// add at first, so it skips that block's Cx; rows dropped by partial steps must be watched again
+// (drop_constraint revives the block). Without that, 16 of these 3000 problems (the first at seed
+// 6) came back violating a dropped row.
+TEST(Solver, WarmStartFromEveryRowMatchesCold) {
+  using K = ActiveConstraint::Kind;
+  using S = ActiveConstraint::Side;
+  for (int seed = 0; seed < 3000; ++seed) {
+    std::mt19937 rng(seed);
+    RandomSpec sp;
+    sp.n = 10;
+    sp.m = 8;
+    sp.p_eq = 0;
+    sp.p_active = 0.9;
+    sp.p_bounded = 0.9;
+    const KnownQP k = make_known_qp(sp, rng);
+    const Problem& p = k.p;
+    Solver s;
+    s.setup(p.n(), p.m());
+    ASSERT_TRUE(s.factorize(p.G, p.C));
+    ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal) << seed;
+    std::vector<ActiveConstraint> every_row;  // each row at the side its value is nearer to
+    for (int i = 0; i < p.m(); ++i) {
+      const double v = p.C.row(i).dot(s.x());
+      every_row.push_back({K::Row, std::abs(v - p.l[i]) < std::abs(p.u[i] - v) ? S::Lower : S::Upper, i, 0.0});
+    }
+    std::normal_distribution<double> N(0.0, 1.0);
+    Eigen::VectorXd a = p.a;
+    for (int j = 0; j < p.n(); ++j) a[j] += 2.0 * N(rng);
+    Solver cold;
+    cold.setup(p.n(), p.m());
+    ASSERT_TRUE(cold.factorize(p.G, p.C));
+    ASSERT_EQ(cold.solve(a, p.l, p.u, p.xl, p.xu), Status::Optimal) << seed;  // x* stays feasible, G ≻ 0
+    ASSERT_EQ(s.solve(a, p.l, p.u, p.xl, p.xu, &every_row), Status::Optimal) << seed;
+    EXPECT_LE(s.info().kkt.primal, 1e-8) << seed;
+    EXPECT_LE(rel_diff(s.x(), cold.x()), 1e-7) << seed;
+  }
+}
+
 // Freezing G and C: solve(vectors_k) with the factorization of (G0, C0) is the exact optimum of
 // the frozen-matrix QP (G0, a_k, C0, l_k, u_k), whatever the true matrices of step k are.
 TEST(Solver, FrozenFactorizationIsExactForFrozenMatrices) {
