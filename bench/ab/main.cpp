@@ -64,6 +64,31 @@ Row cached(const std::vector<AbProblem>& problems, int count, int passes, int ra
           median(a.factorize_us), median(b.factorize_us), a.not_optimal, b.not_optimal};
 }
 
+// As cached, over all problems in order, with `evict_bytes` of other memory written before every
+// solve (as the simulator and the model do between two control periods in the closed loop).
+Row evicted(const std::vector<AbProblem>& problems, std::size_t evict_bytes, int passes, int ratio, bool warm,
+            const char* what) {
+  Side a = open_side(ab_variant_A(), &problems), b = open_side(ab_variant_B(), &problems);
+  std::vector<double> other(evict_bytes / sizeof(double), 1.0);
+  auto evict = [&] {
+    for (std::size_t i = 0; i < other.size(); i += 8) other[i] += 1.0;  // one write per cache line
+  };
+  const int count = static_cast<int>(problems.size());
+  for (int pass = 0; pass < passes; ++pass)
+    for (int k = 0; k < count; ++k) {
+      const bool a_first = (pass + k) % 2 == 0;
+      evict();
+      (a_first ? a : b).step(k, ratio, warm, pass > 0);
+      evict();
+      (a_first ? b : a).step(k, ratio, warm, pass > 0);
+    }
+  volatile double sink = other[0];
+  (void)sink;
+  const double ma = median(a.us), mb = median(b.us);
+  return {what, ma, mb, mb / ma, double(a.iterations) / a.solves, double(b.iterations) / b.solves,
+          median(a.factorize_us), median(b.factorize_us), a.not_optimal, b.not_optimal};
+}
+
 // All problems (more than the caches hold) in blocks of `block`: A solves a block, then B the same
 // block (the order alternating per pass); the ratio is the median of the per-block ratios.
 Row memory(const std::vector<AbProblem>& problems, int block, int passes, int ratio, bool warm, const char* what) {
@@ -109,6 +134,7 @@ int main(int argc, char** argv) {
   rows.push_back(memory(problems, 500, memory_passes, 1, false, "cold, 1000 from memory"));
   rows.push_back(cached(problems, 100, cached_passes, 5, true, "warm + frozen R = 5, cached"));
   rows.push_back(memory(problems, 500, memory_passes, 5, true, "warm + frozen R = 5, from memory"));
+  rows.push_back(evicted(problems, std::size_t(8) << 20, 2, 20, true, "warm + frozen R = 20, 8 MiB evicted"));
 
   std::printf("A = %s, B = %s; bench/qp_family.hpp (n = 72, m = 92); medians per solve, factorize included\n",
               argv[1], argv[2]);

@@ -503,17 +503,17 @@ double Solver::normal_dot(int id, int sign, const Eigen::VectorXd& v) const {
   return sign > 0 ? dot : -dot;
 }
 
-// Cx from the packed tiles, for the row blocks whose flag in cx_live_ equals live. At n = 72, m = 92 the
-// dense product reads 53 KB from the L2 cache, which bounds its speed (0.43 µs); the controller
-// family's C has half of its tiles zero (friction rows touch the forces only, the feet rows the base
-// and a leg), so this reads half as much and takes 0.21 µs. Four accumulators per block of rows
-// break the FMA dependency chain.
-void Solver::compute_Cx(bool live) {
+// Cx from the packed tiles: of all row blocks, or only of those whose cx_live_ flag is set (Live)
+// or clear (Dead). At n = 72, m = 92 the dense product reads 53 KB from the L2 cache, which bounds
+// its speed (0.43 µs); the controller family's C has half of its tiles zero (friction rows touch
+// the forces only, the feet rows the base and a leg), so this reads half as much and takes
+// 0.21 µs. Four accumulators per block of rows break the FMA dependency chain.
+void Solver::compute_Cx(CxBlocks which) {
   const double* val = tile_val_.data();
   const int* col = tile_col_.data();
   const double* x = x_.data();
   for (int b = 0; b < row_blocks(); ++b) {
-    if ((cx_live_[b] != 0) != live) continue;
+    if (which != CxBlocks::All && (cx_live_[b] != 0) != (which == CxBlocks::Live)) continue;
     Tile a0 = Tile::Zero(), a1 = Tile::Zero(), a2 = Tile::Zero(), a3 = Tile::Zero();
     int t = tile_start_[b];
     const int end = tile_start_[b + 1];
@@ -529,11 +529,6 @@ void Solver::compute_Cx(bool live) {
     if (h == kTile) Cx_.segment<kTile>(r0) = sum;
     else Cx_.segment(r0, h) = sum.head(h);
   }
-}
-
-void Solver::compute_Cx() {
-  compute_Cx(true);
-  compute_Cx(false);
 }
 
 double Solver::rhs(int id, int sign, bool eq) const {
@@ -1002,21 +997,15 @@ Status Solver::dual_loop() {
   const double tol = settings_.feasibility_tol;
   for (int id = 0; id < m_ + n_; ++id)  // branch-free, so that it vectorizes
     elig_[id] = pick_scale_[id] * static_cast<double>((active_pos_[id] < 0) & (target_[id] != kIgnored));
-  // The loop computes Cx only for the blocks of rows that hold an eligible one (a drop revives its
+  // The first Cx is whole (a warm solve often stops right there). Once a constraint is to be added,
+  // the loop computes Cx only for the blocks of rows that hold an eligible one (a drop revives its
   // block); the others (e.g. the equality rows, always active) get theirs in finish, once.
-  // (Fixed-size maps for the whole blocks: a dynamic segment's set-up cost more than its maximum.)
-  const int full = m_ / kTile;
-  for (int b = 0; b < full; ++b) cx_live_[b] = Eigen::Map<const Tile>(elig_.data() + kTile * b).maxCoeff() > 0.0;
-  if (full < row_blocks()) {
-    double most = 0.0;
-    for (int i = kTile * full; i < m_; ++i) most = std::max(most, elig_[i]);
-    cx_live_[full] = most > 0.0;
-  }
+  cx_partial_ = false;
   for (;;) {
     // Step 1: among the violated constraints (beyond tol·‖row‖), the farthest in the diag(G) metric:
     // score = eligible scale · (violation − tolerance)⁺, vectorized (elig_ is 0 for active or
     // skipped constraints; max(·, 0) keeps an infinite bound from meeting a zero scale).
-    compute_Cx(true);
+    compute_Cx(cx_partial_ ? CxBlocks::Live : CxBlocks::All);
     score_.head(m_).array() =
         elig_.head(m_).array() *
         ((l_ - Cx_).array().max(Cx_.array() - u_.array()) - tol * row_norm_.array()).max(0.0);
@@ -1031,6 +1020,17 @@ Status Solver::dual_loop() {
       psign = p < m_ ? (l_[p] - Cx_[p] > Cx_[p] - u_[p] ? 1 : -1) : (xl_[p - m_] - x_[p - m_] > x_[p - m_] - xu_[p - m_] ? 1 : -1);
     }
     if (p < 0) return Status::Optimal;
+    if (!cx_partial_) {
+      // (Fixed-size maps for the whole blocks: a dynamic segment's set-up cost more than its maximum.)
+      const int full = m_ / kTile;
+      for (int b = 0; b < full; ++b) cx_live_[b] = Eigen::Map<const Tile>(elig_.data() + kTile * b).maxCoeff() > 0.0;
+      if (full < row_blocks()) {
+        double most = 0.0;
+        for (int i = kTile * full; i < m_; ++i) most = std::max(most, elig_[i]);
+        cx_live_[full] = most > 0.0;
+      }
+      cx_partial_ = true;
+    }
     const bool peq = p < m_ ? l_[p] == u_[p] : xl_[p - m_] == xu_[p - m_];
     const double bp = rhs(p, psign, peq);
     double up = 0.0;  // multiplier of p while it is being added
@@ -1215,9 +1215,10 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
     active_out_.push_back(c);
   }
   // Objective and KKT residuals of the returned (x, active set), with the user's G (no ε).
-  // An Optimal run ends right after the dual loop computed Cx for the final x, in its live blocks.
+  // An Optimal run ends right after the dual loop computed Cx for the final x (in its live blocks
+  // only, when cx_partial_).
   if (st != Status::Optimal) compute_Cx();
-  else compute_Cx(false);
+  else if (cx_partial_) compute_Cx(CxBlocks::Dead);
   // Gx with the user's G (no ε): one product with the dense block, the diagonal past it.
   {
     const int k = dense_, rest = n_ - dense_;

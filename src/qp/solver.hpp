@@ -181,8 +181,8 @@ class Solver {
   void j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const;  // M lower trapezoidal
   void selection_scales();                            // pick_scale_ from diag(G) and C
   double normal_dot(int id, int sign, const Eigen::VectorXd& v) const;
-  void compute_Cx();                                  // Cx_ = C x_ from the tiles
-  void compute_Cx(bool live);                         // the same for the row blocks whose cx_live_ flag is live
+  enum class CxBlocks { All, Live, Dead };            // which row blocks compute_Cx covers (see cx_live_)
+  void compute_Cx(CxBlocks which = CxBlocks::All);    // Cx_ = C x_ from the tiles
   void pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C);
   double rhs(int id, int sign, bool eq) const;
   void finish(Status st, const Eigen::VectorXd& a_orig);
@@ -211,6 +211,7 @@ class Solver {
   int row_blocks() const { return (m_ + kTile - 1) / kTile; }
   std::vector<int> tile_start_, tile_col_, zero_start_, zero_col_;
   std::vector<unsigned char> cx_live_;  // row block b holds a constraint the dual loop may add (see dual_loop)
+  bool cx_partial_ = false;             // the dual loop's last Cx_ skipped the blocks that are not live
   Eigen::VectorXd tile_val_;
   bool tiles_packed_ = false;
   Eigen::MatrixXd Lp_;       // Cholesky factor of G's dense block (+εI) in its lower triangle, padded (cholesky.hpp)
