@@ -81,6 +81,13 @@ foreach(layer qp model sim control experiment)
     gtest_discover_tests(test_${layer} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
   endif()
 endforeach()
+# The in-process A/B timing tool (scripts/solver_ab.sh) must keep building and running against the
+# current solver; this runs it briefly, HEAD against the working tree, and checks nothing about speed.
+find_program(GIT_EXECUTABLE git)
+if(GIT_EXECUTABLE AND EXISTS ${CMAKE_SOURCE_DIR}/.git)
+  add_test(NAME tools.solver_ab COMMAND ${CMAKE_SOURCE_DIR}/scripts/solver_ab.sh HEAD WORKTREE 2 2)
+  set_tests_properties(tools.solver_ab PROPERTIES PASS_REGULAR_EXPRESSION "8 MiB evicted" TIMEOUT 900)
+endif()
 
 # Benchmarks: bench/bench_<name>.cpp -> bench_<name>
 file(GLOB bsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.cpp)
