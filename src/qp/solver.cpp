@@ -1174,7 +1174,8 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
         // the dual method meets. A small one means converged whether or not the active set changed
         // in this outer iteration: on degenerate PSD problems (Maros–Meszaros QSCTAP1, QSCSD1, QSTAIR)
         // constraints with zero multipliers keep entering while x no longer moves beyond rounding,
-        // and waiting for an unchanged set took up to 12 more outer iterations, or hit the cap.
+        // and waiting for an unchanged set cost more outer iterations (QSCTAP1: 1284 iterations in all
+        // instead of 1151), or hit the cap.
         // (Not after the first solve: its x carries the rounding of G + εI's conditioning, ~1/ε; DUALC2
         // then stopped there and came out as NumericalFailure, its objective 3e-4 off.)
         if (outer > 0 && (step <= settings_.proximal_tol * std::max(1.0, x_.lpNorm<Eigen::Infinity>()) ||

@@ -159,8 +159,8 @@ TEST_F(MarosMeszaros, PsdProximal) {
 
 // On these degenerate PSD problems constraints with zero multipliers keep entering the active set
 // after x has settled to rounding. The outer loop must stop on the stationarity residual ε·step all
-// the same: waiting for an outer iteration without set changes took 6–14 outer iterations here and
-// ended in max_iterations with a cap of 4.
+// the same: waiting for an outer iteration without set changes cost more outer iterations, and
+// with a cap of 4 QSCTAP1 ended in max_iterations.
 TEST_F(MarosMeszaros, ProximalStopsOnStationarityWhileDegenerateConstraintsEnter) {
   for (const std::string name : {"QSCTAP1", "QSCSD1", "QSTAIR"}) {
     Settings st;
