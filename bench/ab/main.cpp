@@ -49,6 +49,12 @@ struct Row {
 
 Side open_side(AbVariant api, const std::vector<AbProblem>* problems) { return Side{api, api.open(problems), {}, {}}; }
 
+// One row of the table: medians of both sides, with the B/A ratio as each mode defines it.
+Row summary(const char* what, const Side& a, const Side& b, double ratio) {
+  return {what, median(a.us), median(b.us), ratio, double(a.iterations) / a.solves, double(b.iterations) / b.solves,
+          median(a.factorize_us), median(b.factorize_us), a.not_optimal, b.not_optimal};
+}
+
 // The first `count` problems, cycled `passes` times (the first pass warms up and is not recorded);
 // A and B alternate problem by problem, which of them goes first alternating too.
 Row cached(const std::vector<AbProblem>& problems, int count, int passes, int ratio, bool warm, const char* what) {
@@ -59,9 +65,7 @@ Row cached(const std::vector<AbProblem>& problems, int count, int passes, int ra
       (a_first ? a : b).step(k, ratio, warm, pass > 0);
       (a_first ? b : a).step(k, ratio, warm, pass > 0);
     }
-  const double ma = median(a.us), mb = median(b.us);
-  return {what, ma, mb, mb / ma, double(a.iterations) / a.solves, double(b.iterations) / b.solves,
-          median(a.factorize_us), median(b.factorize_us), a.not_optimal, b.not_optimal};
+  return summary(what, a, b, median(b.us) / median(a.us));
 }
 
 // As cached, over all problems in order, with `evict_bytes` of other memory written before every
@@ -84,9 +88,7 @@ Row evicted(const std::vector<AbProblem>& problems, std::size_t evict_bytes, int
     }
   volatile double sink = other[0];
   (void)sink;
-  const double ma = median(a.us), mb = median(b.us);
-  return {what, ma, mb, mb / ma, double(a.iterations) / a.solves, double(b.iterations) / b.solves,
-          median(a.factorize_us), median(b.factorize_us), a.not_optimal, b.not_optimal};
+  return summary(what, a, b, median(b.us) / median(a.us));
 }
 
 // All problems (more than the caches hold) in blocks of `block`: A solves a block, then B the same
@@ -107,9 +109,7 @@ Row memory(const std::vector<AbProblem>& problems, int block, int passes, int ra
         ratios.push_back(median(std::vector<double>(b.us.begin() + long(nb), b.us.end())) /
                          median(std::vector<double>(a.us.begin() + long(na), a.us.end())));
     }
-  return {what, median(a.us), median(b.us), median(ratios), double(a.iterations) / a.solves,
-          double(b.iterations) / b.solves, median(a.factorize_us), median(b.factorize_us), a.not_optimal,
-          b.not_optimal};
+  return summary(what, a, b, median(ratios));
 }
 
 }  // namespace
