@@ -12,12 +12,9 @@
 // One benchmark iteration is one problem of the sequence (cycling). Each solve is also timed
 // with a steady clock, so the counters give the median and p99 per solve — the figures the
 // issue's targets are about — including the factorization for the solves that do one
-// (median_us, p99_us) and without it (median_solve_us), the thread-CPU-time median (median_cpu_us,
-// robust to other processes on a shared machine), plus mean iterations, the active fraction,
+// (median_us, p99_us) and without it (median_solve_us), plus mean iterations, the active fraction,
 // and what freezing costs in accuracy: median and max of ‖x − x_exact‖∞ against fresh solves.
 #include <benchmark/benchmark.h>
-
-#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -32,14 +29,6 @@ namespace {
 using frugal::bench::QpFamily;
 using Clock = std::chrono::steady_clock;
 
-// CPU time of this thread (µs): on a shared machine it leaves out the time the thread was
-// preempted, which the steady clock counts. Costs a system call (≈0.1–0.3 µs).
-double thread_cpu_us() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) * 1e6 + double(ts.tv_nsec) * 1e-3;
-}
-
 const std::vector<frugal::qp::Problem>& sequence() {
   static const std::vector<frugal::qp::Problem> seq = QpFamily().sequence(1000);
   return seq;
@@ -53,10 +42,9 @@ void run(benchmark::State& state, int update_ratio, bool warm_start, std::size_t
   std::vector<frugal::qp::ActiveConstraint> warm;
   warm.reserve(QpFamily::kN + QpFamily::kM);
   bool have_warm = false;
-  std::vector<double> total_us, solve_us, cpu_us;
+  std::vector<double> total_us, solve_us;
   total_us.reserve(1 << 20);
   solve_us.reserve(1 << 20);
-  cpu_us.reserve(1 << 20);
   double iterations = 0, active = 0;
   long not_optimal = 0;
   std::size_t k = 0;
@@ -70,15 +58,12 @@ void run(benchmark::State& state, int update_ratio, bool warm_start, std::size_t
       benchmark::DoNotOptimize(other.data());
       state.ResumeTiming();
     }
-    const double c0 = thread_cpu_us();
     const auto t0 = Clock::now();
     if (k % std::size_t(update_ratio) == 0 || !factorized) factorized = solver.factorize(p.G, p.C);
     const auto t1 = Clock::now();
     const auto status = solver.solve(p.a, p.l, p.u, p.xl, p.xu, warm_start && have_warm ? &warm : nullptr);
     const auto t2 = Clock::now();
-    const double c1 = thread_cpu_us();
     benchmark::DoNotOptimize(solver.x().data());
-    cpu_us.push_back(c1 - c0);
 
     total_us.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
     solve_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
@@ -93,7 +78,6 @@ void run(benchmark::State& state, int update_ratio, bool warm_start, std::size_t
   state.counters["median_us"] = frugal::qp::median(total_us);
   state.counters["p99_us"] = frugal::qp::percentile_nearest_rank(total_us, 0.99);
   state.counters["median_solve_us"] = frugal::qp::median(solve_us);
-  state.counters["median_cpu_us"] = frugal::qp::median(cpu_us);
   state.counters["mean_iters"] = iterations / count;
   state.counters["active_frac"] = active / count;
   state.counters["not_optimal"] = double(not_optimal);
