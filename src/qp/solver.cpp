@@ -239,6 +239,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   j0_dense_ = -1;
   row_norm_.setZero(m);
   pick_scale_.setZero(m + n);
+  pick_reduced_.setZero(m + n);
   elig_.setZero(m + n);
   score_.setZero(m + n);
   a_.setZero(n);
@@ -462,6 +463,25 @@ void Solver::selection_scales() {
   for (int i = 0; i < m_; ++i) pick_scale_[i] = row_norm_[i] == 0 ? 0.0 : 1.0 / std::sqrt(pick_scale_[i]);
 }
 
+// The scales of pick_scale_, but in the metric P = J₂J₂ᵀ of the state right after a block add (the
+// equalities, from a cold start), whose diagonal is the squared row norms of J₂: bound j gets
+// 1/√P_jj, row i 1/√(Σ_j C(i, j)² P_jj). P is G⁻¹ restricted to the null space of the equalities, so
+// it knows what they already fix, which diag(G)⁻¹ does not: on the controller family a cold solve
+// takes 1.8 fewer active-set changes (47.8 against 49.6) and 3.4 instead of 4.3 drops. The exact
+// ‖J₂ᵀn‖ of every candidate would save 5 (44.5), but costs a product per candidate row. Kept static
+// during the loop: updating P after every add picked worse (48.5).
+void Solver::reduced_selection_scales() {
+  Eigen::VectorXd& P = tmp_;
+  P.setZero();
+  for (int c = q_; c < n_; ++c) P += J_.col(c).cwiseAbs2();
+  constexpr double kFloor = 1e-300;  // a variable the equalities fix: its bound comes first, and the
+                                     // dual loop's dependence test then decides
+  for (int j = 0; j < n_; ++j) pick_reduced_[m_ + j] = 1.0 / std::sqrt(std::max(P[j], kFloor));
+  row_squares(P.data(), pick_reduced_.data());
+  for (int i = 0; i < m_; ++i)
+    pick_reduced_[i] = row_norm_[i] == 0 ? 0.0 : 1.0 / std::sqrt(std::max(pick_reduced_[i], kFloor));
+}
+
 bool Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C) {
   check_matrix(G, n_, n_, "G");
   check_matrix(C, m_, n_, "C");
@@ -666,7 +686,7 @@ void Solver::step_and_reflect(int q, double t, double alpha, double beta) {
 void Solver::drop_constraint(int k, bool rotate_d) {
   const int q = q_;
   active_pos_[act_id_[k]] = -1;
-  elig_[act_id_[k]] = pick_scale_[act_id_[k]];
+  elig_[act_id_[k]] = pick_[act_id_[k]];
   if (act_id_[k] < m_) cx_live_[act_id_[k] / kTile] = 1;
   for (int j = k; j + 1 < q; ++j) {
     R_.col(j).head(j + 2) = R_.col(j + 1).head(j + 2);
@@ -952,8 +972,12 @@ bool Solver::change_active_set() {
   if (q_ == 0 && count > 1) {
     // From L⁻ᵀ: all at once with blocked Householder (GEMM speed) instead of one rank-1 at a time.
     next = std::min({count, n_, settings_.max_iterations - iterations_});
-    if (next > 1) iterations_ += add_block(next);
-    else next = 0;
+    if (next > 1) {
+      iterations_ += add_block(next);
+      block_added_ = true;
+    } else {
+      next = 0;
+    }
   }
   materialize_J();
   for (; next < count; ++next) {
@@ -995,8 +1019,14 @@ bool Solver::restore_dual_feasibility(const Eigen::VectorXd& a) {
 
 Status Solver::dual_loop() {
   const double tol = settings_.feasibility_tol;
+  if (block_added_) {
+    reduced_selection_scales();
+    pick_ = pick_reduced_.data();
+  } else {
+    pick_ = pick_scale_.data();
+  }
   for (int id = 0; id < m_ + n_; ++id)  // branch-free, so that it vectorizes
-    elig_[id] = pick_scale_[id] * static_cast<double>((active_pos_[id] < 0) & (target_[id] != kIgnored));
+    elig_[id] = pick_[id] * static_cast<double>((active_pos_[id] < 0) & (target_[id] != kIgnored));
   // The first Cx is whole (a warm solve often stops right there). Once a constraint is to be added,
   // the loop computes Cx only for the blocks of rows that hold an eligible one (a drop revives its
   // block); the others (e.g. the equality rows, always active) get theirs in finish, once.
@@ -1110,6 +1140,7 @@ Status Solver::dual_loop() {
 Status Solver::run(const Eigen::VectorXd& a, Start start, const std::vector<ActiveConstraint>* warm) {
   // A warm list that names exactly the stored state needs no targets and no changes.
   const bool same = start == Start::FromList && warm_list_is_state(*warm);
+  block_added_ = false;
   if (!same) {
     // The targets are read from the stored active set (FromState) before any reset.
     mark_targets(start, warm);

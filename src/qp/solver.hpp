@@ -36,7 +36,8 @@
 // feasibility_tol·‖row of C‖₂; among the violated ones the dual loop adds the one farthest away in
 // the metric of diag(G) (violation / ‖c‖ in diag(G)⁻¹), a cheap stand-in for the G⁻¹ metric of
 // the dual step that cuts the active-set changes by about a third on weighted whole-body QPs,
-// whose Hessian weights span 1e-2…5e3. Trailing variables of G that are decoupled (diagonal rows,
+// whose Hessian weights span 1e-2…5e3; after a block add from an empty set (a cold start) the
+// metric is instead the diagonal of J₂J₂ᵀ, G⁻¹ on the null space of the equalities. Trailing variables of G that are decoupled (diagonal rows,
 // e.g. contact forces with an ε‖f‖² cost) are factorized as a diagonal.
 //
 // No heap allocation after setup() in factorize/update_*/solve (tested at n = 72). Eigen's
@@ -180,6 +181,7 @@ class Solver {
   void j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const;
   void j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const;  // M lower trapezoidal
   void selection_scales();                            // pick_scale_ from diag(G) and C
+  void reduced_selection_scales();                    // pick_reduced_ from the rows of J₂ (after a block add)
   double normal_dot(int id, int sign, const Eigen::VectorXd& v) const;
   enum class CxBlocks { All, Live, Dead };            // which row blocks compute_Cx covers (see cx_live_)
   void compute_Cx(CxBlocks which = CxBlocks::All);    // Cx_ = C x_ from the tiles
@@ -223,7 +225,10 @@ class Solver {
   double eps_factorized_ = 0;  // the proximal ε added to G's diagonal by the last factorization
   Eigen::VectorXd row_norm_; // m, ‖row i of C‖₂ (0 marks a skipped all-zero row)
   Eigen::VectorXd pick_scale_;  // m+n, 1/‖c‖ in the metric diag(G)⁻¹: ranks violated constraints
-  Eigen::VectorXd elig_, score_;  // m+n, pick_scale_ or 0 (active, skipped) during the dual loop; scores
+  Eigen::VectorXd pick_reduced_;  // m+n, the same in the metric diag(J₂J₂ᵀ) of the state a block add left
+  const double* pick_ = nullptr;  // the scales of the current dual loop: pick_scale_ or pick_reduced_
+  bool block_added_ = false;      // this run started from an empty set with a block add (see dual_loop)
+  Eigen::VectorXd elig_, score_;  // m+n, pick_ or 0 (active, skipped) during the dual loop; scores
   // Problem vectors of the current solve.
   Eigen::VectorXd a_, l_, u_, xl_, xu_, a_eff_, xk_;
   // Goldfarb–Idnani state: J = L⁻ᵀQ, JᵀN_A = [R; 0]; it survives a solve so that the next warm
