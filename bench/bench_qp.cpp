@@ -5,7 +5,8 @@
 //   Warm            factorize + solve warm-started from the previous active set
 //   Frozen/R        factorize G, C on every R-th problem only (frozen in between), cold solve
 //   WarmFrozen/R    the same, warm-started
-//   WarmFrozenEvicted/R  the same, with 8 MiB of other memory written between solves (untimed), as
+//   WarmFrozenEvicted/R  the same, with 8 MiB of other memory written between solves (outside the
+//                   per-solve clock, but inside Google Benchmark's own time column), as
 //                   the simulator and the model do between two control periods in the closed loop:
 //                   the solver then reads its matrices from the outer caches or memory
 //
@@ -52,11 +53,11 @@ void run(benchmark::State& state, int update_ratio, bool warm_start, std::size_t
 
   for (auto _ : state) {
     const frugal::qp::Problem& p = seq[k];
+    // (Not PauseTiming/ResumeTiming: they read the CPU-time clock, a system call, right before
+    // the timed solve, which slows it on this VM.)
     if (!other.empty()) {
-      state.PauseTiming();
       for (std::size_t i = 0; i < other.size(); i += 8) other[i] += 1.0;  // one write per cache line
       benchmark::DoNotOptimize(other.data());
-      state.ResumeTiming();
     }
     const auto t0 = Clock::now();
     if (k % std::size_t(update_ratio) == 0 || !factorized) factorized = solver.factorize(p.G, p.C);
