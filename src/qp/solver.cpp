@@ -215,6 +215,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   n_ = n;
   m_ = m;
   factorized_ = false;
+  scales_valid_ = reduced_valid_ = false;
   state_valid_ = false;
   q_ = 0;
   x_.setZero(n);
@@ -489,7 +490,7 @@ bool Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::
   state_valid_ = false;
   factorized_ = factorize_G(G);
   products_C(C);
-  selection_scales();
+  scales_valid_ = reduced_valid_ = false;  // computed when a solve needs them (see dual_loop)
   info_.factorize_time_us = micros_since(t0);
   if (!factorized_) info_.status = Status::NonConvex;
   return factorized_;
@@ -500,7 +501,7 @@ bool Solver::update_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   const auto t0 = Clock::now();
   state_valid_ = false;
   factorized_ = factorize_G(G);
-  selection_scales();
+  scales_valid_ = reduced_valid_ = false;  // computed when a solve needs them (see dual_loop)
   info_.factorize_time_us = micros_since(t0);
   if (!factorized_) info_.status = Status::NonConvex;
   return factorized_;
@@ -511,7 +512,7 @@ void Solver::update_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   const auto t0 = Clock::now();
   state_valid_ = false;
   products_C(C);
-  selection_scales();
+  scales_valid_ = reduced_valid_ = false;  // computed when a solve needs them (see dual_loop)
   info_.factorize_time_us = micros_since(t0);
 }
 
@@ -973,8 +974,12 @@ bool Solver::change_active_set() {
     // From L⁻ᵀ: all at once with blocked Householder (GEMM speed) instead of one rank-1 at a time.
     next = std::min({count, n_, settings_.max_iterations - iterations_});
     if (next > 1) {
-      iterations_ += add_block(next);
-      block_added_ = true;
+      const int added = add_block(next);
+      iterations_ += added;
+      if (added > 0) {
+        reduced_selection_scales();
+        reduced_valid_ = true;
+      }
     } else {
       next = 0;
     }
@@ -1019,10 +1024,12 @@ bool Solver::restore_dual_feasibility(const Eigen::VectorXd& a) {
 
 Status Solver::dual_loop() {
   const double tol = settings_.feasibility_tol;
-  if (block_added_) {
-    reduced_selection_scales();
+  // The metric of the last block add under this factorization, else diag(G)'s (computed once).
+  if (reduced_valid_) {
     pick_ = pick_reduced_.data();
   } else {
+    if (!scales_valid_) selection_scales();
+    scales_valid_ = true;
     pick_ = pick_scale_.data();
   }
   for (int id = 0; id < m_ + n_; ++id)  // branch-free, so that it vectorizes
@@ -1140,7 +1147,6 @@ Status Solver::dual_loop() {
 Status Solver::run(const Eigen::VectorXd& a, Start start, const std::vector<ActiveConstraint>* warm) {
   // A warm list that names exactly the stored state needs no targets and no changes.
   const bool same = start == Start::FromList && warm_list_is_state(*warm);
-  block_added_ = false;
   if (!same) {
     // The targets are read from the stored active set (FromState) before any reset.
     mark_targets(start, warm);

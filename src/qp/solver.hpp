@@ -227,7 +227,8 @@ class Solver {
   Eigen::VectorXd pick_scale_;  // m+n, 1/‖c‖ in the metric diag(G)⁻¹: ranks violated constraints
   Eigen::VectorXd pick_reduced_;  // m+n, the same in the metric diag(J₂J₂ᵀ) of the state a block add left
   const double* pick_ = nullptr;  // the scales of the current dual loop: pick_scale_ or pick_reduced_
-  bool block_added_ = false;      // this run started from an empty set with a block add (see dual_loop)
+  bool scales_valid_ = false;     // pick_scale_ is up to date with the factorization
+  bool reduced_valid_ = false;    // pick_reduced_ is, from a block add under this factorization
   Eigen::VectorXd elig_, score_;  // m+n, pick_ or 0 (active, skipped) during the dual loop; scores
   // Problem vectors of the current solve.
   Eigen::VectorXd a_, l_, u_, xl_, xu_, a_eff_, xk_;
