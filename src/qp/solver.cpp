@@ -465,12 +465,13 @@ void Solver::selection_scales() {
 }
 
 // The scales of pick_scale_, but in the metric P = J₂J₂ᵀ of the state right after a block add (the
-// equalities, from a cold start), whose diagonal is the squared row norms of J₂: bound j gets
+// equalities of a cold start), whose diagonal is the squared row norms of J₂: bound j gets
 // 1/√P_jj, row i 1/√(Σ_j C(i, j)² P_jj). P is G⁻¹ restricted to the null space of the equalities, so
 // it knows what they already fix, which diag(G)⁻¹ does not: on the controller family a cold solve
 // takes 1.8 fewer active-set changes (47.8 against 49.6) and 3.4 instead of 4.3 drops. The exact
 // ‖J₂ᵀn‖ of every candidate would save 5 (44.5), but costs a product per candidate row. Kept static
-// during the loop: updating P after every add picked worse (48.5).
+// during the loop (updating P after every add picked worse: 48.5) and for the warm solves until the
+// next factorization (warm + frozen solves change as many constraints as with diag(G)'s scales).
 void Solver::reduced_selection_scales() {
   Eigen::VectorXd& P = tmp_;
   P.setZero();

@@ -36,8 +36,10 @@
 // feasibility_tol·‖row of C‖₂; among the violated ones the dual loop adds the one farthest away in
 // the metric of diag(G) (violation / ‖c‖ in diag(G)⁻¹), a cheap stand-in for the G⁻¹ metric of
 // the dual step that cuts the active-set changes by about a third on weighted whole-body QPs,
-// whose Hessian weights span 1e-2…5e3; after a block add from an empty set (a cold start) the
-// metric is instead the diagonal of J₂J₂ᵀ, G⁻¹ on the null space of the equalities. Trailing variables of G that are decoupled (diagonal rows,
+// whose Hessian weights span 1e-2…5e3. Once a solve has added a block from an empty set (the
+// equalities of a cold start, or those and a warm set after a refactorization), the metric is
+// instead the diagonal of that state's J₂J₂ᵀ, G⁻¹ on the null space of the block, kept until the
+// next factorization. Trailing variables of G that are decoupled (diagonal rows,
 // e.g. contact forces with an ε‖f‖² cost) are factorized as a diagonal.
 //
 // No heap allocation after setup() in factorize/update_*/solve (tested at n = 72). Eigen's
