@@ -9,6 +9,8 @@
 //                   per-solve clock, but inside Google Benchmark's own time column), as
 //                   the simulator and the model do between two control periods in the closed loop:
 //                   the solver then reads its matrices from the outer caches or memory
+//   WarmFrozenEvictedToMemory/R  the same with 64 MiB, more than the last-level cache: everything
+//                   the solve reads comes from memory, as in the closed loop's slow phases
 //
 // One benchmark iteration is one problem of the sequence (cycling). Each solve is also timed
 // with a steady clock, so the counters give the median and p99 per solve — the figures the
@@ -99,6 +101,7 @@ void Warm(benchmark::State& state) { run(state, 1, true); }
 void Frozen(benchmark::State& state) { run(state, int(state.range(0)), false); }
 void WarmFrozen(benchmark::State& state) { run(state, int(state.range(0)), true); }
 void WarmFrozenEvicted(benchmark::State& state) { run(state, int(state.range(0)), true, std::size_t(8) << 20); }
+void WarmFrozenEvictedToMemory(benchmark::State& state) { run(state, int(state.range(0)), true, std::size_t(64) << 20); }
 
 // Two passes over the sequence each, so that every benchmark averages over the same problems.
 constexpr benchmark::IterationCount kPasses = 2 * 1000;
@@ -107,6 +110,7 @@ BENCHMARK(Warm)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 BENCHMARK(Frozen)->ArgName("R")->Arg(1)->Arg(5)->Arg(10)->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 BENCHMARK(WarmFrozen)->ArgName("R")->Arg(5)->Arg(10)->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 BENCHMARK(WarmFrozenEvicted)->ArgName("R")->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(WarmFrozenEvictedToMemory)->ArgName("R")->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
