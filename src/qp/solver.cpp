@@ -215,7 +215,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   n_ = n;
   m_ = m;
   factorized_ = false;
-  scales_valid_ = reduced_valid_ = false;
+  scales_valid_ = reduced_valid_ = pick_reduced_in_use_ = false;
   state_valid_ = false;
   q_ = 0;
   x_.setZero(n);
@@ -465,7 +465,7 @@ void Solver::selection_scales() {
 }
 
 // The scales of pick_scale_, but in the metric P = J₂J₂ᵀ of the state right after a block add (the
-// equalities of a cold start), whose diagonal is the squared row norms of J₂: bound j gets
+// equalities of a cold start, or those and a warm set), whose diagonal is the squared row norms of J₂: bound j gets
 // 1/√P_jj, row i 1/√(Σ_j C(i, j)² P_jj). P is G⁻¹ restricted to the null space of the equalities, so
 // it knows what they already fix, which diag(G)⁻¹ does not: on the controller family a cold solve
 // takes 1.8 fewer active-set changes (47.8 against 49.6) and 3.4 instead of 4.3 drops. The exact
@@ -688,7 +688,8 @@ void Solver::step_and_reflect(int q, double t, double alpha, double beta) {
 void Solver::drop_constraint(int k, bool rotate_d) {
   const int q = q_;
   active_pos_[act_id_[k]] = -1;
-  elig_[act_id_[k]] = pick_[act_id_[k]];
+  // (Drops before the dual loop, in the warm phase, write values that its start overwrites.)
+  elig_[act_id_[k]] = (pick_reduced_in_use_ ? pick_reduced_ : pick_scale_)[act_id_[k]];
   if (act_id_[k] < m_) cx_live_[act_id_[k] / kTile] = 1;
   for (int j = k; j + 1 < q; ++j) {
     R_.col(j).head(j + 2) = R_.col(j + 1).head(j + 2);
@@ -1026,15 +1027,14 @@ bool Solver::restore_dual_feasibility(const Eigen::VectorXd& a) {
 Status Solver::dual_loop() {
   const double tol = settings_.feasibility_tol;
   // The metric of the last block add under this factorization, else diag(G)'s (computed once).
-  if (reduced_valid_) {
-    pick_ = pick_reduced_.data();
-  } else {
-    if (!scales_valid_) selection_scales();
+  pick_reduced_in_use_ = reduced_valid_;
+  if (!reduced_valid_ && !scales_valid_) {
+    selection_scales();
     scales_valid_ = true;
-    pick_ = pick_scale_.data();
   }
+  const Eigen::VectorXd& pick = pick_reduced_in_use_ ? pick_reduced_ : pick_scale_;
   for (int id = 0; id < m_ + n_; ++id)  // branch-free, so that it vectorizes
-    elig_[id] = pick_[id] * static_cast<double>((active_pos_[id] < 0) & (target_[id] != kIgnored));
+    elig_[id] = pick[id] * static_cast<double>((active_pos_[id] < 0) & (target_[id] != kIgnored));
   // The first Cx is whole (a warm solve often stops right there). Once a constraint is to be added,
   // the loop computes Cx only for the blocks of rows that hold an eligible one (a drop revives its
   // block); the others (e.g. the equality rows, always active) get theirs in finish, once.

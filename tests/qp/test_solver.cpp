@@ -148,6 +148,32 @@ TEST(Solver, WarmStartFewerIterations) {
 
 // A warm set may be stale or plain wrong: sides with an infinite bound, all-zero rows, duplicates,
 // Equal for an inequality, constraints that are not active at the optimum. The answer is the same.
+// The very first solve of a solver, warm-started from a wrong guess: the warm phase drops the guess
+// (its multiplier comes out negative) before any dual loop has run. (A drop there once read the
+// selection scales through a pointer that only a dual loop set: a crash.)
+TEST(Solver, FirstSolveDropsAWrongWarmGuess) {
+  Solver s;
+  s.setup(2, 1);
+  Eigen::MatrixXd G = Eigen::MatrixXd::Identity(2, 2), C(1, 2);
+  C << 1, 1;
+  ASSERT_TRUE(s.factorize(G, C));
+  const Eigen::VectorXd a = Eigen::VectorXd::Zero(2), l = Eigen::VectorXd::Constant(1, -5),
+                        u = Eigen::VectorXd::Constant(1, 5), xl = Eigen::VectorXd::Constant(2, -1),
+                        xu = Eigen::VectorXd::Constant(2, 1);
+  using K = ActiveConstraint::Kind;
+  using S = ActiveConstraint::Side;
+  const std::vector<ActiveConstraint> guess{{K::Bound, S::Lower, 0, 0.0}};  // x0 = −1: λ = −1 < 0
+  ASSERT_EQ(s.solve(a, l, u, xl, xu, &guess), Status::Optimal);
+  EXPECT_LE(s.x().lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_TRUE(s.active_set().empty());
+  EXPECT_EQ(s.info().iterations, 2);  // the add and the drop
+  // The same after setup() again (new buffers).
+  s.setup(2, 1);
+  ASSERT_TRUE(s.factorize(G, C));
+  ASSERT_EQ(s.solve(a, l, u, xl, xu, &guess), Status::Optimal);
+  EXPECT_LE(s.x().lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
 TEST(Solver, WarmStartFromJunkIsHarmless) {
   std::mt19937 rng(23);
   RandomSpec sp;
