@@ -146,8 +146,6 @@ TEST(Solver, WarmStartFewerIterations) {
   }
 }
 
-// A warm set may be stale or plain wrong: sides with an infinite bound, all-zero rows, duplicates,
-// Equal for an inequality, constraints that are not active at the optimum. The answer is the same.
 // The very first solve of a solver, warm-started from a wrong guess: the warm phase drops the guess
 // (its multiplier comes out negative) before any dual loop has run. (A drop there once read the
 // selection scales through a pointer that only a dual loop set: a crash.)
@@ -174,6 +172,8 @@ TEST(Solver, FirstSolveDropsAWrongWarmGuess) {
   EXPECT_LE(s.x().lpNorm<Eigen::Infinity>(), 1e-12);
 }
 
+// A warm set may be stale or plain wrong: sides with an infinite bound, all-zero rows, duplicates,
+// Equal for an inequality, constraints that are not active at the optimum. The answer is the same.
 TEST(Solver, WarmStartFromJunkIsHarmless) {
   std::mt19937 rng(23);
   RandomSpec sp;
