@@ -215,7 +215,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   n_ = n;
   m_ = m;
   factorized_ = false;
-  scales_valid_ = reduced_valid_ = pick_reduced_in_use_ = false;
+  scales_valid_ = reduced_valid_ = false;
   state_valid_ = false;
   q_ = 0;
   x_.setZero(n);
@@ -689,7 +689,7 @@ void Solver::drop_constraint(int k, bool rotate_d) {
   const int q = q_;
   active_pos_[act_id_[k]] = -1;
   // (Drops before the dual loop, in the warm phase, write values that its start overwrites.)
-  elig_[act_id_[k]] = (pick_reduced_in_use_ ? pick_reduced_ : pick_scale_)[act_id_[k]];
+  elig_[act_id_[k]] = (reduced_valid_ ? pick_reduced_ : pick_scale_)[act_id_[k]];
   if (act_id_[k] < m_) cx_live_[act_id_[k] / kTile] = 1;
   for (int j = k; j + 1 < q; ++j) {
     R_.col(j).head(j + 2) = R_.col(j + 1).head(j + 2);
@@ -1027,12 +1027,11 @@ bool Solver::restore_dual_feasibility(const Eigen::VectorXd& a) {
 Status Solver::dual_loop() {
   const double tol = settings_.feasibility_tol;
   // The metric of the last block add under this factorization, else diag(G)'s (computed once).
-  pick_reduced_in_use_ = reduced_valid_;
   if (!reduced_valid_ && !scales_valid_) {
     selection_scales();
     scales_valid_ = true;
   }
-  const Eigen::VectorXd& pick = pick_reduced_in_use_ ? pick_reduced_ : pick_scale_;
+  const Eigen::VectorXd& pick = reduced_valid_ ? pick_reduced_ : pick_scale_;
   for (int id = 0; id < m_ + n_; ++id)  // branch-free, so that it vectorizes
     elig_[id] = pick[id] * static_cast<double>((active_pos_[id] < 0) & (target_[id] != kIgnored));
   // The first Cx is whole (a warm solve often stops right there). Once a constraint is to be added,

@@ -228,9 +228,9 @@ class Solver {
   Eigen::VectorXd row_norm_; // m, ‖row i of C‖₂ (0 marks a skipped all-zero row)
   Eigen::VectorXd pick_scale_;  // m+n, 1/‖c‖ in the metric diag(G)⁻¹: ranks violated constraints
   Eigen::VectorXd pick_reduced_;  // m+n, the same in the metric diag(J₂J₂ᵀ) of the state a block add left
-  bool pick_reduced_in_use_ = false;  // the current dual loop ranks by pick_reduced_, else by pick_scale_
   bool scales_valid_ = false;     // pick_scale_ is up to date with the factorization
-  bool reduced_valid_ = false;    // pick_reduced_ is, from a block add under this factorization
+  bool reduced_valid_ = false;    // pick_reduced_ is, from a block add under this factorization; the dual
+                                  // loop (during which it never changes) then ranks by it, else by pick_scale_
   Eigen::VectorXd elig_, score_;  // m+n, the scale in use or 0 (active, skipped) during the dual loop; scores
   // Problem vectors of the current solve.
   Eigen::VectorXd a_, l_, u_, xl_, xu_, a_eff_, xk_;
