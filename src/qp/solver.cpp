@@ -43,6 +43,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr signed char kEq = 2;
 constexpr signed char kIgnored = 3;  // a redundant (dependent, satisfied to rounding) constraint, for one run
+constexpr double kRoundingResidual = 1e-12;  // relative to a row's terms: a violation this small is rounding
 
 using Clock = std::chrono::steady_clock;
 double micros_since(Clock::time_point t0) {
@@ -1038,6 +1039,7 @@ Status Solver::dual_loop() {
   // the loop computes Cx only for the blocks of rows that hold an eligible one (a drop revives its
   // block); the others (e.g. the equality rows, always active) get theirs in finish, once.
   cx_partial_ = false;
+  strict_dependent_ = false;
   for (;;) {
     // Step 1: among the violated constraints (beyond tol·‖row‖), the farthest in the diag(G) metric:
     // score = eligible scale · (violation − tolerance)⁺, vectorized (elig_ is 0 for active or
@@ -1056,7 +1058,18 @@ Status Solver::dual_loop() {
       while (score_[p] != best) ++p;
       psign = p < m_ ? (l_[p] - Cx_[p] > Cx_[p] - u_[p] ? 1 : -1) : (xl_[p - m_] - x_[p - m_] > x_[p - m_] - xu_[p - m_] ? 1 : -1);
     }
-    if (p < 0) return Status::Optimal;
+    if (p < 0) {
+      // The skip's threshold (dependent_residual_tol, for degenerate problems) is far above the
+      // violations that count: a skipped inequality may still be violated here, e.g. at a vertex
+      // that a violation of 5e-8 should have moved off. Such ones get a second chance, once. (Not
+      // in proximal mode: on the degenerate PSD Maros–Meszaros problems the second pass's dual
+      // steps ended in a wrong infeasible for QFORPLAN and the iteration cap for QBORE3D.)
+      if (!strict_dependent_ && !settings_.proximal && ignored_marks_ && revive_skipped(pick, tol)) {
+        strict_dependent_ = true;
+        continue;
+      }
+      return Status::Optimal;
+    }
     if (!cx_partial_) {
       // (Fixed-size maps for the whole blocks: a dynamic segment's set-up cost more than its maximum.)
       const int full = m_ / kTile;
@@ -1099,10 +1112,13 @@ Status Solver::dual_loop() {
       const double t2 = dependent ? kInf : std::max(0.0, -sp / ztn);
       // A constraint that depends on the active set and is violated only at rounding level
       // (relative to the size of the terms in its row) is redundant, e.g. a consistent dependent
-      // equality: skip it for this run instead of taking dual steps of unbounded length.
+      // equality: skip it for this run instead of taking dual steps of unbounded length. Once an
+      // inequality skipped so turned out violated at the end (revive_skipped), inequalities are
+      // skipped for rounding only.
       if (dependent && up == 0.0) {
         const double terms = std::max({1.0, std::abs(bp), (p < m_ ? row_norm_[p] : 1.0) * x_.lpNorm<Eigen::Infinity>()});
-        if (std::abs(sp) <= settings_.dependent_residual_tol * terms) {
+        const double rel = strict_dependent_ && !peq && t1 < kInf ? kRoundingResidual : settings_.dependent_residual_tol;
+        if (std::abs(sp) <= rel * terms) {
           target_[p] = kIgnored;
           ignored_marks_ = true;
           elig_[p] = 0.0;
@@ -1142,6 +1158,24 @@ Status Solver::dual_loop() {
       d_valid = true;
     }
   }
+}
+
+// Makes the skipped (kIgnored) inequalities that x violates beyond the tolerance eligible again.
+bool Solver::revive_skipped(const Eigen::VectorXd& pick, double tol) {
+  bool any = false;
+  for (int id = 0; id < m_ + n_; ++id) {
+    if (target_[id] != kIgnored) continue;
+    const bool row = id < m_;
+    const double lo = row ? l_[id] : xl_[id - m_], hi = row ? u_[id] : xu_[id - m_];
+    if (lo == hi) continue;  // equalities keep the rounding threshold
+    const double v = row ? Ct_.col(id).dot(x_) : x_[id - m_];  // (Cx_ may skip this row's block)
+    if (!(std::max(lo - v, v - hi) > tol * (row ? row_norm_[id] : 1.0))) continue;
+    target_[id] = 0;
+    elig_[id] = pick[id];
+    if (row) cx_live_[id / kTile] = 1;
+    any = true;
+  }
+  return any;
 }
 
 Status Solver::run(const Eigen::VectorXd& a, Start start, const std::vector<ActiveConstraint>* warm) {

@@ -70,7 +70,10 @@ struct Settings {
   double zero_row_tol = 1e-14;      // rows of C with a smaller norm are skipped
   double dependency_tol = 1e-12;    // ‖d₂‖ ≤ this·max(1, ‖d‖) in the add step counts as linear dependence
   double dependent_residual_tol = 1e-7;  // a constraint dependent on the active set and violated by ≤ this·(size
-                                         // of its terms: max(1, |bound|, ‖row‖·‖x‖∞)) is redundant (rounding)
+                                         // of its terms: max(1, |bound|, ‖row‖·‖x‖∞)) is redundant (rounding);
+                                         // an inequality skipped so but violated at the end gets a second
+                                         // pass, in which inequalities are skipped for ≤ 1e-12·terms only
+                                         // (not in proximal mode, where the skip stays as it is)
   double stationarity_check_tol = 1e-6;  // Optimal is downgraded to NumericalFailure when the final
                                         // ‖Gx + a − Cᵀy − z‖∞ exceeds this·max(1, ‖a‖∞, ‖Gx‖∞)
   // Proximal mode for PSD G: factorizes G + εI and solves by outer iterations
@@ -172,6 +175,7 @@ class Solver {
   bool restore_dual_feasibility(const Eigen::VectorXd& a);  // solves on the set, drops negative multipliers
   void solve_on_active_set(const Eigen::VectorXd& a); // x, u of the equality-constrained QP on the active set
   Status dual_loop();                                 // Goldfarb–Idnani iterations
+  bool revive_skipped(const Eigen::VectorXd& pick, double tol);  // violated skipped inequalities: eligible again
   void compute_d(int id, int sign);                   // d = Jᵀ n
   bool add_constraint(int id, int sign, bool eq, double multiplier);  // false when dependent
   void reflector(int nq, double d2n, double& alpha, double& beta);  // v = d₂ − αe₁ into tmp_
@@ -246,6 +250,7 @@ class Solver {
   std::vector<int> active_pos_;      // m+n, position in the active set or -1
   std::vector<signed char> target_;  // m+n, the warm target side (0 none, ±1, 2 equality, 3 ignored)
   bool ignored_marks_ = false;       // target_ holds marks of redundant constraints from the last run
+  bool strict_dependent_ = false;    // this dual loop skips dependent inequalities for rounding only
   int q_ = 0;
   bool state_valid_ = false;         // J_, R_ match the current factorization
   bool j_is_j0_pending_ = false;     // J_ should be J0 (reset) but is not copied yet: a block add writes it whole

@@ -112,6 +112,43 @@ TEST(Solver, HandChecked) {
   EXPECT_GE(s.info().solve_time_us, 0.0);
 }
 
+// At the vertex x = 0 of the two bounds (reached first from the unconstrained minimum (−1, −1)),
+// the row x₁ − x₂/2 ≥ δ is violated by δ = 5e-8 and depends on the active set. Skipping it as
+// redundant (its violation is below dependent_residual_tol·terms) returned x = 0 as Optimal; the
+// dual step that drops the bound x₁ ≥ 0 leads to the optimum x = (δ, 0), row and x₂'s bound active.
+// Cold, and warm-started from the two bounds.
+TEST(Solver, DependentInequalityViolatedAtAVertexIsNotSkipped) {
+  using K = ActiveConstraint::Kind;
+  using S = ActiveConstraint::Side;
+  constexpr double delta = 5e-8;
+  Eigen::MatrixXd G = Eigen::MatrixXd::Identity(2, 2), C(1, 2);
+  C << 1, -0.5;
+  Eigen::VectorXd a = Eigen::VectorXd::Ones(2), l(1), u(1), xl = Eigen::VectorXd::Zero(2),
+                  xu = Eigen::VectorXd::Constant(2, kInf);
+  l << delta;
+  u << kInf;
+  const std::vector<ActiveConstraint> bounds = {{K::Bound, S::Lower, 0, 1.0}, {K::Bound, S::Lower, 1, 1.0}};
+  for (const std::vector<ActiveConstraint>* warm : {static_cast<const std::vector<ActiveConstraint>*>(nullptr), &bounds}) {
+    Solver s;
+    s.setup(2, 1);
+    ASSERT_TRUE(s.factorize(G, C));
+    ASSERT_EQ(s.solve(a, l, u, xl, xu, warm), Status::Optimal);
+    EXPECT_NEAR(s.x()[0], delta, 1e-15);
+    EXPECT_NEAR(s.x()[1], 0.0, 1e-15);
+    EXPECT_LE(s.info().kkt.primal, 1e-15);
+    ASSERT_EQ(s.active_set().size(), 2u);
+    for (const auto& c : s.active_set()) {
+      if (c.kind == K::Row) {
+        EXPECT_NEAR(c.multiplier, 1 + delta, 1e-12);
+      } else {
+        EXPECT_EQ(c.index, 1);
+        EXPECT_NEAR(c.multiplier, 1.5 + 0.5 * delta, 1e-12);
+      }
+    }
+    EXPECT_NEAR(s.info().objective, 0.5 * delta * delta + delta, 1e-15);
+  }
+}
+
 // Warm start from the previous active set takes fewer iterations than cold on a slowly varying
 // sequence, with the same solutions. Both with frozen matrices and with a refactorization per step.
 TEST(Solver, WarmStartFewerIterations) {
