@@ -244,6 +244,117 @@ TEST(Solver, WarmStartFromJunkIsHarmless) {
   }
 }
 
+// Random lifecycles (3000 solves): one solver sees, in random order, refactorizations, update_G, update_C, a
+// setup() again, and solves that are cold or warm-started from the previous set, from junk or from
+// its own active_set(), on drifting vectors, with frozen matrices in between. Every answer must be
+// finite; an Optimal one must pass the independent KKT check on the matrices it was solved with and
+// match a fresh solver's cold solve of the same problem. The problems mix equalities (dependent
+// ones too), fixed variables, weakly active constraints, all-zero rows, and a G whose trailing
+// variables are decoupled, at sizes that take the panel-product paths (n = 24, 48) too.
+TEST(Solver, RandomLifecyclesMatchFreshColdSolves) {
+  using K = ActiveConstraint::Kind;
+  using S = ActiveConstraint::Side;
+  int solves = 0, optimal = 0;
+  for (int seed = 0; seed < 150; ++seed) {
+    std::mt19937 rng(1000 + seed);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    RandomSpec sp;
+    sp.n = seed % 10 == 0 ? (seed % 20 == 0 ? 24 : 48) : pick(1, 12);
+    sp.m = pick(0, sp.n + 4);
+    sp.p_fixed = 0.1 * U(rng);
+    sp.p_weak = 0.3 * U(rng);
+    sp.zero_rows = pick(0, 2);
+    sp.dependent_eqs = pick(0, 2);
+    sp.cond = std::pow(10.0, 1 + 4 * U(rng));
+    const KnownQP known = make_known_qp(sp, rng);
+    Problem p = known.p;
+    const int n = p.n(), m = p.m();
+    if (U(rng) < 0.3) {  // decoupled trailing variables: G = [G_kk 0; 0 D]
+      const int k = pick(0, n);
+      const Eigen::VectorXd d = p.G.diagonal();
+      p.G.rightCols(n - k).setZero();
+      p.G.bottomRows(n - k).setZero();
+      for (int j = k; j < n; ++j) p.G(j, j) = d[j];
+    }
+    // The vectors drift around a point that moves and stays feasible, x* + t·dx: every side of a
+    // row or bound keeps its slack at that point (so dependent equalities stay consistent).
+    const Drift drift = make_drift(p, rng);
+    const Eigen::VectorXd dx = Eigen::VectorXd::Random(n);
+    auto at_step = [&](int step) {
+      Problem q = p;
+      q.G += 1e-3 * step * Eigen::MatrixXd::Identity(n, n);  // the matrices drift too
+      q.C *= 1.0 + 1e-3 * step;
+      const Eigen::VectorXd x = known.x_star + 0.02 * step * dx;
+      const Eigen::VectorXd shift = q.C * x - p.C * known.x_star;
+      q.l += shift, q.u += shift;
+      q.xl += x - known.x_star, q.xu += x - known.x_star;
+      q.a += 0.02 * step * drift.da;
+      return q;
+    };
+    Solver s, fresh;
+    s.setup(n, m);
+    fresh.setup(n, m);
+    Eigen::MatrixXd G = p.G, C = p.C;  // the matrices s is factorized with (frozen in between)
+    ASSERT_TRUE(s.factorize(G, C)) << seed;
+    std::vector<ActiveConstraint> previous, junk;
+    for (int step = 0; step < 20; ++step) {
+      const Problem q = at_step(step);
+      const double op = U(rng);
+      if (op < 0.1) {
+        G = q.G;
+        ASSERT_TRUE(s.update_G(G));
+      } else if (op < 0.2) {
+        C = q.C;
+        s.update_C(C);
+      } else if (op < 0.3) {
+        G = q.G, C = q.C;
+        ASSERT_TRUE(s.factorize(G, C));
+      } else if (op < 0.33) {
+        s.setup(n, m);
+        G = q.G, C = q.C;
+        ASSERT_TRUE(s.factorize(G, C));
+      }
+      const std::vector<ActiveConstraint>* warm = nullptr;
+      const double how = U(rng);
+      if (how < 0.3 && !previous.empty()) {
+        warm = &previous;
+      } else if (how < 0.5) {
+        junk.clear();
+        for (int c = pick(0, n + 2); c > 0; --c) {
+          const bool row = m > 0 && U(rng) < 0.5;
+          junk.push_back({row ? K::Row : K::Bound, static_cast<S>(pick(0, 2)), row ? pick(0, m - 1) : pick(0, n - 1),
+                          U(rng) - 0.5});
+        }
+        warm = &junk;
+      } else if (how < 0.7) {
+        warm = &s.active_set();
+      }
+      const Status st = s.solve(q.a, q.l, q.u, q.xl, q.xu, warm);
+      ++solves;
+      ASSERT_TRUE(s.x().allFinite()) << seed << " " << step;
+      ASSERT_TRUE(fresh.factorize(G, C));
+      const Status ref = fresh.solve(q.a, q.l, q.u, q.xl, q.xu);
+      EXPECT_EQ(st, ref) << seed << " " << step;
+      // With this step's own matrices the problem is feasible by construction; with frozen ones it
+      // may not be (a feasible set that is a single point at a bound, moved by the old C).
+      if (C == q.C) EXPECT_EQ(st, Status::Optimal) << seed << " " << step;
+      if (st != Status::Optimal || ref != Status::Optimal) continue;
+      ++optimal;
+      const KKTResiduals r = kkt_residuals(G, q.a, C, q.l, q.u, q.xl, q.xu, s.x(), s.active_set());
+      const double scale = std::max({1.0, q.a.lpNorm<Eigen::Infinity>(), (G * s.x()).lpNorm<Eigen::Infinity>()});
+      EXPECT_LE(r.stationarity, 1e-7 * scale) << seed << " " << step;
+      EXPECT_LE(r.primal, 1e-7 * std::max(1.0, s.x().lpNorm<Eigen::Infinity>())) << seed << " " << step;
+      EXPECT_LE(r.dual_sign, 0.0) << seed << " " << step;
+      EXPECT_LE(std::abs(s.info().objective - fresh.info().objective),
+                1e-8 * std::max(1.0, std::abs(fresh.info().objective)))
+          << seed << " " << step;
+      previous.assign(s.active_set().begin(), s.active_set().end());
+    }
+  }
+  EXPECT_GE(optimal, solves * 9 / 10);  // the checks above really ran
+}
+
 // A warm start that lists every row (m = 8: one block of C's tiles) leaves the dual loop no row to
 // add at first, so it skips that block's Cx; rows dropped by partial steps must be watched again
 // (drop_constraint revives the block). Without that, 16 of these 3000 problems (the first at seed
