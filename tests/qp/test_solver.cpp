@@ -244,9 +244,9 @@ TEST(Solver, WarmStartFromJunkIsHarmless) {
   }
 }
 
-// Random lifecycles (3000 solves): one solver sees, in random order, refactorizations, update_G, update_C, a
-// setup() again, and solves that are cold or warm-started from the previous set, from junk or from
-// its own active_set(), on drifting vectors, with frozen matrices in between. Every answer must be
+// Random lifecycles (3000 solves): one solver sees, in random order, refactorizations, update_G,
+// update_C, a setup() again, and solves that are cold or warm-started from the previous set, from
+// junk or from its own active_set(), on drifting vectors, with frozen matrices in between. Every answer must be
 // finite; an Optimal one must pass the independent KKT check on the matrices it was solved with and
 // match a fresh solver's cold solve of the same problem. The problems mix equalities (dependent
 // ones too), fixed variables, weakly active constraints, all-zero rows, and a G whose trailing
@@ -280,7 +280,8 @@ TEST(Solver, RandomLifecyclesMatchFreshColdSolves) {
     // The vectors drift around a point that moves and stays feasible, x* + t·dx: every side of a
     // row or bound keeps its slack at that point (so dependent equalities stay consistent).
     const Drift drift = make_drift(p, rng);
-    const Eigen::VectorXd dx = Eigen::VectorXd::Random(n);
+    Eigen::VectorXd dx(n);
+    for (int j = 0; j < n; ++j) dx[j] = 2 * U(rng) - 1;  // (not VectorXd::Random: std::rand's state)
     auto at_step = [&](int step) {
       Problem q = p;
       q.G += 1e-3 * step * Eigen::MatrixXd::Identity(n, n);  // the matrices drift too
