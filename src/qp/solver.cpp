@@ -555,8 +555,7 @@ void Solver::compute_Cx(CxBlocks which) {
 }
 
 double Solver::rhs(int id, int sign, bool eq) const {
-  const double lo = id < m_ ? l_[id] : xl_[id - m_];
-  const double hi = id < m_ ? u_[id] : xu_[id - m_];
+  const double lo = lower(id), hi = upper(id);
   if (eq) return sign > 0 ? lo : -lo;
   return sign > 0 ? lo : -hi;
 }
@@ -897,8 +896,7 @@ void Solver::mark_targets(Start start, const std::vector<ActiveConstraint>* warm
   auto want = [&](int id, int sign) {
     if (target_[id] == kEq) return;
     if (id < m_ && row_norm_[id] == 0) return;
-    const double lo = id < m_ ? l_[id] : xl_[id - m_];
-    const double hi = id < m_ ? u_[id] : xu_[id - m_];
+    const double lo = lower(id), hi = upper(id);
     if ((sign > 0 && std::isfinite(lo)) || (sign < 0 && std::isfinite(hi))) target_[id] = static_cast<signed char>(sign);
   };
   if (start == Start::FromList) {
@@ -924,7 +922,7 @@ bool Solver::warm_list_is_state(const std::vector<ActiveConstraint>& warm) const
     const int id = act_id_[k];
     const bool row = id < m_;
     if ((c.kind == ActiveConstraint::Kind::Row) != row || c.index != (row ? id : id - m_)) return false;
-    const double lo = row ? l_[id] : xl_[id - m_], hi = row ? u_[id] : xu_[id - m_];
+    const double lo = lower(id), hi = upper(id);
     if (act_eq_[k]) {
       if (c.side != Side::Equal || lo != hi) return false;
       ++eq_active;
@@ -1166,9 +1164,9 @@ bool Solver::revive_skipped(const Eigen::VectorXd& pick, double tol) {
   for (int id = 0; id < m_ + n_; ++id) {
     if (target_[id] != kIgnored) continue;
     const bool row = id < m_;
-    const double lo = row ? l_[id] : xl_[id - m_], hi = row ? u_[id] : xu_[id - m_];
+    const double lo = lower(id), hi = upper(id);
     if (lo == hi) continue;  // equalities keep the rounding threshold
-    const double v = row ? Ct_.col(id).dot(x_) : x_[id - m_];  // (Cx_ may skip this row's block)
+    const double v = normal_dot(id, 1, x_);  // (Cx_ may skip this row's block)
     if (!(std::max(lo - v, v - hi) > tol * (row ? row_norm_[id] : 1.0))) continue;
     target_[id] = 0;
     elig_[id] = pick[id];

@@ -193,6 +193,8 @@ class Solver {
   void compute_Cx(CxBlocks which = CxBlocks::All);    // Cx_ = C x_ from the tiles
   void pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C);
   double rhs(int id, int sign, bool eq) const;
+  double lower(int id) const { return id < m_ ? l_[id] : xl_[id - m_]; }  // constraint id's lower bound
+  double upper(int id) const { return id < m_ ? u_[id] : xu_[id - m_]; }
   void finish(Status st, const Eigen::VectorXd& a_orig);
   bool factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G);
   void products_C(const Eigen::Ref<const Eigen::MatrixXd>& C);  // tiles, Cᵀ, row norms
