@@ -101,3 +101,8 @@ foreach(b ${bsrcs})
   target_link_libraries(${bname} PRIVATE ${blib} benchmark::benchmark)
   set_target_properties(${bname} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endforeach()
+# The phase survey (scripts/bench_survey.py) must keep reading bench_qp's counters; one short run,
+# nothing checked about speed.
+add_test(NAME tools.bench_survey COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/bench_survey.py
+         $<TARGET_FILE:bench_qp> --runs 1 --pause 0)
+set_tests_properties(tools.bench_survey PROPERTIES PASS_REGULAR_EXPRESSION "WarmFrozen/R:5: median over 1 runs" TIMEOUT 300)
