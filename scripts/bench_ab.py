@@ -18,9 +18,10 @@ import time
 FILTER = "Cold|Warm/|WarmFrozen/|WarmFrozenEvicted"
 
 
-def run(binary):
+def run(binary, benchmark_filter=FILTER):
+    """The median_us counter of each benchmark of one run of a bench_qp binary, by name (Cold, WarmFrozen/R:5, ...)."""
     try:
-        out = subprocess.run([binary, f"--benchmark_filter={FILTER}"], capture_output=True, text=True)
+        out = subprocess.run([binary, f"--benchmark_filter={benchmark_filter}"], capture_output=True, text=True)
     except OSError as e:
         sys.exit(f"cannot run {binary}: {e.strerror}")
     if out.returncode != 0:

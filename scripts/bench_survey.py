@@ -9,27 +9,17 @@ medians (median_us) of every run, then the median over the runs and how many run
 targets: cold <= 60 us, warm + frozen (R >= 5) <= 6 us.
 """
 import argparse
-import re
 import statistics
-import subprocess
 import sys
 import time
+
+import bench_ab  # (Python puts this script's directory first on its path)
 
 TARGETS = {"Cold": 60.0, "WarmFrozen/R:5": 6.0}
 
 
 def run(binary):
-    try:
-        out = subprocess.run([binary, "--benchmark_filter=^Cold/|^WarmFrozen/R:5/"], capture_output=True, text=True)
-    except OSError as e:
-        sys.exit(f"cannot run {binary}: {e.strerror}")
-    if out.returncode != 0:
-        sys.exit(f"{binary} failed: {out.stderr.strip()}")
-    medians = {}
-    for line in out.stdout.splitlines():
-        m = re.match(r"^(Cold|WarmFrozen/R:5)/iterations:\d+\s.*median_us=([0-9.]+)", line)
-        if m:
-            medians[m.group(1)] = float(m.group(2))
+    medians = bench_ab.run(binary, "^Cold/|^WarmFrozen/R:5/")
     if set(medians) != set(TARGETS):
         sys.exit(f"{binary}: expected the median_us counters of {', '.join(TARGETS)} in its output")
     return medians
