@@ -7,12 +7,14 @@
 # version's src/qp is compiled with the Release flags and with its namespace renamed, both are
 # linked with bench/ab/main.cpp (from the working tree, as are the problems of
 # bench/qp_family.hpp), and the program alternates between them on the same problems: the cold
-# solve and the warm + frozen (R = 5) solve, on 100 cached problems and on all 1000 from memory.
+# solve and the warm + frozen (R = 5) solve, on 100 cached problems and on all 1000 from memory,
+# the cold solve under matrices frozen for R = 5 from memory, and warm + frozen R = 20 with 8 MiB
+# of other memory written before each solve.
 # On this project's noisy 2-core machine separate benchmark processes differ by up to 1.4×; this
 # comparison stays within about ±1 % between runs. Takes about a minute (most of it compiling).
 set -euo pipefail
 if [ $# -lt 1 ] || [ "$1" = "-h" ] || [ "$1" = "--help" ]; then
-  sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'
   exit 2
 fi
 root=$(git -C "$(dirname "$0")" rev-parse --show-toplevel)

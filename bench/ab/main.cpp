@@ -134,6 +134,7 @@ int main(int argc, char** argv) {
   rows.push_back(memory(problems, 500, memory_passes, 1, false, "cold, 1000 from memory"));
   rows.push_back(cached(problems, 100, cached_passes, 5, true, "warm + frozen R = 5, cached"));
   rows.push_back(memory(problems, 500, memory_passes, 5, true, "warm + frozen R = 5, from memory"));
+  rows.push_back(memory(problems, 500, memory_passes, 5, false, "cold + frozen R = 5, from memory"));
   rows.push_back(evicted(problems, std::size_t(8) << 20, 2, 20, true, "warm + frozen R = 20, 8 MiB evicted"));
 
   std::printf("A = %s, B = %s; bench/qp_family.hpp (n = 72, m = 92); medians per solve, factorize included\n",

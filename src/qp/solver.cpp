@@ -216,7 +216,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   n_ = n;
   m_ = m;
   factorized_ = false;
-  scales_valid_ = reduced_valid_ = false;
+  matrices_changed();
   state_valid_ = false;
   q_ = 0;
   x_.setZero(n);
@@ -275,6 +275,12 @@ void Solver::setup(int n, int m, const Settings& settings) {
   Bb_.setZero(n, n);
   V_.setZero(n, n);
   T_.setZero(n, n);
+  eq_J_.setZero(n, n);
+  eq_R_.setZero(n, n);
+  eq_Ri_.setZero(n, n);
+  eq_pick_.setZero(m + n);
+  eq_ids_.assign(n + m, -1);
+  eq_act_.assign(n, -1);
   rowbuf_.setZero(n);
   cand_.assign(n + m, 0);
 }
@@ -492,7 +498,7 @@ bool Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::
   state_valid_ = false;
   factorized_ = factorize_G(G);
   products_C(C);
-  scales_valid_ = reduced_valid_ = false;  // computed when a solve needs them (see dual_loop)
+  matrices_changed();
   info_.factorize_time_us = micros_since(t0);
   if (!factorized_) info_.status = Status::NonConvex;
   return factorized_;
@@ -503,7 +509,7 @@ bool Solver::update_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   const auto t0 = Clock::now();
   state_valid_ = false;
   factorized_ = factorize_G(G);
-  scales_valid_ = reduced_valid_ = false;  // computed when a solve needs them (see dual_loop)
+  matrices_changed();
   info_.factorize_time_us = micros_since(t0);
   if (!factorized_) info_.status = Status::NonConvex;
   return factorized_;
@@ -514,7 +520,7 @@ void Solver::update_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   const auto t0 = Clock::now();
   state_valid_ = false;
   products_C(C);
-  scales_valid_ = reduced_valid_ = false;  // computed when a solve needs them (see dual_loop)
+  matrices_changed();
   info_.factorize_time_us = micros_since(t0);
 }
 
@@ -943,6 +949,58 @@ bool Solver::warm_phase(const Eigen::VectorXd& a, bool change_set) {
   return restore_dual_feasibility(a);
 }
 
+// What was derived from G and C goes: the selection scales (computed again when a solve needs
+// them, see dual_loop) and the kept equality block.
+void Solver::matrices_changed() {
+  scales_valid_ = reduced_valid_ = false;
+  eq_blocks_ = 0;
+  eq_cached_ = false;
+}
+
+// The state a cold start's equality block left (J, R, R⁻¹, the active set, the selection scales),
+// for the cold solves that follow under the same factorization.
+void Solver::save_eq_block(int next, int added) {
+  const int p = added;
+  eq_next_ = next;
+  eq_added_ = p;
+  eq_dependency_tol_ = settings_.dependency_tol;  // (settings() may change between solves)
+  std::copy(cand_.begin(), cand_.begin() + next, eq_ids_.begin());
+  eq_J_ = J_;
+  for (int c = 0; c < p; ++c) {
+    eq_R_.col(c).head(c + 1) = R_.col(c).head(c + 1);
+    eq_act_[c] = act_id_[c];
+  }
+  eq_Ri_.leftCols(p) = Ri_.leftCols(p);
+  eq_pick_ = pick_reduced_;
+  eq_cached_ = true;
+}
+
+bool Solver::eq_cache_valid(int next) const {
+  return eq_cached_ && next == eq_next_ && settings_.dependency_tol == eq_dependency_tol_ &&
+         std::equal(cand_.begin(), cand_.begin() + next, eq_ids_.begin());
+}
+
+// What add_block(next) writes for the cached equalities, copied: the same J, R, R⁻¹ and active set.
+int Solver::restore_eq_block() {
+  const int p = eq_added_;
+  J_ = eq_J_;
+  for (int c = 0; c < p; ++c) {
+    R_.col(c).head(c + 1) = eq_R_.col(c).head(c + 1);
+    const int id = eq_act_[c];
+    act_id_[c] = id;
+    act_sign_[c] = 1;
+    act_eq_[c] = 1;
+    mult_[c] = 0.0;
+    active_pos_[id] = c;
+  }
+  Ri_.leftCols(p) = eq_Ri_.leftCols(p);
+  if (p > 0) pick_reduced_ = eq_pick_;
+  j_is_j0_pending_ = false;
+  q_ = p;
+  changes_since_reset_ += p;
+  return p;
+}
+
 bool Solver::change_active_set() {
   // Keep what matches the target, drop the rest (from the end: cheapest), add what is missing.
   for (int k = q_ - 1; k >= 0; --k) {
@@ -975,12 +1033,21 @@ bool Solver::change_active_set() {
     // From L⁻ᵀ: all at once with blocked Householder (GEMM speed) instead of one rank-1 at a time.
     next = std::min({count, n_, settings_.max_iterations - iterations_});
     if (next > 1) {
-      const int added = add_block(next);
-      iterations_ += added;
-      if (added > 0) {
-        reduced_selection_scales();
-        reduced_valid_ = true;
+      // A block of equalities only (a cold start's) depends on G, C and which constraints are
+      // equalities only: under frozen matrices the next cold solves reuse its result (save_eq_block).
+      const bool eq_only = others == 0;
+      int added;
+      if (eq_only && eq_cache_valid(next)) {
+        added = restore_eq_block();
+      } else {
+        added = add_block(next);
+        if (added > 0) reduced_selection_scales();
+        // Kept from the second such block under a factorization on: a cold solve after every
+        // factorize (the cold benchmark) never pays for the copy.
+        if (eq_only && ++eq_blocks_ >= 2) save_eq_block(next, added);
       }
+      iterations_ += added;
+      if (added > 0) reduced_valid_ = true;
     } else {
       next = 0;
     }

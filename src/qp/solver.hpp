@@ -184,6 +184,10 @@ class Solver {
   void extend_inverse(int q, bool r_valid);           // column q of R⁻¹ after R gained column q
   void drop_constraint(int k, bool rotate_d);
   int add_block(int k);                               // adds cand_[0..k) to an empty active set
+  void matrices_changed();                            // after factorize, update_G, update_C, setup
+  void save_eq_block(int next, int added);
+  bool eq_cache_valid(int next) const;
+  int restore_eq_block();
   void j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const;
   void j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const;  // M lower trapezoidal
   void selection_scales();                            // pick_scale_ from diag(G) and C
@@ -261,6 +265,14 @@ class Solver {
   // Workspace.
   Eigen::VectorXd d_, z_, r_, w_, y_, xprev_, Cx_, Gx_, bA_, tmp_;
   Eigen::MatrixXd Nb_, Bb_, V_, T_;  // blocked adds: normals then J0V, JᵀN then J0VT, Householder vectors, WY T
+  // The equality block of cold starts under the current factorization (save_eq_block).
+  Eigen::MatrixXd eq_J_, eq_R_, eq_Ri_;
+  Eigen::VectorXd eq_pick_;
+  std::vector<int> eq_ids_, eq_act_;  // the candidates add_block was given; the ones it added
+  int eq_next_ = 0, eq_added_ = 0;
+  double eq_dependency_tol_ = 0;
+  int eq_blocks_ = 0;                 // equality-only blocks added under this factorization
+  bool eq_cached_ = false;
   Eigen::VectorXd rowbuf_;
   std::vector<int> cand_;            // m+n, constraints waiting to be added (finish: the active rows)
 };

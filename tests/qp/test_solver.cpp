@@ -417,6 +417,99 @@ TEST(Solver, FrozenFactorizationIsExactForFrozenMatrices) {
   }
 }
 
+// Cold solves under frozen matrices reuse the equality block of the previous ones (from the
+// second on): each must equal, bit for bit, a fresh solver's cold solve on the same matrices, also
+// when the set of equalities (same count, other rows), the dependency tolerance, the iteration cap
+// or the matrices change in between.
+TEST(Solver, FrozenColdSolvesReuseTheEqualityBlockExactly) {
+  std::mt19937 rng(23);
+  RandomSpec sp;
+  sp.n = 40;
+  sp.m = 50;
+  sp.p_eq = 0.25;
+  sp.p_fixed = 0.05;
+  sp.dependent_eqs = 2;
+  sp.cond = 1e4;
+  const KnownQP k = make_known_qp(sp, rng);
+  const Drift d = make_drift(k.p, rng);
+  // The vectors follow a moving feasible point x* + t·dx (so that dependent equalities stay consistent).
+  Eigen::VectorXd dx(k.p.n());
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int j = 0; j < k.p.n(); ++j) dx[j] = U(rng);
+  const Eigen::MatrixXd G2 = k.p.G + 0.1 * Eigen::MatrixXd::Identity(k.p.n(), k.p.n()), C2 = 1.01 * k.p.C;
+  auto at_step = [&](int step, const Eigen::MatrixXd& C) {
+    Problem q = k.p;
+    const Eigen::VectorXd x = k.x_star + 0.02 * step * dx;
+    const Eigen::VectorXd shift = C * x - k.p.C * k.x_star;  // every row keeps its slack at x
+    q.l += shift, q.u += shift;
+    q.xl += x - k.x_star, q.xu += x - k.x_star;
+    q.a += 0.02 * step * d.da;
+    return q;
+  };
+  // An equality and an inequality row (both nonzero) that trade places at steps 6 and 7.
+  int eq_row = -1, ineq_row = -1;
+  for (int i = 0; i < k.p.m(); ++i) {
+    if (k.p.C.row(i).norm() == 0) continue;
+    if (k.p.l[i] == k.p.u[i] && eq_row < 0) eq_row = i;
+    if (k.p.l[i] < k.p.u[i] && std::isfinite(k.p.l[i]) && ineq_row < 0) ineq_row = i;
+  }
+  ASSERT_GE(eq_row, 0);
+  ASSERT_GE(ineq_row, 0);
+  Solver frozen, fresh;
+  frozen.setup(k.p.n(), k.p.m());
+  fresh.setup(k.p.n(), k.p.m());
+  ASSERT_TRUE(frozen.factorize(k.p.G, k.p.C));
+  int optimal = 0;
+  for (int step = 0; step < 18; ++step) {
+    const bool second = step >= 15;  // new matrices: the kept block must not outlive its factorization
+    if (step == 15) ASSERT_TRUE(frozen.factorize(G2, C2));
+    const Eigen::MatrixXd& G = second ? G2 : k.p.G;
+    const Eigen::MatrixXd& C = second ? C2 : k.p.C;
+    Problem q = at_step(step, C);
+    if (step == 6 || step == 7) {
+      q.l[eq_row] -= 1.0;
+      q.u[ineq_row] = q.l[ineq_row];  // active at the moving point: still feasible
+    }
+    const double tol = step == 10 || step == 11 ? 0.3 : Settings{}.dependency_tol;
+    const int cap = step == 12 ? 5 : Settings{}.max_iterations;
+    for (Solver* s : {&frozen, &fresh}) s->settings().dependency_tol = tol, s->settings().max_iterations = cap;
+    ASSERT_TRUE(fresh.factorize(G, C));
+    const Status a = frozen.solve(q.a, q.l, q.u, q.xl, q.xu);
+    const Status b = fresh.solve(q.a, q.l, q.u, q.xl, q.xu);
+    EXPECT_EQ(a, b) << step;
+    EXPECT_EQ(frozen.info().iterations, fresh.info().iterations) << step;
+    EXPECT_EQ((frozen.x() - fresh.x()).lpNorm<Eigen::Infinity>(), 0.0) << step;
+    ASSERT_EQ(frozen.active_set().size(), fresh.active_set().size()) << step;
+    for (std::size_t i = 0; i < fresh.active_set().size(); ++i) {
+      EXPECT_EQ(frozen.active_set()[i].index, fresh.active_set()[i].index) << step;
+      EXPECT_EQ(frozen.active_set()[i].multiplier, fresh.active_set()[i].multiplier) << step;
+    }
+    optimal += b == Status::Optimal;
+  }
+  EXPECT_GE(optimal, 14);
+  // Warm solves between two far-apart problems, many active-set changes each, until the rounding
+  // guard has rebuilt the state from L⁻ᵀ with a block of equalities and warm constraints (whose
+  // selection scales differ from the equality block's); then a cold solve must still match.
+  const Problem qa = at_step(16, C2), qb = at_step(40, C2);
+  std::vector<ActiveConstraint> list_a, list_b;
+  ASSERT_EQ(frozen.solve(qa.a, qa.l, qa.u, qa.xl, qa.xu), Status::Optimal);
+  list_a.assign(frozen.active_set().begin(), frozen.active_set().end());
+  ASSERT_EQ(frozen.solve(qb.a, qb.l, qb.u, qb.xl, qb.xu), Status::Optimal);
+  list_b.assign(frozen.active_set().begin(), frozen.active_set().end());
+  long changes = 0;
+  for (int i = 0; i < 400 && changes < 30L * k.p.n(); ++i) {
+    const Problem& q = i % 2 ? qb : qa;
+    frozen.solve(q.a, q.l, q.u, q.xl, q.xu, i % 2 ? &list_a : &list_b);
+    changes += frozen.info().iterations;
+  }
+  ASSERT_GE(changes, 30L * k.p.n());
+  ASSERT_TRUE(fresh.factorize(G2, C2));
+  const Problem q = at_step(17, C2);
+  EXPECT_EQ(frozen.solve(q.a, q.l, q.u, q.xl, q.xu), fresh.solve(q.a, q.l, q.u, q.xl, q.xu));
+  EXPECT_EQ(frozen.info().iterations, fresh.info().iterations);
+  EXPECT_EQ((frozen.x() - fresh.x()).lpNorm<Eigen::Infinity>(), 0.0);
+}
+
 // A warm list naming exactly the stored active set takes a shortcut (no target marking, no
 // changes); it must still follow bounds that changed meaning: a new equality, a new fixed
 // variable, an active bound that became infinite. Each case against a cold solve.
@@ -738,6 +831,8 @@ TEST(Solver, NoAllocation) {
       s.update_C(k2.p.C);
       s.solve(k2.p.a, k2.p.l, k2.p.u, k2.p.xl, k2.p.xu, &warm);
       s.solve(k2.p.a, k2.p.l, k2.p.u, k2.p.xl, k2.p.xu);
+      s.solve(k.p.a, k.p.l, k.p.u, k.p.xl, k.p.xu);    // the second cold solve: keeps its equality block
+      s.solve(k2.p.a, k2.p.l, k2.p.u, k2.p.xl, k2.p.xu);  // the third: reuses it
       eigen_or_new = scope.allocations();
       mallocs = frugal::testing::g_mallocs.load() - m0;
     }
