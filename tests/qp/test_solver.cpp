@@ -64,6 +64,16 @@ Problem drifted(const Problem& p, const Drift& d, int k, double rate) {
   return q;
 }
 
+// The vectors of p moved along with a feasible point: x* → x (rows of C, possibly changed, keep
+// the slack they had at x*, so that dependent equalities stay consistent), a → a + da.
+void follow_point(Problem& q, const Problem& p, const Eigen::VectorXd& x_star, const Eigen::VectorXd& x,
+                  const Eigen::VectorXd& da) {
+  const Eigen::VectorXd shift = q.C * x - p.C * x_star;
+  q.l = p.l + shift, q.u = p.u + shift;
+  q.xl = p.xl + (x - x_star), q.xu = p.xu + (x - x_star);
+  q.a = p.a + da;
+}
+
 double rel_diff(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return (a - b).lpNorm<Eigen::Infinity>() / std::max(1.0, b.lpNorm<Eigen::Infinity>());
 }
@@ -286,11 +296,7 @@ TEST(Solver, RandomLifecyclesMatchFreshColdSolves) {
       Problem q = p;
       q.G += 1e-3 * step * Eigen::MatrixXd::Identity(n, n);  // the matrices drift too
       q.C *= 1.0 + 1e-3 * step;
-      const Eigen::VectorXd x = known.x_star + 0.02 * step * dx;
-      const Eigen::VectorXd shift = q.C * x - p.C * known.x_star;
-      q.l += shift, q.u += shift;
-      q.xl += x - known.x_star, q.xu += x - known.x_star;
-      q.a += 0.02 * step * drift.da;
+      follow_point(q, p, known.x_star, known.x_star + 0.02 * step * dx, 0.02 * step * drift.da);
       return q;
     };
     Solver s, fresh;
@@ -432,18 +438,15 @@ TEST(Solver, FrozenColdSolvesReuseTheEqualityBlockExactly) {
   sp.cond = 1e4;
   const KnownQP k = make_known_qp(sp, rng);
   const Drift d = make_drift(k.p, rng);
-  // The vectors follow a moving feasible point x* + t·dx (so that dependent equalities stay consistent).
+  // The vectors follow a moving feasible point x* + t·dx (follow_point).
   Eigen::VectorXd dx(k.p.n());
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   for (int j = 0; j < k.p.n(); ++j) dx[j] = U(rng);
   const Eigen::MatrixXd G2 = k.p.G + 0.1 * Eigen::MatrixXd::Identity(k.p.n(), k.p.n()), C2 = 1.01 * k.p.C;
   auto at_step = [&](int step, const Eigen::MatrixXd& C) {
     Problem q = k.p;
-    const Eigen::VectorXd x = k.x_star + 0.02 * step * dx;
-    const Eigen::VectorXd shift = C * x - k.p.C * k.x_star;  // every row keeps its slack at x
-    q.l += shift, q.u += shift;
-    q.xl += x - k.x_star, q.xu += x - k.x_star;
-    q.a += 0.02 * step * d.da;
+    q.C = C;
+    follow_point(q, k.p, k.x_star, k.x_star + 0.02 * step * dx, 0.02 * step * d.da);
     return q;
   };
   // An equality and an inequality row (both nonzero) that trade places at steps 6 and 7.
