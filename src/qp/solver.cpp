@@ -994,7 +994,7 @@ int Solver::restore_eq_block() {
     active_pos_[id] = c;
   }
   Ri_.leftCols(p) = eq_Ri_.leftCols(p);
-  if (p > 0) pick_reduced_ = eq_pick_;
+  pick_reduced_ = eq_pick_;
   j_is_j0_pending_ = false;
   q_ = p;
   changes_since_reset_ += p;
@@ -1043,8 +1043,9 @@ bool Solver::change_active_set() {
         added = add_block(next);
         if (added > 0) reduced_selection_scales();
         // Kept from the second such block under a factorization on: a cold solve after every
-        // factorize (the cold benchmark) never pays for the copy.
-        if (eq_only && ++eq_blocks_ >= 2) save_eq_block(next, added);
+        // factorize (the cold benchmark) never pays for the copy. A block that added nothing left
+        // J as it was (J0 pending), which a copy would not reproduce: such ones are not kept.
+        if (eq_only && added > 0 && ++eq_blocks_ >= 2) save_eq_block(next, added);
       }
       iterations_ += added;
       if (added > 0) reduced_valid_ = true;

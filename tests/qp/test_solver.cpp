@@ -425,8 +425,8 @@ TEST(Solver, FrozenFactorizationIsExactForFrozenMatrices) {
 
 // Cold solves under frozen matrices reuse the equality block of the previous ones (from the
 // second on): each must equal, bit for bit, a fresh solver's cold solve on the same matrices, also
-// when the set of equalities (same count, other rows), the dependency tolerance, the iteration cap
-// or the matrices change in between.
+// when the set of equalities (same count, other rows), the dependency tolerance (up to a block
+// that adds nothing), the iteration cap or the matrices change in between.
 TEST(Solver, FrozenColdSolvesReuseTheEqualityBlockExactly) {
   std::mt19937 rng(23);
   RandomSpec sp;
@@ -463,9 +463,9 @@ TEST(Solver, FrozenColdSolvesReuseTheEqualityBlockExactly) {
   fresh.setup(k.p.n(), k.p.m());
   ASSERT_TRUE(frozen.factorize(k.p.G, k.p.C));
   int optimal = 0;
-  for (int step = 0; step < 18; ++step) {
-    const bool second = step >= 15;  // new matrices: the kept block must not outlive its factorization
-    if (step == 15) ASSERT_TRUE(frozen.factorize(G2, C2));
+  for (int step = 0; step < 20; ++step) {
+    const bool second = step >= 17;  // new matrices: the kept block must not outlive its factorization
+    if (step == 17) ASSERT_TRUE(frozen.factorize(G2, C2));
     const Eigen::MatrixXd& G = second ? G2 : k.p.G;
     const Eigen::MatrixXd& C = second ? C2 : k.p.C;
     Problem q = at_step(step, C);
@@ -473,7 +473,8 @@ TEST(Solver, FrozenColdSolvesReuseTheEqualityBlockExactly) {
       q.l[eq_row] -= 1.0;
       q.u[ineq_row] = q.l[ineq_row];  // active at the moving point: still feasible
     }
-    const double tol = step == 10 || step == 11 ? 0.3 : Settings{}.dependency_tol;
+    // (0.3 skips some equalities of the block, 2 all of them: a block that adds nothing)
+    const double tol = step == 10 || step == 11 ? 0.3 : step == 13 || step == 14 ? 2.0 : Settings{}.dependency_tol;
     const int cap = step == 12 ? 5 : Settings{}.max_iterations;
     for (Solver* s : {&frozen, &fresh}) s->settings().dependency_tol = tol, s->settings().max_iterations = cap;
     ASSERT_TRUE(fresh.factorize(G, C));
