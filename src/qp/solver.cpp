@@ -641,6 +641,15 @@ bool Solver::add_constraint(int id, int sign, bool eq, double multiplier) {
   return true;
 }
 
+// Constraint id (side sign, an equality or not) at position pos of the active set.
+void Solver::place_active(int pos, int id, int sign, bool eq, double multiplier) {
+  act_id_[pos] = id;
+  act_sign_[pos] = static_cast<signed char>(sign);
+  act_eq_[pos] = eq ? 1 : 0;
+  mult_[pos] = multiplier;
+  active_pos_[id] = pos;
+}
+
 // Bookkeeping of an add whose reflection has been applied to J: R's new column [d₁; α], R⁻¹'s
 // (r_valid: r_ holds R⁻¹d₁), the active-set arrays.
 void Solver::record_added(int id, int sign, bool eq, double multiplier, double alpha, bool r_valid) {
@@ -648,11 +657,7 @@ void Solver::record_added(int id, int sign, bool eq, double multiplier, double a
   R_.col(q).head(q) = d_.head(q);
   R_(q, q) = alpha;
   extend_inverse(q, r_valid);
-  act_id_[q] = id;
-  act_sign_[q] = static_cast<signed char>(sign);
-  act_eq_[q] = eq ? 1 : 0;
-  mult_[q] = multiplier;
-  active_pos_[id] = q;
+  place_active(q, id, sign, eq, multiplier);
   elig_[id] = 0.0;
   ++q_;
   ++changes_since_reset_;
@@ -833,11 +838,7 @@ int Solver::add_block(int k) {
     T_(p, p) = beta;
     R_.col(p).head(p) = Bb_.col(c).head(p);
     R_(p, p) = alpha;
-    act_id_[p] = id;
-    act_sign_[p] = target_[id] == kEq ? 1 : target_[id];
-    act_eq_[p] = target_[id] == kEq ? 1 : 0;
-    mult_[p] = 0.0;
-    active_pos_[id] = p;
+    place_active(p, id, target_[id] == kEq ? 1 : target_[id], target_[id] == kEq, 0.0);
     ++p;
   }
   if (p == 0) return 0;
@@ -986,12 +987,7 @@ int Solver::restore_eq_block() {
   J_ = eq_J_;
   for (int c = 0; c < p; ++c) {
     R_.col(c).head(c + 1) = eq_R_.col(c).head(c + 1);
-    const int id = eq_act_[c];
-    act_id_[c] = id;
-    act_sign_[c] = 1;
-    act_eq_[c] = 1;
-    mult_[c] = 0.0;
-    active_pos_[id] = c;
+    place_active(c, eq_act_[c], 1, true, 0.0);
   }
   Ri_.leftCols(p) = eq_Ri_.leftCols(p);
   pick_reduced_ = eq_pick_;

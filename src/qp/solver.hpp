@@ -183,6 +183,7 @@ class Solver {
   void step_and_reflect(int q, double t, double alpha, double beta);  // z, x += tz, J₂ reflected: one pass
   void extend_inverse(int q, bool r_valid);           // column q of R⁻¹ after R gained column q
   void drop_constraint(int k, bool rotate_d);
+  void place_active(int pos, int id, int sign, bool eq, double multiplier);
   int add_block(int k);                               // adds cand_[0..k) to an empty active set
   void matrices_changed();                            // after factorize, update_G, update_C, setup
   void save_eq_block(int next, int added);
