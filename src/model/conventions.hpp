@@ -1,6 +1,6 @@
 #pragma once
 // Conversions between MuJoCo's memory conventions and frugal's, in one place (tested in
-// tests/model/test_conventions.cpp). Plain double arrays only, so nothing here needs MuJoCo.
+// tests/model/test_configuration_space.cpp). Plain double arrays only, so nothing here needs MuJoCo.
 //
 // frugal's q and v use MuJoCo's free-joint layout unchanged:
 //   q = [p_base (world, m); quat_base (w, x, y, z), base→world; joints (rad)]
@@ -29,16 +29,9 @@ inline Eigen::Matrix3d rotation_from_rowmajor(const double* m9) {
   return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m9);
 }
 
-// Base pose and twist out of frugal state vectors (the first 7 of q, the first 6 of v).
+// The base orientation out of a frugal configuration (q[3:7], w first).
 inline Eigen::Quaterniond base_quaternion(const Eigen::Ref<const Eigen::VectorXd>& q) {
   return quat_from_wxyz(q.data() + 3);
-}
-inline Eigen::Vector3d base_position(const Eigen::Ref<const Eigen::VectorXd>& q) { return q.head<3>(); }
-inline Eigen::Vector3d base_linear_velocity_world(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  return v.head<3>();
-}
-inline Eigen::Vector3d base_angular_velocity_body(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  return v.segment<3>(3);
 }
 
 }  // namespace frugal::model

@@ -35,7 +35,6 @@ TEST(Conventions, QuaternionWxyzRoundTripAndRotation) {
   Eigen::VectorXd state(7);
   state << 1, 2, 3, wxyz[0], wxyz[1], wxyz[2], wxyz[3];
   EXPECT_EQ(base_quaternion(state).coeffs(), q.coeffs());
-  EXPECT_EQ(base_position(state), Eigen::Vector3d(1, 2, 3));
 }
 
 TEST(So3, LogExpRoundTripIncludingNearZeroAndNearPi) {
