@@ -37,7 +37,7 @@ set(FRUGAL_TESTDATA_DIR "${CMAKE_SOURCE_DIR}/../shared/testdata")
 #   qp (Eigen only)   model (MuJoCo)   sim (MuJoCo, model's description)
 #   control -> qp, model      experiment -> control, sim
 function(frugal_layer name)
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
   add_library(frugal_${name} STATIC ${srcs})
   target_include_directories(frugal_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src)
   target_compile_definitions(frugal_${name} PUBLIC

@@ -18,7 +18,7 @@ using namespace frugal;
 
 struct Setup {
   Eigen::VectorXd q, v;
-  control::HandReference hand;
+  control::FrameReference hand;
 };
 
 Setup make_setup(const model::Model& model) {
@@ -48,12 +48,14 @@ void ControllerPeriod(benchmark::State& state, int update_ratio, bool warm_start
   control::WholeBodyController controller(model, config);
   const Setup s = make_setup(model);
   controller.reset(model.nominal_q(), Eigen::VectorXd::Zero(model.nv()));
-  controller.step(0, s.q, s.v, s.hand);  // the first period always refreshes
+  controller.set_frame_target(0, s.hand);
+  controller.step(s.q, s.v);  // the first period always refreshes
   double qp_us = 0, iterations = 0;
   long periods = 0, failures = 0;
   for (auto _ : state) {
-    const control::StepOutput& out = controller.step(0, s.q, s.v, s.hand);
-    benchmark::DoNotOptimize(out.q_ref.data());
+    controller.set_frame_target(0, s.hand);
+    const control::StepOutput& out = controller.step(s.q, s.v);
+    benchmark::DoNotOptimize(out.servo.q0.data());
     qp_us += out.qp_solve_us;
     iterations += out.qp_iterations;
     failures += out.qp_failed;

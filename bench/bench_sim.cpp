@@ -23,14 +23,14 @@ BENCHMARK(BM_PhysicsStep)->Unit(benchmark::kMicrosecond);
 
 void BM_OneSecondStanding(benchmark::State& state) {
   auto sim = make_sim();
-  const Eigen::VectorXd q_ref = sim.nominal_q().tail(sim.nj());
-  const Eigen::VectorXd v_ref = Eigen::VectorXd::Zero(sim.nj());
+  const frugal::model::ServoReference hold = frugal::model::ServoReference::hold(
+      sim.nominal_q().tail(sim.nj()), Eigen::VectorXd::Zero(sim.nj()), Eigen::VectorXd::Zero(sim.nj()));
   for (auto _ : state) {
     state.PauseTiming();
     sim.reset_to_nominal();
     state.ResumeTiming();
     for (int i = 0; i < 1000; ++i) {
-      if (i % 5 == 0) sim.set_references(q_ref, v_ref);
+      if (i % 5 == 0) sim.set_servo_reference(hold);
       sim.step();
     }
     benchmark::DoNotOptimize(sim.q().data());

@@ -49,18 +49,17 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
   }
   if (*a.o_robot) c.robot = a.robot;
   if (*a.o_frequency) c.controller.control_frequency_hz = a.frequency;
-  if (*a.o_gain) c.controller.hand_gain = a.gain;
+  if (*a.o_gain) c.controller.hand.gain = a.gain;
   if (*a.o_ratio) c.controller.update_ratio = a.update_ratio;
   if (*a.o_noise) c.controller.noise = a.noise;
   if (*a.o_seed) c.controller.seed = a.seed;
   if (a.warm_start) c.controller.warm_start = true;
   if (a.feedforward && a.no_feedforward) throw std::invalid_argument("--feedforward and --no-feedforward contradict");
-  if (a.feedforward) c.controller.feedforward_torque = true;
-  if (a.no_feedforward) c.controller.feedforward_torque = false;
+  if (a.feedforward) c.controller.servo.feedforward_torque = true;
+  if (a.no_feedforward) c.controller.servo.feedforward_torque = false;
   if (*a.o_sampling)
-    c.controller.reference_sampling = a.reference_sampling == "held"
-                                          ? control::ControllerConfig::ReferenceSampling::Held
-                                          : control::ControllerConfig::ReferenceSampling::ServoRate;
+    c.controller.servo.reference_sampling = a.reference_sampling == "held" ? model::ServoReference::Sampling::Held
+                                                                           : model::ServoReference::Sampling::ServoRate;
   if (*a.o_duration) c.duration_s = a.duration;
   if (*a.o_side) c.square.side_m = a.side;
   if (*a.o_lap) c.square.lap_s = a.lap;
@@ -100,8 +99,7 @@ void print_summary(const experiment::RunConfig& c, const experiment::RunSummary&
   fmt::print("frugal simulate: {:g} s of the square at f = {:g} Hz, k = {:g}, r = {}{}, noise I = {:g}, {} references{}\n",
              c.duration_s, s.control_frequency_hz, s.hand_gain, s.update_ratio,
              c.controller.warm_start ? ", warm start" : "", s.noise,
-             c.controller.reference_sampling == control::ControllerConfig::ReferenceSampling::Held ? "held"
-                                                                                                  : "servo-rate",
+             c.controller.servo.reference_sampling == model::ServoReference::Sampling::Held ? "held" : "servo-rate",
              c.push ? fmt::format(", push {:g} N for {:g} s at t = {:g} s", c.push->force_world_N.norm(),
                                   c.push->duration_s, c.push->start_s)
                     : "");

@@ -1,49 +1,36 @@
 #include "control/controller.hpp"
 
 #include <chrono>
-#include <cmath>
-#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "control/constraints.hpp"
-#include "control/layout.hpp"
-#include "control/tasks.hpp"
+#include "control/qp_problem.hpp"
+#include "control/servo_integrator.hpp"
 
 namespace frugal::control {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 double microseconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::micro>(b - a).count();
 }
 
-void require(bool condition, const std::string& message) {
-  if (!condition) throw std::invalid_argument("frugal::control: " + message);
+[[noreturn]] void invalid(const std::string& message) { throw std::invalid_argument("frugal::control: " + message); }
+
+const ControllerConfig& validated(const ControllerConfig& config, const model::Model& model) {
+  const std::vector<ConfigProblem> problems = config_problems(config, model);
+  if (!problems.empty()) invalid("invalid configuration: " + describe(problems));
+  return config;
 }
 
-void validate(const ControllerConfig& c) {
-  require(std::isfinite(c.control_frequency_hz) && c.control_frequency_hz > 0, "control_frequency_hz must be > 0");
-  for (double k : {c.hand_gain, c.com_gain, c.posture_gain, c.foot_gain})
-    require(std::isfinite(k) && k >= 0, "task gains must be finite and >= 0");
-  for (double w : {c.hand_position_weight, c.hand_orientation_weight, c.com_weight_xy, c.com_weight_z,
-                   c.posture_weight_left_arm, c.posture_weight_other})
-    require(std::isfinite(w) && w >= 0, "task weights must be finite and >= 0");
-  require(std::isfinite(c.force_weight) && c.force_weight > 0,
-          "force_weight must be > 0 (it makes the QP strictly convex)");
-  require(std::isfinite(c.friction_coefficient) && c.friction_coefficient > 0, "friction_coefficient must be > 0");
-  require(c.damper_security_rad >= 0 && c.damper_influence_rad > c.damper_security_rad,
-          "velocity damper needs 0 <= damper_security_rad < damper_influence_rad");
-  require(std::isfinite(c.damper_xi) && c.damper_xi > 0, "damper_xi must be > 0");
-  require(std::isfinite(c.torque_limit_scale) && c.torque_limit_scale > 0, "torque_limit_scale must be > 0");
-  require(std::isfinite(c.reference_lead) && c.reference_lead >= 0 && c.reference_lead <= 1,
-          "reference_lead must be in [0, 1]");
-  require(c.update_ratio >= 1, "update_ratio must be >= 1");
-  require(std::isfinite(c.noise) && c.noise >= 0, "noise must be finite and >= 0");
+std::vector<FrameTask> make_frame_tasks(const model::Model& model, const ControllerConfig& c) {
+  std::vector<FrameTask> tasks;
+  tasks.emplace_back(model, c.hand);
+  for (const FrameTaskConfig& f : c.frame_tasks) tasks.emplace_back(model, f);
+  return tasks;
 }
 
 }  // namespace
@@ -51,265 +38,208 @@ void validate(const ControllerConfig& c) {
 struct ControllerImpl {
   const model::Model& model;
   ControllerConfig config;
-  Layout layout;
-  model::Data data;
   double dt;  // control period [s]
-  PdGains hand_position, hand_orientation, com, posture, foot;
-  DamperSettings damper;
+  model::Data data;
 
-  model::FrameId hand_frame, foot_frames[2];
-  std::vector<model::FrameId> contact_frames;
-  Eigen::VectorXd q_nominal;          // posture target (nq)
-  Eigen::VectorXd posture_weight;     // nj
-  Eigen::VectorXd dense_weight;       // 9
-  Eigen::VectorXd force_target;       // 24, weight sharing
-  Eigen::VectorXd torque_limit;       // nj
+  // The lists the QP is built from, in the QP's order (layout.hpp).
+  std::vector<Contact> contacts;
+  std::vector<FrameTask> frame_tasks;
+  ComTask com;
+  PostureTask posture;
+  ForceRegularization forces;
+  FloatingBaseDynamics dynamics;
+  std::vector<ContactAcceleration> contact_acceleration;  // [k] holds contacts[k]
+  std::vector<FrictionPyramids> friction;                 // [k] bounds contacts[k]'s forces
+  JointAccelerationLimits joint_limits;
+  TorqueLimits torque_limits;
+  Layout layout;
 
-  // Targets taken at reset().
-  model::Pose hand_at_reset, foot_target[2];
-  Eigen::Vector3d com_target = Eigen::Vector3d::Zero();
-
-  // The QP in canonical form, and the matrices it was built from (frozen between refreshes).
-  Eigen::MatrixXd G, C;
-  Eigen::VectorXd a, l, u, xl, xu;
-  Eigen::MatrixXd R_dense;            // 9×nv: [J_hand; J_com] at the last refresh
-  Eigen::MatrixXd WR_dense;           // 9×nv scratch
-  Eigen::MatrixXd J_hand, J_foot[2];  // 6×nv
-  Eigen::MatrixXd JcT;                // nv×24: J_cᵀ = [J_lfᵀ A_l, J_rfᵀ A_r] at the last refresh
-  Eigen::VectorXd s_dense;            // 9
-  Eigen::VectorXd s_posture;          // nj
-  Eigen::Vector3d com_velocity;
+  // The QP and the objective's terms it is stacked from. R and the weights are frozen with C
+  // between refreshes; the targets follow the state.
+  QpProblem qp;
+  Eigen::MatrixXd R, WR;            // dense task rows (dense_rows × nv), W R
+  Eigen::VectorXd W, s, Ws;         // their weights, targets, W ∘ s
+  Eigen::VectorXd w_diag, s_diag;   // diagonal terms over x: weights, targets
 
   qp::Solver solver;
   std::vector<qp::ActiveConstraint> warm;
   bool have_warm = false;
   bool force_refresh = true;
 
-  // Integrator state and the last good solution.
-  Eigen::VectorXd q_ref, v_ref;       // nj
-  // The period's polynomial q0 + q̇0 s + ½v̇ s² per joint (nj each), for servo_references().
-  Eigen::VectorXd anchor_q, anchor_v, anchor_qdd;
-  Eigen::VectorXd x_good;             // n
-  Eigen::VectorXd tau_good;           // nj
+  ServoIntegrator servo;
+  Eigen::VectorXd x_good;             // n: the last good solution
+  Eigen::VectorXd tau_good;           // nj: the last good feed-forward torque
   std::mt19937_64 rng;
   StepOutput out;
 
-  ControllerImpl(const model::Model& m, const ControllerConfig& c)
-      : model(m), config(c), layout(make_layout(m)), data(m), dt(1.0 / c.control_frequency_hz) {
-    validate(c);
-    const int nv = layout.nv, nj = layout.nj, n = layout.n(), mrows = layout.m();
-    require(static_cast<int>(m.contact_points().size()) == Layout::kContacts,
-            "the robot must have 8 contact points (4 sole corners per foot)");
-    hand_position = critically_damped(c.hand_gain);
-    hand_orientation = critically_damped(c.hand_gain);
-    com = critically_damped(c.com_gain);
-    posture = critically_damped(c.posture_gain);
-    foot = critically_damped(c.foot_gain);
-    damper = {c.damper_influence_rad, c.damper_security_rad, c.damper_xi};
-
-    hand_frame = m.left_hand();
-    foot_frames[0] = m.left_foot();
-    foot_frames[1] = m.right_foot();
-    contact_frames = m.contact_points();
-    q_nominal = m.nominal_q();
-
-    posture_weight = Eigen::VectorXd::Constant(nj, c.posture_weight_other);
-    for (int j : m.group("left_arm")) posture_weight[j] = c.posture_weight_left_arm;
-    dense_weight.resize(Layout::dense_task_rows());
-    s_dense = Eigen::VectorXd::Zero(Layout::dense_task_rows());
-    dense_weight << Eigen::Vector3d::Constant(c.hand_position_weight), Eigen::Vector3d::Constant(c.hand_orientation_weight),
-        c.com_weight_xy, c.com_weight_xy, c.com_weight_z;
-
-    force_target = Eigen::VectorXd::Zero(Layout::force_size());
-    const Eigen::Vector3d share = -m.total_mass() * m.gravity() / Layout::kContacts;
-    for (int i = 0; i < Layout::kContacts; ++i) force_target.segment<3>(3 * i) = share;
-    torque_limit.resize(nj);
-    for (int j = 0; j < nj; ++j) torque_limit[j] = c.torque_limit_scale * m.joints()[j].torque_limit;
-
-    G = Eigen::MatrixXd::Zero(n, n);
-    C = Eigen::MatrixXd::Zero(mrows, n);
-    a = Eigen::VectorXd::Zero(n);
-    l = Eigen::VectorXd::Zero(mrows);
-    u = Eigen::VectorXd::Zero(mrows);
-    xl = Eigen::VectorXd::Constant(n, -kInf);
-    xu = Eigen::VectorXd::Constant(n, kInf);
-    R_dense = Eigen::MatrixXd::Zero(Layout::dense_task_rows(), nv);
-    WR_dense = R_dense;
-    J_hand = Eigen::MatrixXd::Zero(6, nv);
-    J_foot[0] = J_foot[1] = J_hand;
-    JcT = Eigen::MatrixXd::Zero(nv, Layout::force_size());
-    s_posture = Eigen::VectorXd::Zero(nj);
-
-    // The constant parts, written once: force regularization, friction rows, force bounds.
-    const int fo = layout.force_offset();
-    G.diagonal().segment(fo, Layout::force_size()).setConstant(c.force_weight);
-    a.segment(fo, Layout::force_size()) = -c.force_weight * force_target;
-    for (int i = 0; i < Layout::kContacts; ++i) {
-      const int row = Layout::friction_offset() + Layout::kFacetsPerContact * i;
-      Eigen::Matrix<double, 4, 3> rows;
-      Eigen::Vector4d lo, hi;
-      friction_pyramid_rows(c.friction_coefficient, rows, lo, hi);
-      C.block<4, 3>(row, layout.force_index(i, 0)) = rows;
-      l.segment<4>(row) = lo;
-      u.segment<4>(row) = hi;
-      xl[layout.force_index(i, 2)] = 0;  // f_z ≥ 0
+  ControllerImpl(const model::Model& m, const ControllerConfig& c, std::vector<ContactSpec> specs)
+      : model(m),
+        config(validated(c, m)),
+        dt(1.0 / c.control_frequency_hz),
+        data(m),
+        frame_tasks(make_frame_tasks(m, c)),
+        com(c.com),
+        posture(m, c.posture),
+        forces(m, c.force_regularization),
+        joint_limits(c.joint_limits, dt),
+        torque_limits(m, c.torque_limits),
+        servo(m, c.servo, dt) {
+    for (ContactSpec& spec : specs) {
+      contacts.emplace_back(m, std::move(spec));
+      contact_acceleration.emplace_back(c.contact_acceleration);
+      friction.emplace_back(c.friction);
     }
-
-    solver.setup(n, mrows, c.qp);
-    warm.reserve(n + mrows);
-    q_ref = Eigen::VectorXd::Zero(nj);
-    v_ref = Eigen::VectorXd::Zero(nj);
-    anchor_q = anchor_v = anchor_qdd = Eigen::VectorXd::Zero(nj);
+    place();
+    const int n = layout.n, rows = layout.m;
+    qp.resize(n, rows);
+    R = Eigen::MatrixXd::Zero(layout.dense_rows, layout.nv);
+    WR = R;
+    W = s = Ws = Eigen::VectorXd::Zero(layout.dense_rows);
+    w_diag = s_diag = Eigen::VectorXd::Zero(n);
+    solver.setup(n, rows, c.qp);
+    warm.reserve(static_cast<std::size_t>(n + rows));
     x_good = Eigen::VectorXd::Zero(n);
-    tau_good = Eigen::VectorXd::Zero(nj);
-    out.q_ref = q_ref;
-    out.v_ref = v_ref;
-    out.tau_ff = tau_good;
-    out.qdd = Eigen::VectorXd::Zero(nv);
-    out.x = x_good;
+    tau_good = Eigen::VectorXd::Zero(layout.nj);
+  }
+
+  // The layout, from the lists: each task and constraint gets its slot, in the order of layout.hpp.
+  void place() {
+    layout.nv = model.nv();
+    layout.nj = model.nj();
+    layout.accelerations = {0, layout.nv};
+    layout.joint_accelerations = {Layout::kBaseDofs, layout.nj};
+    int x = layout.nv;
+    for (Contact& c : contacts) {
+      c.place({x, Layout::kForceDim * c.point_count()});
+      x += c.forces().size;
+    }
+    layout.forces = {layout.nv, x - layout.nv};
+    layout.n = x;
+    posture.place(layout.joint_accelerations);
+    joint_limits.place(layout.joint_accelerations);
+    forces.place(layout.forces);
+
+    int row = 0;
+    const auto take = [&row](int size) { const Slot slot{row, size}; row += size; return slot; };
+    dynamics.place(take(FloatingBaseDynamics::kRows));
+    for (ContactAcceleration& ca : contact_acceleration) ca.place(take(ContactAcceleration::kRows));
+    for (std::size_t k = 0; k < friction.size(); ++k) friction[k].place(take(FrictionPyramids::row_count(contacts[k])));
+    torque_limits.place(take(layout.nj));
+    layout.m = row;
+
+    int dense = 0;
+    for (FrameTask& t : frame_tasks) {
+      t.place({dense, FrameTask::kRows});
+      dense += FrameTask::kRows;
+    }
+    com.place({dense, ComTask::kRows});
+    layout.dense_rows = dense + ComTask::kRows;
   }
 
   void check_state(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v) const {
     // Messages are built only on failure: step() must not allocate.
-    if (q.size() != model.nq())
-      require(false, "q has size " + std::to_string(q.size()) + ", expected " + std::to_string(model.nq()));
-    if (v.size() != model.nv())
-      require(false, "v has size " + std::to_string(v.size()) + ", expected " + std::to_string(model.nv()));
-    if (!q.allFinite() || !v.allFinite()) require(false, "the measured state contains NaN or Inf");
+    if (q.size() != model.nq()) invalid("q has size " + std::to_string(q.size()) + ", expected " + std::to_string(model.nq()));
+    if (v.size() != model.nv()) invalid("v has size " + std::to_string(v.size()) + ", expected " + std::to_string(model.nv()));
+    if (!q.allFinite() || !v.allFinite()) invalid("the measured state contains NaN or Inf");
   }
 
   void reset(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v) {
     check_state(q, v);
     model::compute_terms(model, data, q, v);
-    hand_at_reset = model::frame_pose(model, data, hand_frame);
-    for (int k = 0; k < 2; ++k) foot_target[k] = model::frame_pose(model, data, foot_frames[k]);
-    com_target = data.com;
-    for (int j = 0; j < layout.nj; ++j) {
-      q_ref[j] = q[model.joints()[j].q_index];
-      v_ref[j] = v[model.joints()[j].v_index];
+    for (FrameTask& t : frame_tasks) t.hold(model, data);
+    com.hold(data);
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      contacts[k].set_active(true);
+      contact_acceleration[k].hold(model, data, contacts[k]);
     }
-    anchor_q = q_ref;
-    anchor_v = v_ref;
-    anchor_qdd.setZero();
     x_good.setZero();
-    x_good.segment(layout.force_offset(), Layout::force_size()) = force_target;
+    forces.update_targets(contacts, x_good.segment(layout.forces.offset, layout.forces.size));
     tau_good.setZero();
     have_warm = false;
     force_refresh = true;
     rng.seed(config.seed);
     out = StepOutput{};
-    out.q_ref = q_ref;
-    out.v_ref = v_ref;
-    out.tau_ff = Eigen::VectorXd::Zero(layout.nj);
+    servo.reset(q, v, out.servo);
     out.qdd = Eigen::VectorXd::Zero(layout.nv);
     out.x = x_good;
   }
 
-  // G and C from the current state (data holds compute_terms of it). Frozen until the next refresh.
+  template <class Vector>
+  static auto segment(Vector& x, Slot slot) {
+    return x.segment(slot.offset, slot.size);
+  }
+  static auto rows(Eigen::MatrixXd& M, Slot slot) { return M.middleRows(slot.offset, slot.size); }
+
+  // Matrix part of every task and constraint, at the state in data: R, its weights, G and C.
+  // Frozen until the next refresh.
   void assemble_matrices() {
-    const int nv = layout.nv, nj = layout.nj, fo = layout.force_offset(), nf = Layout::force_size();
-    model::frame_jacobian(model, data, hand_frame, J_hand);
-    R_dense.middleRows<6>(Layout::hand_row()) = J_hand;
-    R_dense.middleRows<3>(Layout::com_row()) = data.J_com;
+    const int nv = layout.nv;
+    for (const FrameTask& t : frame_tasks) t.update_rows(model, data, rows(R, t.rows()), segment(W, t.rows()));
+    com.update_rows(data, rows(R, com.rows()), segment(W, com.rows()));
+    for (Contact& c : contacts) c.update_jacobians(model, data);
 
-    Eigen::Vector3d corners[Layout::kContacts];
-    for (int i = 0; i < Layout::kContacts; ++i) corners[i] = model::frame_pose(model, data, contact_frames[i]).p;
-    for (int k = 0; k < 2; ++k) {
-      model::frame_jacobian(model, data, foot_frames[k], J_foot[k]);
-      const Matrix6x12 A = contact_wrench_map(model::frame_pose(model, data, foot_frames[k]).p,
-                                              corners + Layout::kContactsPerFoot * k);
-      JcT.middleCols<12>(12 * k).noalias() = J_foot[k].transpose() * A;
+    // G = RᵀWR on v̇ plus the diagonal terms (the forces' block has nothing else).
+    WR.noalias() = W.asDiagonal() * R;
+    qp.G.topLeftCorner(nv, nv).noalias() = R.transpose() * WR;
+    posture.update_weights(segment(w_diag, posture.variables()));
+    forces.update_weights(segment(w_diag, forces.variables()));
+    qp.G.diagonal().tail(layout.n - nv).setZero();
+    for (Slot slot : {posture.variables(), forces.variables()})
+      qp.G.diagonal().segment(slot.offset, slot.size) += segment(w_diag, slot);
+
+    dynamics.update_rows(data, contacts, rows(qp.C, dynamics.rows()));
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      contact_acceleration[k].update_rows(contacts[k], rows(qp.C, contact_acceleration[k].rows()));
+      friction[k].update_rows(contacts[k], rows(qp.C, friction[k].rows()));
     }
-
-    // G_vv = R_dᵀ W R_d + diag(posture weights on the joints); the force block is constant.
-    WR_dense.noalias() = dense_weight.asDiagonal() * R_dense;
-    G.topLeftCorner(nv, nv).noalias() = R_dense.transpose() * WR_dense;
-    G.diagonal().segment(layout.joint_acc_offset(), nj) += posture_weight;
-
-    // Dynamics rows: M_b v̇ − J_c,bᵀ f = −h_b.
-    C.middleRows<6>(Layout::dynamics_offset()).leftCols(nv) = data.M.topRows<6>();
-    C.middleRows<6>(Layout::dynamics_offset()).middleCols(fo, nf) = -JcT.topRows<6>();
-    // Feet rows: J_f v̇ = s_f (force columns stay zero).
-    C.middleRows<6>(Layout::feet_offset()).leftCols(nv) = J_foot[0];
-    C.middleRows<6>(Layout::feet_offset() + 6).leftCols(nv) = J_foot[1];
-    // Torque rows: τ − h_l = M_l v̇ − J_c,lᵀ f.
-    C.middleRows(Layout::torque_offset(), nj).leftCols(nv) = data.M.bottomRows(nj);
-    C.middleRows(Layout::torque_offset(), nj).middleCols(fo, nf) = -JcT.bottomRows(nj);
+    torque_limits.update_rows(data, contacts, rows(qp.C, torque_limits.rows()));
   }
 
-  // a, l, u, xl, xu from the current state, consistent with the (possibly frozen) R_dense and C.
-  void assemble_vectors(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v,
-                        const HandReference& hand) {
-    const int nv = layout.nv, nj = layout.nj;
-    // Hand pose rows.
-    const PoseError hand_err = pose_error(model::frame_pose(model, data, hand_frame),
-                                          model::frame_velocity(model, data, hand_frame), hand.pose, hand.velocity);
-    s_dense.segment<6>(Layout::hand_row()) = pose_row_target(hand_err, hand.acceleration,
-                                                             model::frame_drift(model, data, hand_frame),
-                                                             hand_position, hand_orientation);
-    // CoM rows.
-    com_velocity.noalias() = data.J_com * v;
-    s_dense.segment<3>(Layout::com_row()) = point_row_target(data.com, com_velocity, com_target, data.com_drift, com);
-    // Posture rows (diagonal).
-    posture_row_targets(model, q, v, q_nominal, posture, s_posture);
+  // Vector part of every task and constraint: a, l, u, xl, xu from the current state and targets,
+  // consistent with the (possibly frozen) R, weights and C.
+  void assemble_vectors(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v) {
+    const int nv = layout.nv;
+    for (const FrameTask& t : frame_tasks) t.update_targets(model, data, segment(s, t.rows()));
+    com.update_targets(data, v, segment(s, com.rows()));
+    posture.update_targets(model, q, v, segment(s_diag, posture.variables()));
+    forces.update_targets(contacts, segment(s_diag, forces.variables()));
 
-    const Eigen::Matrix<double, 9, 1> Ws = dense_weight.cwiseProduct(s_dense);
-    a.head(nv).noalias() = -R_dense.transpose() * Ws;
-    a.segment(layout.joint_acc_offset(), nj) -= posture_weight.cwiseProduct(s_posture);
+    Ws = W.cwiseProduct(s);
+    qp.a.head(nv).noalias() = -R.transpose() * Ws;
+    qp.a.tail(layout.n - nv).setZero();
+    for (Slot slot : {posture.variables(), forces.variables()})
+      segment(qp.a, slot) -= segment(w_diag, slot).cwiseProduct(segment(s_diag, slot));
 
-    // Dynamics rows.
-    l.segment<6>(Layout::dynamics_offset()) = -data.h.head<6>();
-    u.segment<6>(Layout::dynamics_offset()) = -data.h.head<6>();
-    // Feet rows: PD toward the pose at reset, zero target velocity and acceleration.
-    for (int k = 0; k < 2; ++k) {
-      const PoseError err = pose_error(model::frame_pose(model, data, foot_frames[k]),
-                                       model::frame_velocity(model, data, foot_frames[k]), foot_target[k],
-                                       model::Vector6::Zero());
-      const model::Vector6 s =
-          pose_row_target(err, model::Vector6::Zero(), model::frame_drift(model, data, foot_frames[k]), foot, foot);
-      l.segment<6>(Layout::feet_offset() + 6 * k) = s;
-      u.segment<6>(Layout::feet_offset() + 6 * k) = s;
+    dynamics.update_bounds(data, segment(qp.l, dynamics.rows()), segment(qp.u, dynamics.rows()));
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      const Slot acc = contact_acceleration[k].rows(), fr = friction[k].rows(), f = contacts[k].forces();
+      contact_acceleration[k].update_bounds(model, data, contacts[k], segment(qp.l, acc), segment(qp.u, acc));
+      friction[k].update_bounds(contacts[k], segment(qp.l, fr), segment(qp.u, fr), segment(qp.xl, f), segment(qp.xu, f));
     }
-    // Torque rows.
-    l.segment(Layout::torque_offset(), nj) = -torque_limit - data.h.tail(nj);
-    u.segment(Layout::torque_offset(), nj) = torque_limit - data.h.tail(nj);
-    // Joint acceleration bounds.
-    const auto& joints = model.joints();
-    for (int j = 0; j < nj; ++j) {
-      const AccelerationBounds b =
-          joint_acceleration_bounds(joints[j], q[joints[j].q_index], v[joints[j].v_index], dt, damper);
-      xl[layout.joint_acc_offset() + j] = b.lower;
-      xu[layout.joint_acc_offset() + j] = b.upper;
-    }
+    torque_limits.update_bounds(data, segment(qp.l, torque_limits.rows()), segment(qp.u, torque_limits.rows()));
+    joint_limits.update_bounds(model, q, v, segment(qp.xl, joint_limits.variables()), segment(qp.xu, joint_limits.variables()));
   }
 
-  const StepOutput& step(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
-                         const Eigen::Ref<const Eigen::VectorXd>& v, const HandReference& hand) {
+  const StepOutput& step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v) {
     const Clock::time_point t0 = Clock::now();
     check_state(q, v);
-    if (!hand.pose.R.allFinite() || !hand.pose.p.allFinite() || !hand.velocity.allFinite() ||
-        !hand.acceleration.allFinite())
-      require(false, "the hand reference contains NaN or Inf");
     const int nv = layout.nv, nj = layout.nj;
     model::compute_terms(model, data, q, v);
 
     const bool refresh = force_refresh || out.period % config.update_ratio == 0;
     if (refresh) assemble_matrices();
-    assemble_vectors(q, v, hand);
+    assemble_vectors(q, v);
 
     // Solve (timed: the factorization when refreshed, and the solve).
     const Clock::time_point ts = Clock::now();
-    qp::Status status = qp::Status::NonConvex;
-    bool factorized = solver.factorized() && !refresh;
-    if (refresh) factorized = solver.factorize(G, C);
-    if (factorized) status = solver.solve(a, l, u, xl, xu, config.warm_start && have_warm ? &warm : nullptr);
+    const QpOutcome qp_out = solve(solver, qp, refresh, config.warm_start && have_warm ? &warm : nullptr);
     const Clock::time_point te = Clock::now();
-    force_refresh = !factorized;
+    force_refresh = !qp_out.factorized;
 
-    out.status = status;
+    out.status = qp_out.status;
     out.refactorized = refresh;
-    out.qp_iterations = factorized ? solver.info().iterations : 0;
-    out.qp_failed = status != qp::Status::Optimal || !solver.x().allFinite();
+    out.qp_iterations = qp_out.iterations;
+    out.qp_failed = qp_out.status != qp::Status::Optimal || !solver.x().allFinite();
     if (!out.qp_failed) {
       out.x = solver.x();
       x_good = out.x;
@@ -319,18 +249,12 @@ struct ControllerImpl {
       }
     } else {
       // Defined fallback (docs/controller.md): bring the joints' reference velocity to rest within this
-      // period (v̇_j = −q̇_anchor,j/dt), base acceleration 0, keep the last good contact forces.
+      // period (v̇_j = −q̇0_j/dt), base acceleration 0, keep the last good contact forces.
       ++out.qp_failures;
       have_warm = false;
       out.x.head(nv).setZero();
-      for (int j = 0; j < nj; ++j) {
-        const double v_anchor = config.integration_anchor == ControllerConfig::Anchor::Reference
-                                    ? v_ref[j]
-                                    : v[model.joints()[j].v_index];
-        out.x[layout.joint_acc_offset() + j] = -v_anchor / dt;
-      }
-      out.x.segment(layout.force_offset(), Layout::force_size()) =
-          x_good.segment(layout.force_offset(), Layout::force_size());
+      for (int j = 0; j < nj; ++j) out.x[layout.joint_accelerations.offset + j] = -servo.start_velocity(j, v) / dt;
+      segment(out.x, layout.forces) = segment(x_good, layout.forces);
     }
     if (config.noise > 0) {
       std::uniform_real_distribution<double> noise(-config.noise, config.noise);
@@ -339,58 +263,31 @@ struct ControllerImpl {
     out.qdd = out.x.head(nv);
 
     // Feed-forward torque from eq. (12), with the same (possibly frozen) rows the QP bounded.
-    if (config.feedforward_torque) {
-      out.tau_ff.noalias() = C.middleRows(Layout::torque_offset(), nj) * out.x;
-      out.tau_ff += data.h.tail(nj);
-      if (out.qp_failed) out.tau_ff = tau_good;
-      else tau_good = out.tau_ff;
+    if (config.servo.feedforward_torque) {
+      torque_limits.joint_torques(rows(qp.C, torque_limits.rows()), out.x, data, out.servo.tau_ff);
+      if (out.qp_failed) out.servo.tau_ff = tau_good;
+      else tau_good = out.servo.tau_ff;
     }
-
-    // Double integration of v̇ into the servo references (exact for v̇ constant over the period).
-    const double lead = config.reference_lead * dt;
-    for (int j = 0; j < nj; ++j) {
-      const double qdd = out.qdd[layout.joint_acc_offset() + j];
-      double q0 = q_ref[j], v0 = v_ref[j];
-      if (config.integration_anchor == ControllerConfig::Anchor::Measured) {
-        q0 = q[model.joints()[j].q_index];
-        v0 = v[model.joints()[j].v_index];
-      }
-      q_ref[j] = q0 + v0 * dt + 0.5 * qdd * dt * dt;
-      v_ref[j] = v0 + qdd * dt;
-      anchor_q[j] = q0;
-      anchor_v[j] = v0;
-      anchor_qdd[j] = qdd;
-      if (config.reference_sampling == ControllerConfig::ReferenceSampling::Held) {
-        out.q_ref[j] = q0 + v0 * lead + 0.5 * qdd * lead * lead;
-        out.v_ref[j] = v0 + qdd * lead;
-      } else {
-        out.q_ref[j] = q0;
-        out.v_ref[j] = v0;
-      }
-    }
+    servo.integrate(q, v, segment(out.qdd, layout.joint_accelerations), out.servo);
     ++out.period;
-    (void)t;
     out.qp_solve_us = microseconds(ts, te);
     out.controller_us = microseconds(t0, Clock::now());
     return out;
   }
 
-  void servo_references(double s, Eigen::Ref<Eigen::VectorXd> q_out, Eigen::Ref<Eigen::VectorXd> v_out) const {
-    // A little slack above dt: callers compute s as i·h with h = dt/N.
-    if (!(s >= 0 && s <= dt * (1 + 1e-9))) require(false, "servo_references: s must be in [0, dt]");
-    if (q_out.size() != layout.nj || v_out.size() != layout.nj) require(false, "servo_references: outputs must have nj entries");
-    if (config.reference_sampling == ControllerConfig::ReferenceSampling::Held) {
-      q_out = out.q_ref;
-      v_out = out.v_ref;
-      return;
-    }
-    q_out = anchor_q + s * anchor_v + (0.5 * s * s) * anchor_qdd;
-    v_out = anchor_v + s * anchor_qdd;
+  template <class T>
+  static T& at(std::vector<T>& list, int i, const char* what) {
+    if (i < 0 || i >= static_cast<int>(list.size()))
+      invalid(std::string(what) + " index " + std::to_string(i) + " out of range [0, " + std::to_string(list.size()) + ")");
+    return list[static_cast<std::size_t>(i)];
   }
 };
 
 WholeBodyController::WholeBodyController(const model::Model& model, const ControllerConfig& config)
-    : impl_(std::make_unique<ControllerImpl>(model, config)) {
+    : WholeBodyController(model, config, foot_contacts(model)) {}
+WholeBodyController::WholeBodyController(const model::Model& model, const ControllerConfig& config,
+                                         std::vector<ContactSpec> contacts)
+    : impl_(std::make_unique<ControllerImpl>(model, config, std::move(contacts))) {
   impl_->reset(model.nominal_q(), Eigen::VectorXd::Zero(model.nv()));
 }
 WholeBodyController::WholeBodyController(WholeBodyController&&) noexcept = default;
@@ -399,30 +296,51 @@ WholeBodyController::~WholeBodyController() = default;
 void WholeBodyController::reset(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v) {
   impl_->reset(q, v);
 }
-const StepOutput& WholeBodyController::step(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
-                                            const Eigen::Ref<const Eigen::VectorXd>& v, const HandReference& hand) {
-  return impl_->step(t, q, v, hand);
+const StepOutput& WholeBodyController::step(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                            const Eigen::Ref<const Eigen::VectorXd>& v) {
+  return impl_->step(q, v);
 }
-void WholeBodyController::servo_references(double s, Eigen::Ref<Eigen::VectorXd> q_ref,
-                                           Eigen::Ref<Eigen::VectorXd> v_ref) const {
-  impl_->servo_references(s, q_ref, v_ref);
+
+int WholeBodyController::frame_task_count() const { return static_cast<int>(impl_->frame_tasks.size()); }
+const FrameTask& WholeBodyController::frame_task(int i) const { return ControllerImpl::at(impl_->frame_tasks, i, "frame task"); }
+void WholeBodyController::set_frame_target(int task, const FrameReference& target) {
+  ControllerImpl::at(impl_->frame_tasks, task, "frame task").set_target(target);
 }
+const ComTask& WholeBodyController::com_task() const { return impl_->com; }
+void WholeBodyController::set_com_target(const PointReference& target) { impl_->com.set_target(target); }
+const PostureTask& WholeBodyController::posture_task() const { return impl_->posture; }
+int WholeBodyController::contact_count() const { return static_cast<int>(impl_->contacts.size()); }
+const Contact& WholeBodyController::contact(int k) const { return ControllerImpl::at(impl_->contacts, k, "contact"); }
+void WholeBodyController::set_contact_active(int k, bool active) {
+  ControllerImpl::at(impl_->contacts, k, "contact").set_active(active);
+}
+const ContactAcceleration& WholeBodyController::contact_acceleration(int k) const {
+  return ControllerImpl::at(impl_->contact_acceleration, k, "contact");
+}
+void WholeBodyController::set_contact_target(int k, const FrameReference& target) {
+  ControllerImpl::at(impl_->contact_acceleration, k, "contact").set_target(target);
+}
+const FrictionPyramids& WholeBodyController::friction_pyramids(int k) const {
+  return ControllerImpl::at(impl_->friction, k, "contact");
+}
+const ForceRegularization& WholeBodyController::force_regularization() const { return impl_->forces; }
+const FloatingBaseDynamics& WholeBodyController::dynamics() const { return impl_->dynamics; }
+const JointAccelerationLimits& WholeBodyController::joint_limits() const { return impl_->joint_limits; }
+const TorqueLimits& WholeBodyController::torque_limits() const { return impl_->torque_limits; }
 const ControllerConfig& WholeBodyController::config() const { return impl_->config; }
-model::Pose WholeBodyController::hand_pose_at_reset() const { return impl_->hand_at_reset; }
-Eigen::Vector3d WholeBodyController::com_target() const { return impl_->com_target; }
-const Eigen::MatrixXd& WholeBodyController::G() const { return impl_->G; }
-const Eigen::VectorXd& WholeBodyController::a() const { return impl_->a; }
-const Eigen::MatrixXd& WholeBodyController::C() const { return impl_->C; }
-const Eigen::VectorXd& WholeBodyController::l() const { return impl_->l; }
-const Eigen::VectorXd& WholeBodyController::u() const { return impl_->u; }
-const Eigen::VectorXd& WholeBodyController::xl() const { return impl_->xl; }
-const Eigen::VectorXd& WholeBodyController::xu() const { return impl_->xu; }
+const Eigen::MatrixXd& WholeBodyController::G() const { return impl_->qp.G; }
+const Eigen::VectorXd& WholeBodyController::a() const { return impl_->qp.a; }
+const Eigen::MatrixXd& WholeBodyController::C() const { return impl_->qp.C; }
+const Eigen::VectorXd& WholeBodyController::l() const { return impl_->qp.l; }
+const Eigen::VectorXd& WholeBodyController::u() const { return impl_->qp.u; }
+const Eigen::VectorXd& WholeBodyController::xl() const { return impl_->qp.xl; }
+const Eigen::VectorXd& WholeBodyController::xu() const { return impl_->qp.xu; }
 const qp::Solver& WholeBodyController::solver() const { return impl_->solver; }
 const Layout& WholeBodyController::layout() const { return impl_->layout; }
-const Eigen::MatrixXd& WholeBodyController::dense_task_rows() const { return impl_->R_dense; }
-const Eigen::VectorXd& WholeBodyController::dense_task_targets() const { return impl_->s_dense; }
-const Eigen::VectorXd& WholeBodyController::dense_task_weights() const { return impl_->dense_weight; }
-const Eigen::VectorXd& WholeBodyController::posture_targets() const { return impl_->s_posture; }
-const Eigen::VectorXd& WholeBodyController::posture_weights() const { return impl_->posture_weight; }
+const Eigen::MatrixXd& WholeBodyController::dense_task_rows() const { return impl_->R; }
+const Eigen::VectorXd& WholeBodyController::dense_task_targets() const { return impl_->s; }
+const Eigen::VectorXd& WholeBodyController::dense_task_weights() const { return impl_->W; }
+const Eigen::VectorXd& WholeBodyController::diagonal_task_targets() const { return impl_->s_diag; }
+const Eigen::VectorXd& WholeBodyController::diagonal_task_weights() const { return impl_->w_diag; }
 
 }  // namespace frugal::control

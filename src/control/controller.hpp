@@ -1,117 +1,95 @@
 #pragma once
-// frugal::control — the whole-body QP controller of the paper's section II:
-// x = [v̇ (nv); f_c (3·8)], tasks with critically damped PD targets ë* = −k e − 2√k ė, the
-// floating-base equations of motion, feet held by acceleration equalities, friction pyramids,
-// joint acceleration limits with velocity dampers, torque limits; then the double integration
-// of v̇ into the servo references (q^u, q̇^u). Knows nothing of the simulator.
+// frugal::control — the whole-body QP controller of the paper's section II. It orchestrates lists
+// of tasks and constraints, each a value type in its own file that owns its rows, its slot in the
+// QP, its gains, weights and targets, in two parts: the matrix part (rows, recomputed only when G
+// and C are refreshed, every update_ratio-th period) and the vector part (targets and bounds,
+// every period, consistent with the possibly frozen rows):
+//   tasks (objective ½‖R x − s‖²_W plus diagonal terms):
+//     frame tasks (tasks/frame_task: the hand, more from the configuration), the CoM
+//     (tasks/com_task), the posture (tasks/posture_task), the contact forces
+//     (tasks/force_regularization);
+//   constraints: the floating-base equations of motion (constraints/floating_base_dynamics), per
+//     contact its acceleration rows and friction pyramids (constraints/contact_acceleration,
+//     constraints/friction_pyramids; contacts in contact.hpp), the joint acceleration limits with
+//     velocity dampers (constraints/joint_acceleration_limits), the torque limits
+//     (constraints/torque_limits).
+// Then the double integration of v̇ into the servo reference of the coming period
+// (servo_integrator.hpp, model/servo_reference.hpp). Knows nothing of the simulator.
 #include <Eigen/Core>
-#include <cstdint>
+#include <memory>
+#include <vector>
 
+#include "control/constraints/contact_acceleration.hpp"
+#include "control/constraints/floating_base_dynamics.hpp"
+#include "control/constraints/friction_pyramids.hpp"
+#include "control/constraints/joint_acceleration_limits.hpp"
+#include "control/constraints/torque_limits.hpp"
+#include "control/contact.hpp"
+#include "control/controller_config.hpp"
 #include "control/layout.hpp"
+#include "control/tasks/com_task.hpp"
+#include "control/tasks/force_regularization.hpp"
+#include "control/tasks/frame_task.hpp"
+#include "control/tasks/posture_task.hpp"
 #include "model/model.hpp"
+#include "model/servo_reference.hpp"
 #include "qp/solver.hpp"
 
 namespace frugal::control {
 
-struct ControllerConfig {
-  double control_frequency_hz = 200;
-  // Left hand (pose task); gain per Table III, weights per Table II.
-  double hand_gain = 18000;              // k [1/s²]
-  double hand_position_weight = 2000;
-  double hand_orientation_weight = 5000;
-  // CoM held at its initial point above the support polygon.
-  double com_gain = 100;
-  double com_weight_xy = 1000;
-  double com_weight_z = 200;
-  // Posture toward the nominal configuration.
-  double posture_gain = 50;
-  double posture_weight_left_arm = 1;
-  double posture_weight_other = 5000;
-  // Contact-force regularization toward weight sharing.
-  double force_weight = 0.01;
-  // Feet acceleration equalities: PD on the foot pose error.
-  double foot_gain = 100;
-  double friction_coefficient = 0.7;
-  // The torque rows use torque_limit_scale × the model's torque limits (< 1 keeps a margin below the
-  // servos' clamp).
-  double torque_limit_scale = 1.0;
-  // Velocity damper for joint limits (Vaillant et al.): influence distance [rad] and safety margin [rad].
-  double damper_influence_rad = 0.1;
-  double damper_security_rad = 0.01;
-  double damper_xi = 1.0;
-  // Update ratio r: G and C (and their factorization) refreshed every r-th control period.
-  int update_ratio = 1;
-  bool warm_start = false;               // warm start the QP from the previous period's active set
-  qp::Settings qp;                       // solver settings (iteration cap, tolerances)
-  // Uniform noise U(−I, +I) added to every component of the QP solution (paper Fig. 2b).
-  double noise = 0;
-  std::uint64_t seed = 0;
-  // Also output τ from equation (12) for the servos. On by default: with the humanoid's servo gains the
-  // reference case does not stand without it (docs/controller.md).
-  bool feedforward_torque = true;
-  // Where the double integration of v̇ into (q^u, q̇^u) starts each period (docs/controller.md):
-  //   Reference: from the previous references (integral action against servo sag under gravity);
-  //   Measured:  from the measured joint state.
-  enum class Anchor { Reference, Measured };
-  Anchor integration_anchor = Anchor::Measured;
-  // The references sent for the coming period are the integrated state at t + reference_lead·dt
-  // (1: the end of the period; 0.5: its middle, where the servo's PD error averages to zero over
-  // the period when the robot follows v̇). The integrator itself always advances by a full period.
-  double reference_lead = 0.5;
-  // How the servos see the references between two control periods (docs/controller.md):
-  //   Held:      (q^u, q̇^u) at t + reference_lead·dt, held for the whole period (zero-order hold);
-  //   ServoRate: the double integration itself, q^u(s) = q0 + q̇0 s + ½v̇ s², q̇^u(s) = q̇0 + v̇ s, read
-  //              by the servo loop at every physics step through servo_references(s). The servo's PD
-  //              error then stays zero while the robot follows v̇, so no lead is needed and nothing
-  //              scales with the period; it costs a polynomial per joint per servo tick, no QP.
-  enum class ReferenceSampling { Held, ServoRate };
-  ReferenceSampling reference_sampling = ReferenceSampling::ServoRate;
-};
-
-// Desired left-hand motion at one instant (world frame).
-struct HandReference {
-  model::Pose pose;
-  model::Vector6 velocity = model::Vector6::Zero();      // [ṗ (m/s); ω (rad/s)]
-  model::Vector6 acceleration = model::Vector6::Zero();  // [p̈; ω̇]
-};
-
 struct StepOutput {
-  // Servo references for the nj joints [rad], [rad/s]: with ReferenceSampling::Held the ones to hold
-  // for the period; with ServoRate those at the period's start (servo_references(0)).
-  Eigen::VectorXd q_ref;
-  Eigen::VectorXd v_ref;
-  Eigen::VectorXd tau_ff;      // feed-forward torques [N·m] (zeros unless feedforward_torque)
-  Eigen::VectorXd qdd;         // the (possibly noisy) v̇ that was integrated
+  model::ServoReference servo;  // what the joint servos follow over the coming period
+  Eigen::VectorXd qdd;          // nv: the (possibly noisy) v̇ that was integrated
   qp::Status status = qp::Status::Optimal;
-  bool qp_failed = false;      // status != Optimal: the previous good v̇ was reused, damped (see README)
-  bool refactorized = false;   // this period refreshed G, C and the factorization
+  bool qp_failed = false;       // status != Optimal: the fallback was used (docs/controller.md)
+  bool refactorized = false;    // this period refreshed G, C and the factorization
   int qp_iterations = 0;
-  double qp_solve_us = 0;      // time inside the solver: factorization (when refreshed) + solve
-  double controller_us = 0;    // the whole period: model terms, assembly, solve, integration
-  Eigen::VectorXd x;           // the QP solution actually used, [v̇; f_c] (noisy; the fallback after a failure)
-  int qp_failures = 0;         // failed periods since reset()
-  long period = 0;             // control period index since reset()
+  double qp_solve_us = 0;       // time inside the solver: factorization (when refreshed) + solve
+  double controller_us = 0;     // the whole period: model terms, assembly, solve, integration
+  Eigen::VectorXd x;            // the QP solution actually used, [v̇; f_c] (noisy; the fallback after a failure)
+  int qp_failures = 0;          // failed periods since reset()
+  long period = 0;              // control period index since reset()
 };
 
 struct ControllerImpl;
 
 class WholeBodyController {
  public:
+  // Builds the configuration's tasks and constraints on the robot, with one contact per spec (by
+  // default the description's feet with their points; any number of contacts and points works).
+  // Throws std::invalid_argument listing every problem of the configuration at once
+  // (config_problems).
   WholeBodyController(const model::Model& model, const ControllerConfig& config);
+  WholeBodyController(const model::Model& model, const ControllerConfig& config, std::vector<ContactSpec> contacts);
   WholeBodyController(WholeBodyController&&) noexcept;
   ~WholeBodyController();
-  // Starts from a measured state: feet and CoM targets are taken from it, the integrator is anchored to it.
+
+  // Starts from a measured state: every frame task, the CoM and every contact hold where they are
+  // (targets at rest), all contacts active, the integrator anchored to the state.
   void reset(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v);
-  // One control period at time t [s] from the measured state. No heap allocation.
-  const StepOutput& step(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
-                         const Eigen::Ref<const Eigen::VectorXd>& v, const HandReference& hand);
-  // The servo references s seconds into the current period (0 ≤ s ≤ dt, after step()): the held ones
-  // (StepOutput::q_ref, v_ref) with ReferenceSampling::Held, the integrated polynomial with ServoRate.
-  // Before the first step: the state at reset(). Writes nj values each; no heap allocation.
-  void servo_references(double s, Eigen::Ref<Eigen::VectorXd> q_ref, Eigen::Ref<Eigen::VectorXd> v_ref) const;
+  // One control period from the measured state, with the targets set since. No heap allocation.
+  const StepOutput& step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v);
+
+  // Targets and contact activity: vectors only, they take effect at the next step whether or not
+  // G and C are refreshed. Throw std::invalid_argument for an index out of range or NaN/Inf.
+  int frame_task_count() const;
+  const FrameTask& frame_task(int i) const;  // 0: config.hand; 1 + i: config.frame_tasks[i]
+  void set_frame_target(int task, const FrameReference& target);
+  const ComTask& com_task() const;
+  void set_com_target(const PointReference& target);
+  const PostureTask& posture_task() const;
+  int contact_count() const;
+  const Contact& contact(int k) const;
+  void set_contact_active(int k, bool active);
+  const ContactAcceleration& contact_acceleration(int k) const;
+  void set_contact_target(int k, const FrameReference& target);  // the pose its acceleration rows hold
+  const FrictionPyramids& friction_pyramids(int k) const;
+  const ForceRegularization& force_regularization() const;
+  const FloatingBaseDynamics& dynamics() const;
+  const JointAccelerationLimits& joint_limits() const;
+  const TorqueLimits& torque_limits() const;
   const ControllerConfig& config() const;
-  model::Pose hand_pose_at_reset() const;
-  Eigen::Vector3d com_target() const;    // m, world
+
   // The QP of the last period in canonical form (for recording, KKT checks and tests).
   const Eigen::MatrixXd& G() const;
   const Eigen::VectorXd& a() const;
@@ -121,15 +99,16 @@ class WholeBodyController {
   const Eigen::VectorXd& xl() const;
   const Eigen::VectorXd& xu() const;
   const qp::Solver& solver() const;
-  const Layout& layout() const;          // where v̇, f_c and each constraint block sit in x and C
-  // The objective's terms (for tests and inspection): dense rows R_d (9×nv: left hand [p̈; ω̇], CoM),
-  // frozen with C between refreshes; their targets s_d from the current state and weights W_d;
-  // the posture's per-joint targets s_j (rad/s²) and weights. G = R_dᵀW_dR_d + diag(posture; force).
+  const Layout& layout() const;
+  // The objective's terms: dense rows R (dense_rows × nv: the frame tasks', then the CoM's; frozen
+  // with C between refreshes), their targets s from the current state and weights W (frozen); the
+  // diagonal terms over x (n: the posture on the joint v̇, the force regularization on f_c, zero
+  // elsewhere), targets and weights. G = RᵀWR + diag(w_diag), a = −RᵀW s − w_diag ∘ s_diag.
   const Eigen::MatrixXd& dense_task_rows() const;
   const Eigen::VectorXd& dense_task_targets() const;
   const Eigen::VectorXd& dense_task_weights() const;
-  const Eigen::VectorXd& posture_targets() const;
-  const Eigen::VectorXd& posture_weights() const;
+  const Eigen::VectorXd& diagonal_task_targets() const;
+  const Eigen::VectorXd& diagonal_task_weights() const;
 
  private:
   std::unique_ptr<ControllerImpl> impl_;

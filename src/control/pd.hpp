@@ -1,8 +1,8 @@
 #pragma once
-// Task primitives of the controller (paper section II-B/II-D): each task is a set of rows
-// R x = s of the least-squares objective ½‖R x − s‖²_W, with the critically damped PD target
-//     ë* = −k e − 2√k ė      (the paper's eq. (4) omits the signs)
-// so that the row asks the task acceleration ë = J v̇ + J̇v − g̈* to equal ë*, i.e.
+// The task-space PD law every task and the contact rows share (paper section II-B/II-D): a task
+// asks its acceleration ë = J v̇ + J̇v to equal the critically damped target
+//     ë* = g̈* − k e − 2√k ė      (the paper's eq. (4) omits the signs)
+// so that its rows read
 //     J v̇ = g̈* − k e − 2√k ė − J̇v   =: s.
 // Plain value types and free functions; no allocation, no virtual dispatch.
 #include <cmath>
@@ -28,7 +28,7 @@ struct PoseError {
 PoseError pose_error(const model::Pose& pose, const model::Vector6& velocity, const model::Pose& target,
                      const model::Vector6& target_velocity);
 
-// s of a 6-D pose row block: target acceleration g̈* − k e − 2√k ė − J̇v (world, [p̈; ω̇]).
+// s of a 6-D pose row block: g̈* − k e − 2√k ė − J̇v (world, [p̈; ω̇]).
 inline model::Vector6 pose_row_target(const PoseError& err, const model::Vector6& target_acceleration,
                                       const model::Vector6& drift, const PdGains& position,
                                       const PdGains& orientation) {
@@ -39,19 +39,5 @@ inline model::Vector6 pose_row_target(const PoseError& err, const model::Vector6
                 orientation.d * err.e_dot.tail<3>() - drift.tail<3>();
   return s;
 }
-
-// s of a point-position row block toward a fixed target (CoM): −k (c − c*) − 2√k ċ − J̇v.
-inline Eigen::Vector3d point_row_target(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
-                                        const Eigen::Vector3d& target, const Eigen::Vector3d& drift,
-                                        const PdGains& gains) {
-  return -gains.k * (position - target) - gains.d * velocity - drift;
-}
-
-// Joint-space posture rows (one per joint, on v̇_j): s_j = −k (q_j − q*_j) − 2√k q̇_j.
-// q and q_target are full configurations (nq), v is nv; writes s_joint (nj).
-void posture_row_targets(const model::Model& model, const Eigen::Ref<const Eigen::VectorXd>& q,
-                         const Eigen::Ref<const Eigen::VectorXd>& v,
-                         const Eigen::Ref<const Eigen::VectorXd>& q_target, const PdGains& gains,
-                         Eigen::Ref<Eigen::VectorXd> s_joint);
 
 }  // namespace frugal::control

@@ -3,6 +3,7 @@
 // a config struct needs one line here to be readable and written.
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -66,18 +67,30 @@ class Reader {
       }
     }
   }
-  void operator()(const char* key, control::ControllerConfig::ReferenceSampling& out) {
+  void operator()(const char* key, std::map<std::string, double>& out) {
     if (const json* v = find(key)) {
-      using RS = control::ControllerConfig::ReferenceSampling;
+      if (!v->is_object()) throw bad(key, "an object of numbers", *v);
+      out.clear();
+      for (auto it = v->begin(); it != v->end(); ++it) {
+        if (!it->is_number())
+          throw std::runtime_error("config key '" + child(key) + "." + it.key() + "': expected a number, got " +
+                                   type_name(*it) + " " + it->dump());
+        out[it.key()] = it->get<double>();
+      }
+    }
+  }
+  void operator()(const char* key, model::ServoReference::Sampling& out) {
+    if (const json* v = find(key)) {
+      using RS = model::ServoReference::Sampling;
       if (v->is_string() && v->get<std::string>() == "held") out = RS::Held;
       else if (v->is_string() && v->get<std::string>() == "servo_rate") out = RS::ServoRate;
       else throw bad(key, "\"held\" or \"servo_rate\"", *v);
     }
   }
-  void operator()(const char* key, control::ControllerConfig::Anchor& out) {
+  void operator()(const char* key, control::ServoConfig::Anchor& out) {
     if (const json* v = find(key)) {
-      if (v->is_string() && v->get<std::string>() == "reference") out = control::ControllerConfig::Anchor::Reference;
-      else if (v->is_string() && v->get<std::string>() == "measured") out = control::ControllerConfig::Anchor::Measured;
+      if (v->is_string() && v->get<std::string>() == "reference") out = control::ServoConfig::Anchor::Reference;
+      else if (v->is_string() && v->get<std::string>() == "measured") out = control::ServoConfig::Anchor::Measured;
       else throw bad(key, "\"reference\" or \"measured\"", *v);
     }
   }
@@ -88,6 +101,21 @@ class Reader {
       Reader r(*v, child(key));
       fields(r, out);
       r.finish();
+    }
+  }
+  // An array of objects, each read with the same field list over a default T; replaces out.
+  template <class T, class F>
+  void array(const char* key, std::vector<T>& out, F&& fields) {
+    if (const json* v = find(key)) {
+      if (!v->is_array()) throw bad(key, "an array of objects", *v);
+      out.clear();
+      for (std::size_t i = 0; i < v->size(); ++i) {
+        T item;
+        Reader r((*v)[i], child(key) + "[" + std::to_string(i) + "]");
+        fields(r, item);
+        r.finish();
+        out.push_back(std::move(item));
+      }
     }
   }
   const json* find(const char* key) {
@@ -124,11 +152,11 @@ class Writer {
   template <class T>
   void operator()(const char* key, const T& value) { j_[key] = value; }
   void operator()(const char* key, const Eigen::Vector3d& v) { j_[key] = json::array({v.x(), v.y(), v.z()}); }
-  void operator()(const char* key, const control::ControllerConfig::ReferenceSampling& r) {
-    j_[key] = r == control::ControllerConfig::ReferenceSampling::Held ? "held" : "servo_rate";
+  void operator()(const char* key, const model::ServoReference::Sampling& r) {
+    j_[key] = r == model::ServoReference::Sampling::Held ? "held" : "servo_rate";
   }
-  void operator()(const char* key, const control::ControllerConfig::Anchor& a) {
-    j_[key] = a == control::ControllerConfig::Anchor::Reference ? "reference" : "measured";
+  void operator()(const char* key, const control::ServoConfig::Anchor& a) {
+    j_[key] = a == control::ServoConfig::Anchor::Reference ? "reference" : "measured";
   }
   template <class T, class F>
   void object(const char* key, const T& value, F&& fields) {
@@ -136,6 +164,17 @@ class Writer {
     Writer w(sub);
     fields(w, value);
     j_[key] = std::move(sub);
+  }
+  template <class T, class F>
+  void array(const char* key, const std::vector<T>& values, F&& fields) {
+    json list = json::array();
+    for (const T& value : values) {
+      json sub;
+      Writer w(sub);
+      fields(w, value);
+      list.push_back(std::move(sub));
+    }
+    j_[key] = std::move(list);
   }
 
  private:
@@ -159,33 +198,49 @@ void qp_fields(V& v, C& s) {
 }
 
 template <class V, class C>
+void frame_task_fields(V& v, C& f) {
+  v("frame", f.frame);
+  v("gain", f.gain);
+  v("position_weight", f.position_weight);
+  v("orientation_weight", f.orientation_weight);
+}
+
+// The controller's configuration, one object per task and constraint (docs/controller.md).
+template <class V, class C>
 void controller_fields(V& v, C& c) {
   v("control_frequency_hz", c.control_frequency_hz);
-  v("hand_gain", c.hand_gain);
-  v("hand_position_weight", c.hand_position_weight);
-  v("hand_orientation_weight", c.hand_orientation_weight);
-  v("com_gain", c.com_gain);
-  v("com_weight_xy", c.com_weight_xy);
-  v("com_weight_z", c.com_weight_z);
-  v("posture_gain", c.posture_gain);
-  v("posture_weight_left_arm", c.posture_weight_left_arm);
-  v("posture_weight_other", c.posture_weight_other);
-  v("force_weight", c.force_weight);
-  v("foot_gain", c.foot_gain);
-  v("friction_coefficient", c.friction_coefficient);
-  v("torque_limit_scale", c.torque_limit_scale);
-  v("damper_influence_rad", c.damper_influence_rad);
-  v("damper_security_rad", c.damper_security_rad);
-  v("damper_xi", c.damper_xi);
+  v.object("hand", c.hand, [](auto& w, auto& s) { frame_task_fields(w, s); });
+  v.array("frame_tasks", c.frame_tasks, [](auto& w, auto& s) { frame_task_fields(w, s); });
+  v.object("com", c.com, [](auto& w, auto& s) {
+    w("gain", s.gain);
+    w("weight_xy", s.weight_xy);
+    w("weight_z", s.weight_z);
+  });
+  v.object("posture", c.posture, [](auto& w, auto& s) {
+    w("gain", s.gain);
+    w("weight", s.weight);
+    w("group_weights", s.group_weights);
+  });
+  v.object("force_regularization", c.force_regularization, [](auto& w, auto& s) { w("weight", s.weight); });
+  v.object("contact_acceleration", c.contact_acceleration, [](auto& w, auto& s) { w("gain", s.gain); });
+  v.object("friction", c.friction, [](auto& w, auto& s) { w("coefficient", s.coefficient); });
+  v.object("joint_limits", c.joint_limits, [](auto& w, auto& s) {
+    w("damper_influence_rad", s.damper_influence_rad);
+    w("damper_security_rad", s.damper_security_rad);
+    w("damper_xi", s.damper_xi);
+  });
+  v.object("torque_limits", c.torque_limits, [](auto& w, auto& s) { w("scale", s.scale); });
   v("update_ratio", c.update_ratio);
   v("warm_start", c.warm_start);
   v.object("qp", c.qp, [](auto& w, auto& s) { qp_fields(w, s); });
   v("noise", c.noise);
   v("seed", c.seed);
-  v("feedforward_torque", c.feedforward_torque);
-  v("integration_anchor", c.integration_anchor);
-  v("reference_lead", c.reference_lead);
-  v("reference_sampling", c.reference_sampling);
+  v.object("servo", c.servo, [](auto& w, auto& s) {
+    w("feedforward_torque", s.feedforward_torque);
+    w("integration_anchor", s.integration_anchor);
+    w("reference_sampling", s.reference_sampling);
+    w("reference_lead", s.reference_lead);
+  });
 }
 
 template <class V, class C>

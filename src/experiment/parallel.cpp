@@ -103,7 +103,7 @@ class Progress {
 std::string run_key(const RunConfig& c) {
   const auto& k = c.controller;
   const std::string hash = fmt::format("{:016x}", fnv1a64(to_json(c).dump()));
-  return fmt::format("f{}_k{}_r{}_n{}_s{}_{}_d{}_{}", compact(k.control_frequency_hz), compact(k.hand_gain),
+  return fmt::format("f{}_k{}_r{}_n{}_s{}_{}_d{}_{}", compact(k.control_frequency_hz), compact(k.hand.gain),
                      k.update_ratio, compact(k.noise), k.seed, k.warm_start ? "warm" : "cold", compact(c.duration_s),
                      hash);
 }

@@ -29,28 +29,31 @@ void require(bool ok, const std::string& message) {
 }  // namespace
 
 void validate(const RunConfig& c) {
-  const control::ControllerConfig& k = c.controller;
-  require(std::isfinite(k.control_frequency_hz) && k.control_frequency_hz > 0 && k.control_frequency_hz <= 1000,
-          fmt::format("control frequency must be in (0, 1000] Hz, got {}", k.control_frequency_hz));
-  require(std::isfinite(k.hand_gain) && k.hand_gain > 0, fmt::format("hand gain must be > 0, got {}", k.hand_gain));
-  require(k.update_ratio >= 1, fmt::format("update ratio must be ≥ 1, got {}", k.update_ratio));
-  require(std::isfinite(k.noise) && k.noise >= 0, fmt::format("noise amplitude must be ≥ 0, got {}", k.noise));
-  require(std::isfinite(c.duration_s) && c.duration_s > 0, fmt::format("duration must be > 0 s, got {}", c.duration_s));
-  require(std::isfinite(c.square.side_m) && c.square.side_m > 0,
-          fmt::format("square side must be > 0 m, got {}", c.square.side_m));
-  require(std::isfinite(c.square.lap_s) && c.square.lap_s > 0,
-          fmt::format("square lap time must be > 0 s, got {}", c.square.lap_s));
-  require(std::isfinite(c.sim.timestep_s) && c.sim.timestep_s > 0,
-          fmt::format("physics timestep must be > 0 s, got {}", c.sim.timestep_s));
-  require(std::lround(c.duration_s * k.control_frequency_hz) >= 1,
-          fmt::format("duration {} s is shorter than one control period at {} Hz", c.duration_s, k.control_frequency_hz));
-  if (c.push) {
-    require(c.push->force_world_N.allFinite(), "push force must be finite");
-    require(std::isfinite(c.push->start_s) && c.push->start_s >= 0,
-            fmt::format("push start must be ≥ 0 s, got {}", c.push->start_s));
-    require(std::isfinite(c.push->duration_s) && c.push->duration_s >= 0,
-            fmt::format("push duration must be ≥ 0 s, got {}", c.push->duration_s));
+  // The controller's fields are the controller's to check (control::config_problems); these are the
+  // run's own, and the one relation between them and the controller's that the run imposes.
+  std::vector<control::ConfigProblem> problems = control::config_problems(c.controller);
+  for (auto& p : problems) p.field = "controller." + p.field;
+  control::ConfigChecker k(problems);
+  k.positive("duration_s", c.duration_s, "s");
+  k.positive("square.side_m", c.square.side_m, "m");
+  k.positive("square.lap_s", c.square.lap_s, "s");
+  k.positive("sim.timestep_s", c.sim.timestep_s, "s");
+  const double f = c.controller.control_frequency_hz;
+  if (std::isfinite(f) && f > 0 && std::isfinite(c.sim.timestep_s) && c.sim.timestep_s > 0) {
+    if (f * c.sim.timestep_s > 1 + 1e-12)
+      k.fail("controller.control_frequency_hz",
+             fmt::format("must be at most the physics rate 1/sim.timestep_s = {} Hz (a control period holds at least one "
+                         "physics step), got {} Hz",
+                         1 / c.sim.timestep_s, f));
+    if (std::isfinite(c.duration_s) && std::lround(c.duration_s * f) < 1)
+      k.fail("duration_s", fmt::format("must hold at least one control period (1/{} Hz), got {} s", f, c.duration_s));
   }
+  if (c.push) {
+    if (!c.push->force_world_N.allFinite()) k.fail("push.force_world_N", "must be finite");
+    k.non_negative("push.start_s", c.push->start_s, "s");
+    k.non_negative("push.duration_s", c.push->duration_s, "s");
+  }
+  if (!problems.empty()) throw std::invalid_argument("invalid configuration: " + control::describe(problems));
 }
 
 int physics_steps_per_period(double control_frequency_hz, double nominal_timestep_s) {
@@ -96,18 +99,15 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
   if (config.push) sim.add_push(*config.push);
 
   control::WholeBodyController controller(model, config.controller);
-  controller.reset(sim.q(), sim.v());
-  const SquareTrajectory square(controller.hand_pose_at_reset(), config.square);
-  const Eigen::Vector3d com_target = controller.com_target();
+  controller.reset(sim.q(), sim.v());  // every task holds where the robot stands
+  constexpr int hand_task = 0;         // the configuration's hand
+  const SquareTrajectory square(controller.frame_task(hand_task).target().pose, config.square);
+  const Eigen::Vector3d com_target = controller.com_task().target().position;
   // Desired posture for e_post: the nominal joint angles, with the base at its initial pose.
   Eigen::VectorXd q_desired = model.nominal_q();
   q_desired.head<7>() = sim.q().head<7>();
   Measures measures(model, q_desired);
 
-  const bool servo_rate =
-      config.controller.reference_sampling == control::ControllerConfig::ReferenceSampling::ServoRate;
-  const double physics_dt = sim.timestep();
-  Eigen::VectorXd q_servo(model.nj()), v_servo(model.nj());
   const int periods = static_cast<int>(std::lround(config.duration_s * f));
   std::vector<TrajectorySample> samples;
   samples.reserve(static_cast<std::size_t>(periods));
@@ -120,8 +120,9 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
   const auto start = Clock::now();
   for (int k = 0; k < periods; ++k) {
     const double t = k / f;
-    const control::HandReference ref = square.at(t);
-    const control::StepOutput& out = controller.step(t, sim.q(), sim.v(), ref);
+    const control::FrameReference ref = square.at(t);
+    controller.set_frame_target(hand_task, ref);
+    const control::StepOutput& out = controller.step(sim.q(), sim.v());
     const Errors& e = measures.evaluate(sim.q(), sim.v(), ref.pose, com_target);
 
     TrajectorySample row;
@@ -152,8 +153,8 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
     if (!config.record_qp_dir.empty()) {  // not part of the loop's wall time
       const auto r0 = Clock::now();
       problem.name = fmt::format("{:06d}", k);
-      // The .qp format stores G exactly symmetric; the solver factorizes G's lower triangle
-      // (Eigen LLT<Lower>), so that triangle mirrored is the problem it actually solved.
+      // The .qp format stores G exactly symmetric; the solver's Cholesky reads G's lower triangle
+      // only, so that triangle mirrored is the problem it actually solved.
       problem.G = controller.G().selfadjointView<Eigen::Lower>();
       problem.a = controller.a();
       problem.C = controller.C();
@@ -169,16 +170,9 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
       recording_s += std::chrono::duration<double>(Clock::now() - r0).count();
     }
 
-    // Each physics step's servo torque is computed from the state at its start, so the references it
-    // reads are those at s = i·h into the period (held ones: set once).
-    if (config.controller.feedforward_torque) sim.set_feedforward(out.tau_ff);
-    for (int i = 0; i < steps_per_period; ++i) {
-      if (i == 0 || servo_rate) {
-        controller.servo_references(i * physics_dt, q_servo, v_servo);
-        sim.set_references(q_servo, v_servo);
-      }
-      sim.step();
-    }
+    // The servos read the period's reference at the start of each physics step (s = i·h).
+    sim.set_servo_reference(out.servo);
+    for (int i = 0; i < steps_per_period; ++i) sim.step();
     ++s.control_periods;
     // A state that blew up counts as a fall too: it must never be averaged in as a result.
     if (sim.fallen() || !sim.q().allFinite() || !sim.v().allFinite()) {
@@ -191,7 +185,7 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
 
   s.duration_s = s.control_periods / f;  // simulated time actually run (shorter when it fell)
   s.control_frequency_hz = f;
-  s.hand_gain = config.controller.hand_gain;
+  s.hand_gain = config.controller.hand.gain;
   s.update_ratio = config.controller.update_ratio;
   s.noise = config.controller.noise;
   s.seed = config.controller.seed;

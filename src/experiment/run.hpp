@@ -60,9 +60,11 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir = 
 
 // ---- additions to the interface above -----------------------------------------------------------
 
-// Throws std::invalid_argument with a clear message for a configuration run_simulation cannot run:
-// frequency not in (0, 1000] Hz, hand gain ≤ 0, update ratio < 1, noise < 0, duration ≤ 0,
-// square side or lap ≤ 0, physics timestep ≤ 0, a push with negative duration or start.
+// Throws std::invalid_argument listing every problem of a configuration run_simulation cannot run,
+// each as "field: message" with the field's JSON path: the controller's own (control::config_problems,
+// under "controller."), then the run's: duration, square side or lap, physics timestep ≤ 0, a
+// control frequency above the physics rate or a duration shorter than one period, a push that is
+// not finite or starts or lasts less than 0 s.
 void validate(const RunConfig& config);
 
 // Physics steps per control period, N = max(1, round(1 / (f · dt_nominal))), and the physics

@@ -28,8 +28,8 @@ SquareTrajectory::SquareTrajectory(const model::Pose& start, const SquareConfig&
   corners_ = {start.p, start.p + z, start.p + z + y, start.p + y};
 }
 
-control::HandReference SquareTrajectory::at(double t) const {
-  control::HandReference ref;
+control::FrameReference SquareTrajectory::at(double t) const {
+  control::FrameReference ref;
   ref.pose.R = start_.R;
   if (!(t > 0)) {  // also catches NaN: rest at the start
     ref.pose.p = corners_[0];

@@ -23,7 +23,7 @@ class SquareTrajectory {
   SquareTrajectory(const model::Pose& start, const SquareConfig& config);
 
   // Pose, velocity and acceleration at time t [s] (world frame). No heap allocation.
-  control::HandReference at(double t) const;
+  control::FrameReference at(double t) const;
   Eigen::Vector3d position(double t) const { return at(t).pose.p; }
 
   const Eigen::Vector3d& corner(int i) const { return corners_.at(static_cast<std::size_t>(i)); }

@@ -152,7 +152,7 @@ RunConfig make_config(const StudyOptions& o, double f_hz, double k, int r, bool 
   c.robot = o.robot;
   c.duration_s = o.duration_s;
   c.controller.control_frequency_hz = f_hz;
-  c.controller.hand_gain = k;
+  c.controller.hand.gain = k;
   c.controller.update_ratio = r;
   c.controller.warm_start = warm;
   c.controller.noise = noise;
@@ -189,7 +189,7 @@ const std::vector<std::string>& run_columns() {
 }
 
 void add_run_cells(Table& t, const RunConfig& c, const RunSummary& s) {
-  t.add(c.controller.control_frequency_hz).add(c.controller.hand_gain).add(c.controller.update_ratio)
+  t.add(c.controller.control_frequency_hz).add(c.controller.hand.gain).add(c.controller.update_ratio)
       .add(c.controller.warm_start).add(c.controller.noise).add(static_cast<int>(c.controller.seed)).add(c.duration_s)
       .add(s.fell);
   if (s.fell) t.add(s.fall_time_s);
@@ -208,7 +208,7 @@ std::vector<std::string> with_run_columns(std::vector<std::string> first) {
 json run_json(const RunConfig& c, const RunSummary& s) {
   json j;
   j["control_frequency_hz"] = c.controller.control_frequency_hz;
-  j["hand_gain"] = c.controller.hand_gain;
+  j["hand_gain"] = c.controller.hand.gain;
   j["update_ratio"] = c.controller.update_ratio;
   j["update_frequency_hz"] = c.controller.control_frequency_hz / c.controller.update_ratio;
   j["warm_start"] = c.controller.warm_start;

@@ -120,7 +120,7 @@ json run_square_study(const StudyOptions& o, const json& cheapest_config) {
   }
   const std::string cheap_label =
       jobs.size() > 1 ? fmt::format("cheapest ({:g} Hz, k = {:g}, r = {}{})", jobs[1].config.controller.control_frequency_hz,
-                                    jobs[1].config.controller.hand_gain, jobs[1].config.controller.update_ratio,
+                                    jobs[1].config.controller.hand.gain, jobs[1].config.controller.update_ratio,
                                     jobs[1].config.controller.warm_start ? ", warm" : "")
                       : "";
   Panel yz;

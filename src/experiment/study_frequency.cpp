@@ -66,7 +66,7 @@ std::vector<GainSearch> search_gains(const StudyOptions& o, const RunStore& stor
         k = round_sig3(k);
         if (gs[i].tried.count(k)) continue;
         if (std::any_of(configs.begin(), configs.end(), [&](const RunConfig& c) {
-              return c.controller.control_frequency_hz == gs[i].f_hz && c.controller.hand_gain == k;
+              return c.controller.control_frequency_hz == gs[i].f_hz && c.controller.hand.gain == k;
             }))
           continue;
         configs.push_back(make_config(o, gs[i].f_hz, k, 1, false, 0, 0));
@@ -74,8 +74,8 @@ std::vector<GainSearch> search_gains(const StudyOptions& o, const RunStore& stor
       }
     const auto runs = batch(o, store, configs, label);
     for (std::size_t j = 0; j < configs.size(); ++j) {
-      gs[owner[j]].tried[configs[j].controller.hand_gain] = runs[j];
-      gs[owner[j]].configs[configs[j].controller.hand_gain] = configs[j];
+      gs[owner[j]].tried[configs[j].controller.hand.gain] = runs[j];
+      gs[owner[j]].configs[configs[j].controller.hand.gain] = configs[j];
     }
     for (auto& g : gs) pick_best(g);
   };
@@ -117,7 +117,7 @@ int sweep_r_max(const StudyOptions& o, double f_hz) {
 
 json sweep_json(const SweepResult& s) {
   json j;
-  j["hand_gain"] = s.base.controller.hand_gain;
+  j["hand_gain"] = s.base.controller.hand.gain;
   j["r"] = s.choice.r;
   j["update_frequency_hz"] = s.choice.r > 0 ? json(s.base.controller.control_frequency_hz / s.choice.r) : json(nullptr);
   j["highest_r_within"] = s.choice.highest_r;
@@ -204,8 +204,8 @@ json run_frequency_study(const StudyOptions& o) {
         has_paper = true;
       }
     auto fu = [&](const SweepResult* s) { return s->choice.r > 0 ? freqs[i] / s->choice.r : std::nan(""); };
-    table3.row().add(freqs[i]).add(table_sweep->base.controller.hand_gain).add(table_sweep->choice.r).add(fu(table_sweep))
-        .add(tuned_sweep->base.controller.hand_gain).add(tuned_sweep->choice.r).add(fu(tuned_sweep));
+    table3.row().add(freqs[i]).add(table_sweep->base.controller.hand.gain).add(table_sweep->choice.r).add(fu(table_sweep))
+        .add(tuned_sweep->base.controller.hand.gain).add(tuned_sweep->choice.r).add(fu(tuned_sweep));
     if (has_paper) table3.add(paper.k).add(static_cast<int>(paper.r)).add(paper.f_u_hz);
     else table3.add_empty().add_empty().add_empty();
     auto at_r = [](const SweepResult* s) -> const RunSummary* {
@@ -215,10 +215,10 @@ json run_frequency_study(const StudyOptions& o) {
     };
     const RunSummary* a = at_r(table_sweep);
     const RunSummary* b = at_r(tuned_sweep);
-    fig_t.row().add(freqs[i]).add(table_sweep->base.controller.hand_gain).add(table_sweep->choice.r);
+    fig_t.row().add(freqs[i]).add(table_sweep->base.controller.hand.gain).add(table_sweep->choice.r);
     if (a) fig_t.add(a->hand_position_m.max).add(a->hand_orientation_rad.max).add(a->qp_solve_ms_per_s);
     else fig_t.add_empty().add_empty().add_empty();
-    fig_t.add(tuned_sweep->base.controller.hand_gain).add(tuned_sweep->choice.r);
+    fig_t.add(tuned_sweep->base.controller.hand.gain).add(tuned_sweep->choice.r);
     if (b) fig_t.add(b->hand_position_m.max).add(b->hand_orientation_rad.max).add(b->qp_solve_ms_per_s);
     else fig_t.add_empty().add_empty().add_empty();
     fig_t.add(a != nullptr && a->meets_accuracy).add(b != nullptr && b->meets_accuracy);
@@ -395,7 +395,7 @@ json run_cheapest_search(const StudyOptions& o) {
     for (const auto& sw : sweeps)
       if (sw.highest_meeting_r > 0 && sw.highest_meeting_r < o.max_update_ratio) {
         RunConfig c = sw.base;
-        c.controller.hand_gain = round_sig3(c.controller.hand_gain / std::sqrt(2.0));
+        c.controller.hand.gain = round_sig3(c.controller.hand.gain / std::sqrt(2.0));
         softer.push_back({c, o.max_update_ratio});
       }
     const auto more = sweep_ratios(o, store, softer, SweepRule::TableI, "cheapest, k/√2");
@@ -443,7 +443,7 @@ json run_cheapest_search(const StudyOptions& o) {
   json sweeps_json = json::array();
   for (const auto& sw : sweeps)
     sweeps_json.push_back({{"f_hz", sw.base.controller.control_frequency_hz},
-                           {"hand_gain", sw.base.controller.hand_gain},
+                           {"hand_gain", sw.base.controller.hand.gain},
                            {"highest_r_meeting_table1", sw.highest_meeting_r},
                            {"swept_r_max", sw.configs.empty() ? 0 : sw.configs.back().controller.update_ratio}});
   json feasible_json = json::array();

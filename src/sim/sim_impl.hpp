@@ -19,7 +19,9 @@ struct SimImpl {
   std::vector<double> actuator_gear;     // its gear: ctrl = τ / gear
   Eigen::VectorXd kp, kv, torque_limit;  // servo of joint j, from the description
   Eigen::VectorXd q, v;                  // measured state, frugal convention
-  Eigen::VectorXd q_ref, v_ref, tau_ff, tau;  // servo inputs and the last applied torques
+  model::ServoReference reference;       // what the servos follow, since it was set
+  long reference_steps = 0;              // physics steps taken on it
+  Eigen::VectorXd q_ref, v_ref, tau;     // its sample at the current step, and the last applied torques
   Eigen::VectorXd nominal_q;             // keyframe posture with the soles on the floor
   std::vector<Push> pushes;
   std::vector<int> push_body;            // MuJoCo body id of pushes[i]

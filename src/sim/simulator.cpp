@@ -116,9 +116,9 @@ Simulator::Simulator(const model::RobotDescription& robot, const Settings& setti
   if (!s.d) throw std::runtime_error(file + ": mj_makeData failed");
   s.q.setZero(7 + nj);
   s.v.setZero(6 + nj);
+  s.reference = model::ServoReference(nj);
   s.q_ref.setZero(nj);
   s.v_ref.setZero(nj);
-  s.tau_ff.setZero(nj);
   s.tau.setZero(nj);
 
   // Nominal posture: the keyframe, lifted or lowered so that the lowest sole corner is at z = 0.
@@ -164,9 +164,9 @@ void Simulator::reset(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   to_mujoco(s.layout, q, v, s.d->qpos, s.d->qvel);
   s.q = q;
   s.v = v;
-  s.q_ref = q.tail(nj());
-  s.v_ref = v.tail(nj());
-  s.tau_ff.setZero();
+  s.reference = model::ServoReference::hold(q.tail(nj()), v.tail(nj()), Eigen::VectorXd::Zero(nj()));
+  s.reference_steps = 0;
+  s.reference.sample(0, s.q_ref, s.v_ref);
   s.tau.setZero();
   s.fallen = false;
   mj_forward(s.m, s.d);
@@ -174,17 +174,20 @@ void Simulator::reset(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
 
 void Simulator::reset_to_nominal() { reset(impl_->nominal_q, Eigen::VectorXd::Zero(nv())); }
 
-void Simulator::set_references(const Eigen::Ref<const Eigen::VectorXd>& q_ref, const Eigen::Ref<const Eigen::VectorXd>& v_ref) {
-  check_vector(q_ref, nj(), "set_references: q_ref");
-  check_vector(v_ref, nj(), "set_references: v_ref");
-  impl_->q_ref = q_ref;
-  impl_->v_ref = v_ref;
+void Simulator::set_servo_reference(const model::ServoReference& reference) {
+  SimImpl& s = *impl_;
+  try {
+    model::check(reference, nj());
+  } catch (const std::invalid_argument& e) {
+    invalid(std::string("set_servo_reference: ") + e.what());
+  }
+  s.reference = reference;
+  s.reference_steps = 0;
+  // A held reference is the same at every step: sampled once.
+  if (s.reference.sampling == model::ServoReference::Sampling::Held) s.reference.sample(0, s.q_ref, s.v_ref);
 }
 
-void Simulator::set_feedforward(const Eigen::Ref<const Eigen::VectorXd>& tau) {
-  check_vector(tau, nj(), "set_feedforward: tau");
-  impl_->tau_ff = tau;
-}
+const model::ServoReference& Simulator::servo_reference() const { return impl_->reference; }
 
 void Simulator::add_push(const Push& push) {
   SimImpl& s = *impl_;
@@ -196,22 +199,21 @@ void Simulator::add_push(const Push& push) {
   s.push_body.push_back(body);
 }
 
-void Simulator::clear_pushes() {
-  impl_->pushes.clear();
-  impl_->push_body.clear();
-  mju_zero(impl_->d->xfrc_applied, 6 * impl_->m->nbody);
-}
-
 void Simulator::step() {
   SimImpl& s = *impl_;
   mjModel* m = s.m;
   mjData* d = s.d;
   const int nj = s.layout.nj();
-  // Low-level servos on the state at the start of the step: τ = clamp(kp e + kv ė + τ_ff, ±τ_max).
+  // Low-level servos on the state at the start of the step, with the reference at this instant of
+  // the period: τ = clamp(kp e + kv ė + τ_ff, ±τ_max).
+  if (s.reference.sampling == model::ServoReference::Sampling::ServoRate)
+    s.reference.sample(static_cast<double>(s.reference_steps) * m->opt.timestep, s.q_ref, s.v_ref);
+  ++s.reference_steps;
+  const Eigen::VectorXd& tau_ff = s.reference.tau_ff;
   for (int j = 0; j < nj; ++j) {
     const double e = s.q_ref[j] - d->qpos[s.layout.joint_qpos[j]];
     const double de = s.v_ref[j] - d->qvel[s.layout.joint_qvel[j]];
-    const double t = std::clamp(s.kp[j] * e + s.kv[j] * de + s.tau_ff[j], -s.torque_limit[j], s.torque_limit[j]);
+    const double t = std::clamp(s.kp[j] * e + s.kv[j] * de + tau_ff[j], -s.torque_limit[j], s.torque_limit[j]);
     s.tau[j] = t;
     d->ctrl[s.joint_actuator[j]] = t / s.actuator_gear[j];
   }

@@ -1,7 +1,8 @@
 #pragma once
 // frugal::sim — the dynamic simulation: the robot on a flat floor, every joint servoed by its
-// low-level controller τ = clamp(kp (q^u − q) + kv (q̇^u − q̇) + τ_ff, ±τ_max). Owns its own MuJoCo
-// model and data (never shared with the controller's). States are in frugal's convention (model.hpp).
+// low-level controller τ = clamp(kp (q^u − q) + kv (q̇^u − q̇) + τ_ff, ±τ_max), which reads the
+// servo reference (model/servo_reference.hpp) at the start of every physics step. Owns its own
+// MuJoCo model and data (never shared with the controller's). States are in frugal's convention (model.hpp).
 #include <Eigen/Core>
 #include <memory>
 #include <optional>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "model/robot_description.hpp"
+#include "model/servo_reference.hpp"
 
 namespace frugal::sim {
 
@@ -34,15 +36,16 @@ class Simulator {
   int nq() const;
   int nv() const;
   int nj() const;
-  // Sets the state (frugal convention) and the servo references to it; time restarts at 0.
+  // Sets the state (frugal convention) and a servo reference that holds it (no τ_ff); time restarts at 0.
   void reset(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v);
   // The nominal standing state: keyframe posture, feet flat on the floor, zero velocity.
   void reset_to_nominal();
-  // Servo references for the nj joints (rad, rad/s) and an optional feed-forward torque (N·m).
-  void set_references(const Eigen::Ref<const Eigen::VectorXd>& q_ref, const Eigen::Ref<const Eigen::VectorXd>& v_ref);
-  void set_feedforward(const Eigen::Ref<const Eigen::VectorXd>& tau);
+  // The servo reference of the coming control period (a copy is kept; no heap allocation): the
+  // i-th physics step from now reads it at s = i·timestep() (model::ServoReference::sample).
+  // Throws std::invalid_argument for a reference of the wrong size or with NaN/Inf.
+  void set_servo_reference(const model::ServoReference& reference);
+  const model::ServoReference& servo_reference() const;
   void add_push(const Push& push);   // kept across reset(); pushes are scheduled in simulated time
-  void clear_pushes();
   void step();                 // one physics step; no heap allocation
   double time() const;         // s
   double timestep() const;     // s

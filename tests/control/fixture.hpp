@@ -42,13 +42,14 @@ inline State perturbed_state(const model::Model& model, unsigned seed, double jo
   return s;
 }
 
-// The hand pose at q displaced by offset_m, fixed orientation, with a moving position reference.
-inline HandReference hand_reference_near(const model::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
-                                         const Eigen::Vector3d& offset_m) {
+// The pose of a frame (default: the left hand) at q displaced by offset_m, fixed orientation, with a
+// moving position reference.
+inline FrameReference hand_reference_near(const model::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                          const Eigen::Vector3d& offset_m, model::FrameId frame = -1) {
   model::Data data(model);
   model::compute_terms(model, data, q, v);
-  HandReference ref;
-  ref.pose = model::frame_pose(model, data, model.left_hand());
+  FrameReference ref;
+  ref.pose = model::frame_pose(model, data, frame < 0 ? model.left_hand() : frame);
   ref.pose.p += offset_m;
   ref.velocity << 0.05, -0.1, 0.08, 0, 0, 0;
   ref.acceleration << 0.3, 0.2, -0.4, 0, 0, 0;

@@ -1,6 +1,10 @@
-// Controller behaviour over several periods: update ratio (frozen G, C), noise reproducibility,
-// the QP-failure path, the double integration, misuse errors and no heap allocation in step().
+// The controller as the orchestrator of its lists: the layout built from them, the objective
+// stacked from the tasks' rows, update ratio (frozen G, C), a second frame task from configuration
+// alone, contacts switched by vectors, noise reproducibility, the QP-failure path, the servo
+// reference it produces, misuse errors and no heap allocation in step().
 #include <gtest/gtest.h>
+
+#include <limits>
 
 #include "../common/no_malloc.hpp"
 #include "control/controller.hpp"
@@ -14,6 +18,7 @@ namespace {
 
 using testing::humanoid;
 using testing::perturbed_state;
+using Sampling = model::ServoReference::Sampling;
 
 // A short open-loop state sequence: the state drifts along v so that every period differs.
 struct Sequence {
@@ -31,6 +36,142 @@ struct Sequence {
   }
 };
 
+TEST(Controller, LayoutIsBuiltFromTheLists) {
+  const model::Model& model = humanoid();
+  WholeBodyController c(model, {});
+  const Layout& L = c.layout();
+  const int nv = model.nv(), nj = model.nj();
+  EXPECT_EQ(L.n, nv + 3 * 8);
+  EXPECT_EQ(L.m, 6 + 2 * 6 + 8 * 4 + nj);
+  EXPECT_EQ(L.dense_rows, 9);
+  EXPECT_EQ(c.G().rows(), L.n);
+  EXPECT_EQ(c.C().rows(), L.m);
+  // Every row and variable is owned exactly once, in the documented order.
+  EXPECT_EQ(c.dynamics().rows(), (Slot{0, 6}));
+  EXPECT_EQ(c.contact_acceleration(0).rows(), (Slot{6, 6}));
+  EXPECT_EQ(c.contact_acceleration(1).rows(), (Slot{12, 6}));
+  EXPECT_EQ(c.friction_pyramids(0).rows(), (Slot{18, 16}));
+  EXPECT_EQ(c.friction_pyramids(1).rows(), (Slot{34, 16}));
+  EXPECT_EQ(c.torque_limits().rows(), (Slot{50, nj}));
+  EXPECT_EQ(c.torque_limits().rows().end(), L.m);
+  EXPECT_EQ(c.contact(0).forces(), (Slot{nv, 12}));
+  EXPECT_EQ(c.contact(1).forces(), (Slot{nv + 12, 12}));
+  EXPECT_EQ(c.posture_task().variables(), (Slot{6, nj}));
+  EXPECT_EQ(c.joint_limits().variables(), (Slot{6, nj}));
+  EXPECT_EQ(c.force_regularization().variables(), (Slot{nv, 24}));
+  EXPECT_EQ(c.frame_task(0).rows(), (Slot{0, 6}));
+  EXPECT_EQ(c.com_task().rows(), (Slot{6, 3}));
+  EXPECT_EQ(c.frame_task_count(), 1);
+  EXPECT_EQ(c.frame_task(0).frame(), model.left_hand());
+}
+
+// G and a rebuilt independently from the rows, targets and weights the controller reports.
+void expect_objective_from_terms(const WholeBodyController& c) {
+  const Layout& L = c.layout();
+  const Eigen::MatrixXd& R = c.dense_task_rows();
+  Eigen::MatrixXd R_full = Eigen::MatrixXd::Zero(L.dense_rows + L.n, L.n);
+  Eigen::VectorXd s_full(R_full.rows()), W_full(R_full.rows());
+  R_full.topLeftCorner(L.dense_rows, L.nv) = R;
+  s_full.head(L.dense_rows) = c.dense_task_targets();
+  W_full.head(L.dense_rows) = c.dense_task_weights();
+  for (int i = 0; i < L.n; ++i) {  // the diagonal terms are selection rows
+    R_full(L.dense_rows + i, i) = 1;
+    s_full[L.dense_rows + i] = c.diagonal_task_targets()[i];
+    W_full[L.dense_rows + i] = c.diagonal_task_weights()[i];
+  }
+  const Eigen::MatrixXd G = R_full.transpose() * W_full.asDiagonal() * R_full;
+  const Eigen::VectorXd a = -R_full.transpose() * W_full.asDiagonal() * s_full;
+  EXPECT_LT((G - c.G()).cwiseAbs().maxCoeff(), 1e-9 * G.cwiseAbs().maxCoeff());
+  EXPECT_LT((a - c.a()).cwiseAbs().maxCoeff(), 1e-9 * (1 + a.cwiseAbs().maxCoeff()));
+}
+
+TEST(Controller, ObjectiveIsStackedFromTheTasks) {
+  const model::Model& model = humanoid();
+  ControllerConfig config;
+  WholeBodyController controller(model, config);
+  const testing::State state = perturbed_state(model, 7);
+  controller.reset(state.q, Eigen::VectorXd::Zero(model.nv()));
+  controller.set_frame_target(0, testing::hand_reference_near(model, state.q, state.v, Eigen::Vector3d(0.01, 0, 0)));
+  controller.step(state.q, state.v);
+  expect_objective_from_terms(controller);
+  const Layout& L = controller.layout();
+  // The terms are those of the tasks: the hand's and the CoM's rows, the posture and the forces.
+  model::Data data(model);
+  model::compute_terms(model, data, state.q, state.v);
+  model::Matrix6X J(6, model.nv());
+  model::frame_jacobian(model, data, model.left_hand(), J);
+  EXPECT_EQ(controller.dense_task_rows().topRows(6), J);
+  EXPECT_EQ(controller.dense_task_rows().bottomRows(3), data.J_com);
+  const Eigen::VectorXd w_post = controller.diagonal_task_weights().segment(L.joint_accelerations.offset, L.nj);
+  EXPECT_EQ(w_post, controller.posture_task().weights());
+  for (int j : model.group("left_arm")) EXPECT_EQ(w_post[j], config.posture.group_weights.at("left_arm"));
+  EXPECT_EQ(w_post[model.joint_index("l_knee")], config.posture.weight);
+  EXPECT_EQ(controller.diagonal_task_weights().segment(L.forces.offset, L.forces.size),
+            Eigen::VectorXd::Constant(L.forces.size, config.force_regularization.weight));
+  EXPECT_EQ(controller.diagonal_task_weights().head(6), Eigen::VectorXd::Zero(6));  // the base: no diagonal term
+}
+
+// A second frame task is a few lines of configuration; its rows join G and a, and the QP's
+// solution gives the right hand the acceleration its PD target asks for.
+TEST(Controller, RightHandTaskFromConfigurationIsTracked) {
+  const model::Model& model = humanoid();
+  ControllerConfig config;
+  FrameTaskConfig right_hand;
+  right_hand.frame = "right_hand";
+  right_hand.gain = 400;
+  config.frame_tasks.push_back(right_hand);
+  config.posture.group_weights["right_arm"] = 1;  // let the arm move, as for the left one
+
+  Sequence seq(model, 31);
+  const FrameReference rh_target =
+      testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0.02, 0.01, -0.015), model.right_hand());
+  auto right_hand_residual = [&](const WholeBodyController& c) {
+    // ë − ë* of the right hand at the QP's solution, from the model alone.
+    model::Data data(model);
+    model::compute_terms(model, data, seq.q, seq.v);
+    model::Matrix6X J(6, model.nv());
+    model::frame_jacobian(model, data, model.right_hand(), J);
+    const Eigen::VectorXd acc = J * c.solver().x().head(model.nv()) + model::frame_drift(model, data, model.right_hand());
+    const PoseError err = pose_error(model::frame_pose(model, data, model.right_hand()),
+                                     model::frame_velocity(model, data, model.right_hand()), rh_target.pose,
+                                     rh_target.velocity);
+    const PdGains g = critically_damped(right_hand.gain);
+    const model::Vector6 wanted = rh_target.acceleration - g.k * err.e - g.d * err.e_dot;
+    return std::pair<double, double>((acc - wanted).norm(), wanted.norm());
+  };
+
+  WholeBodyController two_hands(model, config);
+  ASSERT_EQ(two_hands.frame_task_count(), 2);
+  EXPECT_EQ(two_hands.frame_task(1).frame(), model.right_hand());
+  EXPECT_EQ(two_hands.frame_task(1).rows(), (Slot{6, 6}));
+  EXPECT_EQ(two_hands.com_task().rows(), (Slot{12, 3}));
+  EXPECT_EQ(two_hands.layout().dense_rows, 15);
+  two_hands.reset(seq.q, Eigen::VectorXd::Zero(model.nv()));
+  two_hands.set_frame_target(1, rh_target);
+  const StepOutput& out = two_hands.step(seq.q, seq.v);
+  ASSERT_FALSE(out.qp_failed);
+  expect_objective_from_terms(two_hands);
+  model::Data data(model);
+  model::compute_terms(model, data, seq.q, seq.v);
+  model::Matrix6X J(6, model.nv());
+  model::frame_jacobian(model, data, model.right_hand(), J);
+  EXPECT_EQ(two_hands.dense_task_rows().middleRows(6, 6), J);
+  EXPECT_EQ(two_hands.dense_task_weights().segment(6, 6),
+            (Eigen::VectorXd(6) << 2000, 2000, 2000, 5000, 5000, 5000).finished());
+  const auto [tracked, wanted] = right_hand_residual(two_hands);
+  ASSERT_GT(wanted, 1.0);  // the target asks for a real motion
+  EXPECT_LT(tracked, 0.05 * wanted);
+
+  // Without the task (same posture weights) the right hand does not follow that target.
+  ControllerConfig one_hand = config;
+  one_hand.frame_tasks.clear();
+  WholeBodyController left_only(model, one_hand);
+  left_only.reset(seq.q, Eigen::VectorXd::Zero(model.nv()));
+  ASSERT_FALSE(left_only.step(seq.q, seq.v).qp_failed);
+  const auto [untracked, wanted_again] = right_hand_residual(left_only);
+  EXPECT_GT(untracked, 0.5 * wanted_again);
+}
+
 TEST(Controller, UpdateRatioFreezesGAndC) {
   const model::Model& model = humanoid();
   ControllerConfig config;
@@ -38,11 +179,11 @@ TEST(Controller, UpdateRatioFreezesGAndC) {
   WholeBodyController controller(model, config);
   Sequence seq(model, 21);
   controller.reset(seq.q, Eigen::VectorXd::Zero(model.nv()));
-  const HandReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0.01, 0, 0));
+  controller.set_frame_target(0, testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0.01, 0, 0)));
   Eigen::MatrixXd C_frozen, G_frozen;
   Eigen::VectorXd a_prev, l_prev;
   for (int i = 0; i < 7; ++i) {
-    const StepOutput& out = controller.step(i / 200.0, seq.q, seq.v, hand);
+    const StepOutput& out = controller.step(seq.q, seq.v);
     EXPECT_EQ(out.refactorized, i % 3 == 0) << "period " << i;
     EXPECT_FALSE(out.qp_failed) << "period " << i;
     if (out.refactorized) {
@@ -62,25 +203,50 @@ TEST(Controller, UpdateRatioFreezesGAndC) {
 }
 
 TEST(Controller, FrozenPeriodUsesFrozenRowsWithCurrentTargets) {
-  // Between refreshes a = −R_frozenᵀ W s_now − posture: identical to a controller refreshed at the
-  // frozen state but fed the vectors of the current state.
+  // Between refreshes a = −R_frozenᵀ W s_now − w_diag ∘ s_diag,now.
   const model::Model& model = humanoid();
   ControllerConfig config;
   config.update_ratio = 2;
   WholeBodyController controller(model, config);
   Sequence seq(model, 4);
   controller.reset(seq.q, Eigen::VectorXd::Zero(model.nv()));
-  const HandReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0, 0.01, 0));
-  controller.step(0, seq.q, seq.v, hand);
+  controller.set_frame_target(0, testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0, 0.01, 0)));
+  controller.step(seq.q, seq.v);
   const Eigen::MatrixXd R_frozen = controller.dense_task_rows();
+  const Eigen::VectorXd s_then = controller.dense_task_targets();
   seq.advance(0.02);
-  controller.step(0.005, seq.q, seq.v, hand);
+  controller.step(seq.q, seq.v);
   EXPECT_EQ(controller.dense_task_rows(), R_frozen);
-  const Layout& L = controller.layout();
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(L.n());
-  a.head(L.nv) = -R_frozen.transpose() * controller.dense_task_weights().cwiseProduct(controller.dense_task_targets());
-  a.segment(L.joint_acc_offset(), L.nj) -= controller.posture_weights().cwiseProduct(controller.posture_targets());
-  EXPECT_LT((a - controller.a()).head(L.nv).cwiseAbs().maxCoeff(), 1e-9 * (1 + a.cwiseAbs().maxCoeff()));
+  EXPECT_NE(controller.dense_task_targets(), s_then);
+  expect_objective_from_terms(controller);
+}
+
+// A contact switched off and on by vectors alone: with G and C frozen, the switch needs no refresh,
+// the inactive contact's forces are zero and its rows relaxed, and the QP stays optimal.
+TEST(Controller, ContactActivityChangesVectorsOnly) {
+  const model::Model& model = humanoid();
+  ControllerConfig config;
+  config.update_ratio = 1000;
+  WholeBodyController controller(model, config);
+  Sequence seq(model, 17);
+  controller.reset(seq.q, Eigen::VectorXd::Zero(model.nv()));
+  ASSERT_TRUE(controller.step(seq.q, seq.v).refactorized);
+  const Eigen::MatrixXd G = controller.G(), C = controller.C();
+  const Slot rf = controller.contact(1).forces();
+  EXPECT_GT(controller.solver().x().segment(rf.offset, rf.size).cwiseAbs().maxCoeff(), 1.0);
+  for (const bool active : {false, true}) {
+    controller.set_contact_active(1, active);
+    EXPECT_EQ(controller.contact(1).active(), active);
+    const StepOutput& out = controller.step(seq.q, seq.v);
+    EXPECT_FALSE(out.refactorized);
+    ASSERT_FALSE(out.qp_failed) << qp::to_string(out.status);
+    EXPECT_EQ(controller.G(), G);
+    EXPECT_EQ(controller.C(), C);
+    const Eigen::VectorXd f = controller.solver().x().segment(rf.offset, rf.size);
+    if (!active) EXPECT_LT(f.cwiseAbs().maxCoeff(), 1e-9);  // zero to the solver's accuracy
+    else EXPECT_GT(f.cwiseAbs().maxCoeff(), 1.0);
+  }
+  EXPECT_THROW(controller.set_contact_active(2, false), std::invalid_argument);
 }
 
 TEST(Controller, NoiseIsReproducibleAndBounded) {
@@ -94,233 +260,201 @@ TEST(Controller, NoiseIsReproducibleAndBounded) {
   other_seed.seed = 43;
   WholeBodyController noisy_c(model, other_seed);
   Sequence seq(model, 8);
-  for (auto* c : {&clean, &noisy_a, &noisy_b, &noisy_c}) c->reset(seq.q, Eigen::VectorXd::Zero(model.nv()));
-  const HandReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0, 0, 0.01));
+  const FrameReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0, 0, 0.01));
+  for (auto* c : {&clean, &noisy_a, &noisy_b, &noisy_c}) {
+    c->reset(seq.q, Eigen::VectorXd::Zero(model.nv()));
+    c->set_frame_target(0, hand);
+  }
   for (int i = 0; i < 3; ++i) {
-    const Eigen::VectorXd x_clean = clean.step(0, seq.q, seq.v, hand).x;
-    const StepOutput& a = noisy_a.step(0, seq.q, seq.v, hand);
-    const StepOutput& b = noisy_b.step(0, seq.q, seq.v, hand);
-    const StepOutput& c = noisy_c.step(0, seq.q, seq.v, hand);
+    const Eigen::VectorXd x_clean = clean.step(seq.q, seq.v).x;
+    const StepOutput& a = noisy_a.step(seq.q, seq.v);
+    const StepOutput& b = noisy_b.step(seq.q, seq.v);
+    const StepOutput& c = noisy_c.step(seq.q, seq.v);
     EXPECT_EQ(a.x, b.x);
-    EXPECT_EQ(a.q_ref, b.q_ref);
+    EXPECT_EQ(a.servo.qdd, b.servo.qdd);
     EXPECT_NE(a.x, c.x);
     const Eigen::VectorXd sigma = a.x - x_clean;
     EXPECT_LE(sigma.cwiseAbs().maxCoeff(), noisy_config.noise);
     EXPECT_GT(sigma.cwiseAbs().minCoeff(), 0.0);                 // every component is perturbed
     EXPECT_NEAR(sigma.mean(), 0.0, 0.2);                        // 72 samples of U(−0.5, 0.5)
     EXPECT_EQ(a.qdd, a.x.head(model.nv()));                     // the noisy v̇ is what is integrated
+    EXPECT_EQ(a.servo.qdd, a.qdd.tail(model.nj()));
     seq.advance(0.005);
   }
 }
 
-TEST(Controller, DoubleIntegrationOfTheAcceleration) {
+// The servo reference of a period is the double integration of its v̇ from the anchor: the
+// measured joint state, or the previous reference at the end of its period.
+TEST(Controller, ServoReferenceIsTheDoubleIntegration) {
   const model::Model& model = humanoid();
-  for (auto anchor : {ControllerConfig::Anchor::Reference, ControllerConfig::Anchor::Measured}) {
-    ControllerConfig config;
-    config.integration_anchor = anchor;
-    config.reference_sampling = ControllerConfig::ReferenceSampling::Held;
-    config.reference_lead = 1;  // the references are the integrator's state itself
-    WholeBodyController controller(model, config);
-    Sequence seq(model, 5);
-    controller.reset(seq.q, seq.v);
-    const HandReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d::Zero());
-    const double dt = 1 / config.control_frequency_hz;
-    Eigen::VectorXd q_prev(model.nj()), v_prev(model.nj());
-    for (int j = 0; j < model.nj(); ++j) {
-      q_prev[j] = seq.q[7 + j];
-      v_prev[j] = seq.v[6 + j];
-    }
-    for (int i = 0; i < 3; ++i) {
-      Eigen::VectorXd q_meas = seq.q.tail(model.nj()), v_meas = seq.v.tail(model.nj());
-      const StepOutput& out = controller.step(i * dt, seq.q, seq.v, hand);
-      const Eigen::VectorXd qdd = out.qdd.tail(model.nj());
-      const Eigen::VectorXd q0 = anchor == ControllerConfig::Anchor::Reference ? q_prev : q_meas;
-      const Eigen::VectorXd v0 = anchor == ControllerConfig::Anchor::Reference ? v_prev : v_meas;
-      EXPECT_LT((out.v_ref - (v0 + qdd * dt)).cwiseAbs().maxCoeff(), 1e-12);
-      EXPECT_LT((out.q_ref - (q0 + v0 * dt + 0.5 * qdd * dt * dt)).cwiseAbs().maxCoeff(), 1e-12);
-      q_prev = out.q_ref;
-      v_prev = out.v_ref;
-      seq.advance(dt);
-      seq.v *= 0.9;  // measured state differs from the references
+  const int nj = model.nj();
+  for (auto anchor : {ServoConfig::Anchor::Reference, ServoConfig::Anchor::Measured}) {
+    for (auto sampling : {Sampling::ServoRate, Sampling::Held}) {
+      ControllerConfig config;
+      config.control_frequency_hz = 50;
+      config.servo.integration_anchor = anchor;
+      config.servo.reference_sampling = sampling;
+      config.servo.reference_lead = 0.3;
+      WholeBodyController controller(model, config);
+      Sequence seq(model, 5);
+      controller.reset(seq.q, seq.v);
+      controller.set_frame_target(0, testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0, 0.01, 0)));
+      const double dt = 1 / config.control_frequency_hz;
+      // Reference anchoring starts from the state at reset.
+      Eigen::VectorXd q_end = seq.q.tail(nj), v_end = seq.v.tail(nj), q_s(nj), v_s(nj);
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::VectorXd q_meas = seq.q.tail(nj), v_meas = seq.v.tail(nj);
+        const StepOutput& out = controller.step(seq.q, seq.v);
+        const model::ServoReference& r = out.servo;
+        EXPECT_EQ(r.qdd, out.qdd.tail(nj));
+        EXPECT_EQ(r.period_s, dt);
+        EXPECT_EQ(r.sampling, sampling);
+        if (sampling == Sampling::Held) EXPECT_DOUBLE_EQ(r.hold_s, 0.3 * dt);
+        if (anchor == ServoConfig::Anchor::Measured) {
+          EXPECT_EQ(r.q0, q_meas);
+          EXPECT_EQ(r.v0, v_meas);
+        } else {
+          EXPECT_LT((r.q0 - q_end).cwiseAbs().maxCoeff(), 1e-12);
+          EXPECT_LT((r.v0 - v_end).cwiseAbs().maxCoeff(), 1e-12);
+        }
+        ASSERT_GT(r.qdd.cwiseAbs().maxCoeff(), 1e-3);  // the polynomial really moves
+        q_end = r.q0 + r.v0 * dt + 0.5 * r.qdd * dt * dt;
+        v_end = r.v0 + r.qdd * dt;
+        for (double s : {0.0, 0.3 * dt, dt}) {
+          r.sample(s, q_s, v_s);
+          const double t = sampling == Sampling::Held ? 0.3 * dt : s;
+          EXPECT_LT((q_s - (r.q0 + r.v0 * t + 0.5 * r.qdd * t * t)).cwiseAbs().maxCoeff(), 1e-12) << s;
+          EXPECT_LT((v_s - (r.v0 + r.qdd * t)).cwiseAbs().maxCoeff(), 1e-12) << s;
+        }
+        seq.advance(dt);
+        seq.v *= 0.9;  // the measured state differs from the references
+      }
     }
   }
-}
-
-TEST(Controller, ReferenceLeadEvaluatesTheIntegralInsideThePeriod) {
-  const model::Model& model = humanoid();
-  ControllerConfig config;
-  config.integration_anchor = ControllerConfig::Anchor::Measured;
-  config.reference_sampling = ControllerConfig::ReferenceSampling::Held;
-  config.reference_lead = 0.5;
-  WholeBodyController controller(model, config);
-  Sequence seq(model, 15);
-  controller.reset(seq.q, seq.v);
-  const HandReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d::Zero());
-  const double s = 0.5 / config.control_frequency_hz;
-  const StepOutput& out = controller.step(0, seq.q, seq.v, hand);
-  const Eigen::VectorXd qdd = out.qdd.tail(model.nj());
-  const Eigen::VectorXd q0 = seq.q.tail(model.nj()), v0 = seq.v.tail(model.nj());
-  EXPECT_LT((out.v_ref - (v0 + qdd * s)).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_LT((out.q_ref - (q0 + v0 * s + 0.5 * qdd * s * s)).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 TEST(Controller, FailureGivesFiniteOutputsAndIsCounted) {
   const model::Model& model = humanoid();
+  const int nj = model.nj();
   ControllerConfig config;
   // Nearly no torque and no friction: the passive robot cannot hold both feet in place with vertical
   // forces alone, so the QP is infeasible.
-  config.torque_limit_scale = 1e-6;
-  config.friction_coefficient = 1e-6;
-  config.feedforward_torque = true;
-  config.integration_anchor = ControllerConfig::Anchor::Reference;
-  config.reference_sampling = ControllerConfig::ReferenceSampling::Held;
-  config.reference_lead = 1;
+  config.torque_limits.scale = 1e-6;
+  config.friction.coefficient = 1e-6;
+  config.servo.integration_anchor = ServoConfig::Anchor::Reference;
   WholeBodyController controller(model, config);
   Sequence seq(model, 6);
   controller.reset(seq.q, seq.v);
-  const HandReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d::Zero());
   const double dt = 1 / config.control_frequency_hz;
-  Eigen::VectorXd v_ref_prev = seq.v.tail(model.nj()), q_ref_prev = seq.q.tail(model.nj());
+  Eigen::VectorXd q_end = seq.q.tail(nj), v_end = seq.v.tail(nj), q_s(nj), v_s(nj);
   for (int i = 0; i < 3; ++i) {
-    const StepOutput& out = controller.step(i * dt, seq.q, seq.v, hand);
+    const StepOutput& out = controller.step(seq.q, seq.v);
     EXPECT_TRUE(out.qp_failed);
     EXPECT_NE(out.status, qp::Status::Optimal);
     EXPECT_EQ(out.qp_failures, i + 1);
-    EXPECT_TRUE(out.q_ref.allFinite() && out.v_ref.allFinite() && out.tau_ff.allFinite() && out.x.allFinite());
-    // The fallback stops the reference velocity within the period.
-    EXPECT_LT(out.v_ref.cwiseAbs().maxCoeff(), 1e-12);
-    // Reference anchoring: q^u advances by the mean of the old and the new (zero) reference velocity.
-    EXPECT_LT((out.q_ref - (q_ref_prev + 0.5 * v_ref_prev * dt)).cwiseAbs().maxCoeff(), 1e-12);
-    q_ref_prev = out.q_ref;
-    v_ref_prev = out.v_ref;
+    EXPECT_TRUE(out.servo.q0.allFinite() && out.servo.v0.allFinite() && out.servo.qdd.allFinite() &&
+                out.servo.tau_ff.allFinite() && out.x.allFinite());
+    // The fallback brings the reference velocity to rest within the period, from the anchor.
+    EXPECT_LT((out.servo.q0 - q_end).cwiseAbs().maxCoeff(), 1e-12);
+    out.servo.sample(dt, q_s, v_s);
+    EXPECT_LT(v_s.cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((q_s - (q_end + 0.5 * v_end * dt)).cwiseAbs().maxCoeff(), 1e-12);
+    q_end = q_s;
+    v_end = v_s;
     seq.advance(dt);
   }
 
-  // With the default (measured) anchoring the fallback decelerates the measured joint velocity to rest.
-  ControllerConfig held;
-  held.torque_limit_scale = 1e-6;
-  held.friction_coefficient = 1e-6;
-  held.reference_sampling = ControllerConfig::ReferenceSampling::Held;
-  WholeBodyController c1(model, held);
+  // With the measured anchor the fallback decelerates the measured joint velocity to rest.
+  ControllerConfig measured = config;
+  measured.servo.integration_anchor = ServoConfig::Anchor::Measured;
+  WholeBodyController c1(model, measured);
   c1.reset(seq.q, seq.v);
-  const double lead = held.reference_lead;
-  const StepOutput& o1 = c1.step(0, seq.q, seq.v, hand);
+  const StepOutput& o1 = c1.step(seq.q, seq.v);
   EXPECT_TRUE(o1.qp_failed);
-  EXPECT_LT((o1.v_ref - (1 - lead) * seq.v.tail(model.nj())).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_TRUE(o1.q_ref.allFinite() && o1.tau_ff.allFinite());
-  // Sampled at the servo rate (the default), the fallback's reference velocity reaches rest at the period's end.
-  ControllerConfig servo = held;
-  servo.reference_sampling = ControllerConfig::ReferenceSampling::ServoRate;
-  WholeBodyController c3(model, servo);
-  c3.reset(seq.q, seq.v);
-  EXPECT_TRUE(c3.step(0, seq.q, seq.v, hand).qp_failed);
-  Eigen::VectorXd q_s(model.nj()), v_s(model.nj());
-  c3.servo_references(1 / servo.control_frequency_hz, q_s, v_s);
+  EXPECT_EQ(o1.servo.v0, seq.v.tail(nj));
+  o1.servo.sample(dt, q_s, v_s);
   EXPECT_LT(v_s.cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_TRUE(q_s.allFinite());
 
   // An iteration cap of one active-set change is also a failure, handled the same way.
   ControllerConfig capped;
   capped.qp.max_iterations = 1;
   WholeBodyController c2(model, capped);
   c2.reset(seq.q, seq.v);
-  const StepOutput& out = c2.step(0, seq.q, seq.v, hand);
+  const StepOutput& out = c2.step(seq.q, seq.v);
   EXPECT_TRUE(out.qp_failed);
   EXPECT_EQ(out.status, qp::Status::MaxIterations);
-  EXPECT_TRUE(out.q_ref.allFinite() && out.v_ref.allFinite());
-}
-
-TEST(Controller, ServoRateReferencesAreTheIntegratedPolynomial) {
-  const model::Model& model = humanoid();
-  ControllerConfig config;
-  ASSERT_EQ(config.reference_sampling, ControllerConfig::ReferenceSampling::ServoRate);  // the default
-  config.control_frequency_hz = 50;
-  WholeBodyController controller(model, config);
-  Sequence seq(model, 21);
-  controller.reset(seq.q, seq.v);
-  const int nj = model.nj();
-  Eigen::VectorXd q_s(nj), v_s(nj);
-  // Before the first step the servos hold the state at reset.
-  controller.servo_references(0, q_s, v_s);
-  EXPECT_EQ(q_s, seq.q.tail(nj));
-  EXPECT_EQ(v_s, seq.v.tail(nj));
-
-  const HandReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0, 0.01, 0));
-  const double dt = 1 / config.control_frequency_hz;
-  const StepOutput& out = controller.step(0, seq.q, seq.v, hand);
-  const Eigen::VectorXd qdd = out.qdd.tail(nj), q0 = seq.q.tail(nj), v0 = seq.v.tail(nj);
-  ASSERT_GT(qdd.cwiseAbs().maxCoeff(), 1e-3);  // the polynomial really moves
-  EXPECT_LT((out.q_ref - q0).cwiseAbs().maxCoeff(), 1e-15);  // StepOutput: the references at s = 0
-  EXPECT_LT((out.v_ref - v0).cwiseAbs().maxCoeff(), 1e-15);
-  for (double s : {0.0, 0.3 * dt, dt}) {
-    controller.servo_references(s, q_s, v_s);
-    EXPECT_LT((q_s - (q0 + v0 * s + 0.5 * qdd * s * s)).cwiseAbs().maxCoeff(), 1e-12) << s;
-    EXPECT_LT((v_s - (v0 + qdd * s)).cwiseAbs().maxCoeff(), 1e-12) << s;
-  }
-  EXPECT_THROW(controller.servo_references(-1e-6, q_s, v_s), std::invalid_argument);
-  EXPECT_THROW(controller.servo_references(1.01 * dt, q_s, v_s), std::invalid_argument);
-  Eigen::VectorXd short_q(3);
-  EXPECT_THROW(controller.servo_references(0, short_q, v_s), std::invalid_argument);
-
-  // Held sampling: the same references whatever s, those of StepOutput.
-  config.reference_sampling = ControllerConfig::ReferenceSampling::Held;
-  WholeBodyController held(model, config);
-  held.reset(seq.q, seq.v);
-  const StepOutput& h = held.step(0, seq.q, seq.v, hand);
-  for (double s : {0.0, 0.7 * dt}) {
-    held.servo_references(s, q_s, v_s);
-    EXPECT_EQ(q_s, h.q_ref);
-    EXPECT_EQ(v_s, h.v_ref);
-  }
+  EXPECT_TRUE(out.servo.q0.allFinite() && out.servo.v0.allFinite());
 }
 
 TEST(Controller, MisuseThrows) {
   const model::Model& model = humanoid();
   ControllerConfig bad;
   bad.update_ratio = 0;
-  EXPECT_THROW(WholeBodyController(model, bad), std::invalid_argument);
-  bad = {};
-  bad.force_weight = 0;
-  EXPECT_THROW(WholeBodyController(model, bad), std::invalid_argument);
-  bad = {};
-  bad.damper_security_rad = 0.2;
-  EXPECT_THROW(WholeBodyController(model, bad), std::invalid_argument);
+  bad.force_regularization.weight = 0;
+  bad.joint_limits.damper_security_rad = 0.2;
+  bad.frame_tasks.push_back(FrameTaskConfig{"no_such_site"});
+  try {
+    WholeBodyController c(model, bad);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();  // every problem at once, each with its field
+    for (const char* field : {"update_ratio", "force_regularization.weight", "joint_limits.damper_influence_rad",
+                              "frame_tasks[0].frame"})
+      EXPECT_NE(what.find(field), std::string::npos) << field << " in: " << what;
+  }
 
   WholeBodyController controller(model, {});
-  const HandReference hand;
   Eigen::VectorXd q = model.nominal_q(), v = Eigen::VectorXd::Zero(model.nv());
-  EXPECT_THROW(controller.step(0, q.head(10), v, hand), std::invalid_argument);
-  EXPECT_THROW(controller.step(0, q, v.head(3), hand), std::invalid_argument);
+  EXPECT_THROW(controller.step(q.head(10), v), std::invalid_argument);
+  EXPECT_THROW(controller.step(q, v.head(3)), std::invalid_argument);
+  EXPECT_THROW(controller.set_frame_target(1, FrameReference{}), std::invalid_argument);
+  FrameReference nan_target;
+  nan_target.pose.p[1] = std::nan("");
+  EXPECT_THROW(controller.set_frame_target(0, nan_target), std::invalid_argument);
   q[9] = std::nan("");
-  EXPECT_THROW(controller.step(0, q, v, hand), std::invalid_argument);
+  EXPECT_THROW(controller.step(q, v), std::invalid_argument);
   EXPECT_THROW(controller.reset(q, v), std::invalid_argument);
 }
 
 TEST(Controller, StepDoesNotAllocate) {
   const model::Model& model = humanoid();
-  for (int variant = 0; variant < 3; ++variant) {
+  for (int variant = 0; variant < 4; ++variant) {
     ControllerConfig config;
     if (variant == 1) {
       config.update_ratio = 3;
       config.warm_start = true;
       config.noise = 0.01;
-      config.feedforward_torque = true;
-      config.reference_sampling = ControllerConfig::ReferenceSampling::Held;
+      config.servo.reference_sampling = Sampling::Held;
     }
     if (variant == 2) {  // the failure path
-      config.torque_limit_scale = 1e-6;
-      config.friction_coefficient = 1e-6;
+      config.torque_limits.scale = 1e-6;
+      config.friction.coefficient = 1e-6;
+    }
+    if (variant == 3) {  // a second frame task, a contact switched off and on, frozen matrices
+      config.frame_tasks.push_back(FrameTaskConfig{"right_hand", 400, 2000, 5000});
+      config.update_ratio = 4;
+      config.warm_start = true;
     }
     WholeBodyController controller(model, config);
     Sequence seq(model, 13);
     controller.reset(seq.q, seq.v);
-    const HandReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0, 0.01, 0));
+    const FrameReference hand = testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0, 0.01, 0));
+    controller.set_frame_target(0, hand);
+    controller.step(seq.q, seq.v);  // warm-up outside the scope
     Eigen::VectorXd q_servo(model.nj()), v_servo(model.nj());
-    controller.step(0, seq.q, seq.v, hand);  // warm-up outside the scope
+    PointReference com = controller.com_task().target();
     frugal::testing::NoMallocScope scope;
     for (int i = 1; i < 7; ++i) {
-      controller.step(i * 0.005, seq.q, seq.v, hand);
-      for (int k = 0; k < 5; ++k) controller.servo_references(k * 0.001, q_servo, v_servo);  // the servo loop's reads
+      controller.set_frame_target(0, hand);
+      com.velocity.x() = 0.01 * i;
+      controller.set_com_target(com);
+      if (variant == 3) {
+        controller.set_frame_target(1, hand);
+        controller.set_contact_active(1, i % 3 != 0);
+        controller.set_contact_target(0, controller.contact_acceleration(0).target());
+      }
+      const StepOutput& out = controller.step(seq.q, seq.v);
+      for (int k = 0; k < 5; ++k) out.servo.sample(k * 0.001, q_servo, v_servo);  // the servo loop's reads
       seq.v *= 0.99;
     }
     EXPECT_EQ(scope.allocations(), 0) << "variant " << variant;

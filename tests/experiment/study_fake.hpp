@@ -26,13 +26,13 @@ struct FakeLoop {
     const auto& k = c.controller;
     experiment::RunSummary s;
     s.control_frequency_hz = k.control_frequency_hz;
-    s.hand_gain = k.hand_gain;
+    s.hand_gain = k.hand.gain;
     s.update_ratio = k.update_ratio;
     s.noise = k.noise;
     s.seed = k.seed;
     s.duration_s = c.duration_s;
     const double f = k.control_frequency_hz;
-    const double dk = std::log2(k.hand_gain / k_opt(f));
+    const double dk = std::log2(k.hand.gain / k_opt(f));
     const double knee = k.update_ratio > r_knee(f) ? 1 + 0.3 * (k.update_ratio - r_knee(f)) : 1.0;
     // A seed-dependent factor only where noise is present (the real loop's seed drives the noise only).
     const double jitter = k.noise > 0 ? 1 + 0.1 * static_cast<double>(k.seed % 3) : 1.0;

@@ -135,11 +135,11 @@ TEST(ClosedLoop, ServoRateReferencesKeepTheHandOrientationAt50Hz) {
   RunConfig c;
   c.duration_s = 2.0;  // half a lap: the first two sides, where the held case peaks
   c.controller.control_frequency_hz = 50;
-  c.controller.hand_gain = 1150;
+  c.controller.hand.gain = 1150;
   c.controller.update_ratio = 5;
   c.controller.warm_start = true;
   const RunSummary servo = run_simulation(c);
-  c.controller.reference_sampling = control::ControllerConfig::ReferenceSampling::Held;
+  c.controller.servo.reference_sampling = model::ServoReference::Sampling::Held;
   const RunSummary held = run_simulation(c);
   print("50 Hz, servo rate", servo);
   print("50 Hz, held", held);
@@ -240,32 +240,39 @@ TEST(RunConfigJson, RoundTripAndPartialFiles) {
   RunConfig c;
   c.robot = "/some/robot.json";
   c.controller.control_frequency_hz = 50;
-  c.controller.hand_gain = 1150;
+  c.controller.hand.gain = 1150;
   c.controller.update_ratio = 5;
   c.controller.noise = 1e-3;
   c.controller.seed = 123456789012345ULL;
   c.controller.qp.max_iterations = 77;
-  c.controller.reference_sampling = control::ControllerConfig::ReferenceSampling::Held;
+  c.controller.servo.reference_sampling = model::ServoReference::Sampling::Held;
   c.square.sharp = true;
   c.square.side_m = 0.1;
   c.duration_s = 2.5;
   c.push = sim::Push{Eigen::Vector3d(1, 2, 3), 0.25, 0.5, "torso"};
   c.record_qp_dir = "/tmp/x";
+  c.controller.frame_tasks.push_back(control::FrameTaskConfig{"right_hand", 400, 20, 50});
+  c.controller.posture.group_weights["head"] = 3;
   const nlohmann::json j = to_json(c);
   EXPECT_EQ(to_json(run_config_from_json(j)), j);
   const RunConfig back = run_config_from_json(j);
   EXPECT_EQ(back.controller.seed, 123456789012345ULL);
-  EXPECT_EQ(j.at("controller").at("reference_sampling"), "held");
-  EXPECT_EQ(back.controller.reference_sampling, control::ControllerConfig::ReferenceSampling::Held);
+  EXPECT_EQ(j.at("controller").at("servo").at("reference_sampling"), "held");
+  EXPECT_EQ(back.controller.servo.reference_sampling, model::ServoReference::Sampling::Held);
   ASSERT_TRUE(back.push.has_value());
   EXPECT_TRUE(back.push->force_world_N.isApprox(Eigen::Vector3d(1, 2, 3)));
+  ASSERT_EQ(back.controller.frame_tasks.size(), 1u);
+  EXPECT_EQ(back.controller.frame_tasks[0].frame, "right_hand");
+  EXPECT_EQ(back.controller.frame_tasks[0].orientation_weight, 50);
+  EXPECT_EQ(back.controller.posture.group_weights, (std::map<std::string, double>{{"left_arm", 1}, {"head", 3}}));
+  EXPECT_EQ(j.at("controller").at("com").at("weight_xy"), 1000);  // one object per task
 
   // Absent keys keep their defaults.
-  const RunConfig partial = run_config_from_json(nlohmann::json::parse(R"({"controller": {"hand_gain": 4000}})"));
-  EXPECT_EQ(partial.controller.hand_gain, 4000);
+  const RunConfig partial = run_config_from_json(nlohmann::json::parse(R"({"controller": {"hand": {"gain": 4000}}})"));
+  EXPECT_EQ(partial.controller.hand.gain, 4000);
   EXPECT_EQ(partial.controller.control_frequency_hz, 200);
   EXPECT_EQ(partial.duration_s, 8.0);
-  EXPECT_EQ(partial.controller.reference_sampling, control::ControllerConfig::ReferenceSampling::ServoRate);
+  EXPECT_EQ(partial.controller.servo.reference_sampling, model::ServoReference::Sampling::ServoRate);
   EXPECT_FALSE(partial.push.has_value());
 }
 
@@ -282,10 +289,14 @@ TEST(RunConfigJson, ErrorsNameTheKey) {
   expect_error(R"({"durations_s": 3})", "'durations_s'");
   expect_error(R"({"controller": {"hand_gian": 3}})", "'controller.hand_gian'");
   expect_error(R"({"controller": {"qp": {"max_iter": 3}}})", "'controller.qp.max_iter'");
-  expect_error(R"({"controller": {"hand_gain": "high"}})", "'controller.hand_gain'");
+  expect_error(R"({"controller": {"hand": {"gain": "high"}}})", "'controller.hand.gain'");
   expect_error(R"({"controller": {"update_ratio": 2.5}})", "'controller.update_ratio'");
   expect_error(R"({"controller": {"seed": -1}})", "'controller.seed'");
-  expect_error(R"({"controller": {"reference_sampling": "zoh"}})", "'controller.reference_sampling'");
+  expect_error(R"({"controller": {"servo": {"reference_sampling": "zoh"}}})", "'controller.servo.reference_sampling'");
+  expect_error(R"({"controller": {"posture": {"group_weights": {"left_arm": "x"}}}})",
+               "'controller.posture.group_weights.left_arm'");
+  expect_error(R"({"controller": {"frame_tasks": {"frame": "right_hand"}}})", "'controller.frame_tasks'");
+  expect_error(R"({"controller": {"frame_tasks": [{"frame": "right_hand", "gian": 1}]}})", "'controller.frame_tasks[0].gian'");
   expect_error(R"({"push": {"force_world_N": [1, 2]}})", "'push.force_world_N'");
   expect_error(R"({"push": {"force": 1}})", "'push.force'");
   expect_error(R"({"square": 3})", "'square'");
@@ -311,11 +322,11 @@ TEST(RunConfig, ValidationRejectsBadValues) {
   c.controller.control_frequency_hz = 2000;
   expect_invalid(c, "frequency");
   c = {};
-  c.controller.hand_gain = -1;
+  c.controller.hand.gain = -1;
   expect_invalid(c, "gain");
   c = {};
   c.controller.update_ratio = 0;
-  expect_invalid(c, "update ratio");
+  expect_invalid(c, "controller.update_ratio");
   c = {};
   c.controller.noise = -1e-3;
   expect_invalid(c, "noise");
@@ -327,7 +338,26 @@ TEST(RunConfig, ValidationRejectsBadValues) {
   expect_invalid(c, "side");
   c = {};
   c.push = sim::Push{Eigen::Vector3d(1, 0, 0), 0, -1, ""};
-  expect_invalid(c, "push duration");
+  expect_invalid(c, "push.duration_s");
+}
+
+TEST(RunConfig, ValidationListsEveryProblemWithItsField) {
+  RunConfig c;
+  c.controller.hand.gain = -1;
+  c.controller.com.weight_z = -2;
+  c.duration_s = -1;
+  c.square.lap_s = 0;
+  try {
+    validate(c);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    for (const char* field : {"controller.hand.gain", "controller.com.weight_z", "duration_s", "square.lap_s"})
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << field << " in: " << e.what();
+  }
+  // The controller owns its ranges, which include k = 0.
+  c = {};
+  c.controller.hand.gain = 0;
+  EXPECT_NO_THROW(validate(c));
 }
 
 TEST(RunConfig, PhysicsStepsMakeControlPeriodsExact) {

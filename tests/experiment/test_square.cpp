@@ -59,7 +59,7 @@ TEST(Square, OrientationFixedAndPathOnTheSquare) {
   const SquareTrajectory sq(start_pose(), cfg);
   const Eigen::Vector3d p0 = start_pose().p;
   for (double t = -1; t < 9; t += 0.0137) {
-    const control::HandReference r = sq.at(t);
+    const control::FrameReference r = sq.at(t);
     EXPECT_TRUE(r.pose.R.isApprox(start_pose().R, 1e-15));
     EXPECT_EQ(r.velocity.tail<3>().norm(), 0);
     EXPECT_EQ(r.acceleration.tail<3>().norm(), 0);
@@ -89,7 +89,7 @@ TEST(Square, ContinuousWithVelocityAndAccelerationByFiniteDifferences) {
     const double h = 1e-5;
     double max_speed = 0;
     for (double t = 0.001; t < 2 * cfg.lap_s; t += 0.0071) {
-      const control::HandReference r = sq.at(t);
+      const control::FrameReference r = sq.at(t);
       // Continuity: no jump larger than the peak speed allows.
       EXPECT_LE((sq.position(t + 1e-4) - r.pose.p).norm(), vmax * 1e-4 * (1 + 1e-9) + 1e-15);
       max_speed = std::max(max_speed, r.velocity.head<3>().norm());

@@ -256,7 +256,7 @@ TEST(RunStore, SavesAtomicallyAndFindsOnlyTheSameConfiguration) {
   EXPECT_DOUBLE_EQ(found->hand_position_m.max, 3e-4);
   EXPECT_DOUBLE_EQ(found->qp_solve_ms_per_s, 12.5);
   RunConfig other = c;
-  other.controller.hand_gain = 1000;
+  other.controller.hand.gain = 1000;
   EXPECT_FALSE(store.find("key", other).has_value());  // same key, other configuration: run again
   // Only the final file, no temporary left behind.
   EXPECT_EQ(count_files(dir + "/runs", ".json"), 1u);

@@ -4,7 +4,9 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "common/no_malloc.hpp"
 #include "model/robot_description.hpp"
@@ -16,6 +18,7 @@ FRUGAL_DEFINE_MALLOC_COUNTER
 
 using frugal::sim::Push;
 using frugal::sim::Simulator;
+namespace model = frugal::model;
 
 namespace {
 
@@ -142,8 +145,7 @@ TEST(Simulator, ServoLawAndClamp) {
   v_ref[wrist] = 0.5;
   ff[wrist] = 1.5;
   q_ref[0] += 1.0;       // hip yaw: 3000 N·m asked, clamped to 35
-  sim.set_references(q_ref, v_ref);
-  sim.set_feedforward(ff);
+  sim.set_servo_reference(model::ServoReference::hold(q_ref, v_ref, ff));
   const Eigen::VectorXd q = sim.q(), v = sim.v();
   sim.step();
   const auto spec_knee = robot().joint("l_knee"), spec_wrist = robot().joint("l_wrist_pitch");
@@ -154,13 +156,56 @@ TEST(Simulator, ServoLawAndClamp) {
   for (int j = 0; j < 42; ++j) EXPECT_NEAR(s.d->qfrc_actuator[s.layout.joint_qvel[j]], sim.applied_torque()[j], 1e-9) << j;
 }
 
+// The servo reads the period's reference at the start of every physics step: at s = i·h into the
+// period for a servo-rate reference (and at most at s = T after it), at hold_s for a held one.
+TEST(Simulator, ServoSamplesTheReferenceAtEveryPhysicsStep) {
+  Simulator sim(robot());
+  const double h = sim.timestep();
+  const int steps = 5;
+  model::ServoReference r(42);
+  r.q0 = sim.q().tail(42);
+  r.v0.setConstant(0.05);
+  r.qdd.setLinSpaced(42, -2.0, 2.0);
+  r.tau_ff.setConstant(0.25);
+  r.period_s = steps * h;
+  Eigen::VectorXd kp(42), kv(42), limit(42);
+  for (int j = 0; j < 42; ++j) {
+    const std::string name = mj_id2name(sim.impl().m, mjOBJ_JOINT, sim.impl().m->actuator_trnid[2 * sim.impl().joint_actuator[j]]);
+    kp[j] = robot().joint(name).kp;
+    kv[j] = robot().joint(name).kv;
+    limit[j] = robot().joint(name).torque_limit;
+  }
+  for (const auto sampling : {model::ServoReference::Sampling::ServoRate, model::ServoReference::Sampling::Held}) {
+    sim.reset_to_nominal();
+    r.sampling = sampling;
+    r.hold_s = 0.4 * r.period_s;
+    sim.set_servo_reference(r);
+    for (int i = 0; i < steps + 3; ++i) {  // three steps past the period's end
+      const Eigen::VectorXd q = sim.q().tail(42), v = sim.v().tail(42);
+      const double s = sampling == model::ServoReference::Sampling::Held ? r.hold_s : std::min(i * h, r.period_s);
+      const Eigen::VectorXd q_u = r.q0 + r.v0 * s + 0.5 * r.qdd * s * s, v_u = r.v0 + r.qdd * s;
+      sim.step();
+      const Eigen::VectorXd expected =
+          (kp.cwiseProduct(q_u - q) + kv.cwiseProduct(v_u - v) + r.tau_ff).cwiseMax(-limit).cwiseMin(limit);
+      EXPECT_LT((sim.applied_torque() - expected).cwiseAbs().maxCoeff(), 1e-9) << "step " << i;
+    }
+  }
+  // The reference set is the one the servos read.
+  EXPECT_EQ(sim.servo_reference().qdd, r.qdd);
+}
+
 TEST(Simulator, MisuseThrows) {
   Simulator sim(robot());
-  EXPECT_THROW(sim.set_references(Eigen::VectorXd::Zero(41), Eigen::VectorXd::Zero(42)), std::invalid_argument);
-  Eigen::VectorXd bad = Eigen::VectorXd::Zero(42);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(42);
+  EXPECT_THROW(sim.set_servo_reference(model::ServoReference::hold(Eigen::VectorXd::Zero(41), zero, zero)),
+               std::invalid_argument);
+  Eigen::VectorXd bad = zero;
   bad[5] = NAN;
-  EXPECT_THROW(sim.set_references(Eigen::VectorXd::Zero(42), bad), std::invalid_argument);
-  EXPECT_THROW(sim.set_feedforward(bad), std::invalid_argument);
+  EXPECT_THROW(sim.set_servo_reference(model::ServoReference::hold(zero, bad, zero)), std::invalid_argument);
+  EXPECT_THROW(sim.set_servo_reference(model::ServoReference::hold(zero, zero, bad)), std::invalid_argument);
+  model::ServoReference late(42);
+  late.period_s = -1;
+  EXPECT_THROW(sim.set_servo_reference(late), std::invalid_argument);
   Eigen::VectorXd q = sim.nominal_q();
   q[3] = 2;  // not a unit quaternion
   EXPECT_THROW(sim.reset(q, Eigen::VectorXd::Zero(48)), std::invalid_argument);
@@ -192,11 +237,14 @@ TEST(Simulator, ResetRestoresStateAndTime) {
 TEST(Simulator, StepDoesNotAllocate) {
   Simulator sim(robot());
   sim.add_push({Eigen::Vector3d(30, 0, 0), 0.0, 0.05, ""});
-  Eigen::VectorXd q_ref = sim.q().tail(42), v_ref = Eigen::VectorXd::Zero(42);
+  model::ServoReference reference(42);
+  reference.q0 = sim.q().tail(42);
+  reference.qdd.setConstant(0.1);
+  reference.period_s = 0.005;
   sim.step();
   frugal::testing::NoMallocScope scope;
   for (int i = 0; i < 200; ++i) {
-    if (i % 5 == 0) sim.set_references(q_ref, v_ref);  // the controller's 200 Hz update
+    if (i % 5 == 0) sim.set_servo_reference(reference);  // the controller's 200 Hz update
     sim.step();
   }
   EXPECT_EQ(scope.allocations(), 0);

@@ -1,0 +1,55 @@
+#pragma once
+// The whole-body controller's configuration, grouped as the QP is: one group per task and
+// constraint (its gains, weights and limits sit in the type's own file), then the update ratio,
+// the solver, the noise of Fig. 2b and the servo reference. The JSON --config schema follows the
+// same grouping (docs/controller.md).
+#include <cstdint>
+#include <vector>
+
+#include "control/config_problem.hpp"
+#include "control/constraints/contact_acceleration.hpp"
+#include "control/constraints/friction_pyramids.hpp"
+#include "control/constraints/joint_acceleration_limits.hpp"
+#include "control/constraints/torque_limits.hpp"
+#include "control/servo_integrator.hpp"
+#include "control/tasks/com_task.hpp"
+#include "control/tasks/force_regularization.hpp"
+#include "control/tasks/frame_task.hpp"
+#include "control/tasks/posture_task.hpp"
+#include "model/model.hpp"
+#include "qp/solver.hpp"
+
+namespace frugal::control {
+
+struct ControllerConfig {
+  double control_frequency_hz = 200;
+  // Tasks. The hand is the scenario's tracked frame (frame task 0); frame_tasks are further ones
+  // (frame tasks 1, 2, …: a second hand, a swing foot, …), each with its own frame, gain and weights.
+  FrameTaskConfig hand;
+  std::vector<FrameTaskConfig> frame_tasks;
+  ComTaskConfig com;
+  PostureTaskConfig posture;
+  ForceRegularizationConfig force_regularization;
+  // Constraints (the floating-base dynamics have no parameter).
+  ContactAccelerationConfig contact_acceleration;
+  FrictionConfig friction;
+  JointLimitsConfig joint_limits;
+  TorqueLimitsConfig torque_limits;
+  // Update ratio r: G and C (and their factorization) refreshed every r-th control period; the
+  // vectors every period.
+  int update_ratio = 1;
+  bool warm_start = false;  // warm start the QP from the previous period's active set
+  qp::Settings qp;          // solver settings (iteration cap, tolerances), validated by the solver
+  // Uniform noise U(−I, +I) added to every component of the QP solution (paper Fig. 2b).
+  double noise = 0;
+  std::uint64_t seed = 0;
+  ServoConfig servo;
+};
+
+// Every problem of the configuration's ranges, each with its field's JSON path (e.g. "hand.gain",
+// "frame_tasks[0].frame") and a message giving the valid range and the value found. Empty: valid.
+std::vector<ConfigProblem> config_problems(const ControllerConfig& config);
+// The same, plus what only the robot can tell: frames and joint groups that it does not have.
+std::vector<ConfigProblem> config_problems(const ControllerConfig& config, const model::Model& model);
+
+}  // namespace frugal::control

@@ -1,0 +1,67 @@
+#include "control/tasks/frame_task.hpp"
+
+#include <stdexcept>
+
+namespace frugal::control {
+
+model::FrameId resolve_frame(const model::Model& model, const std::string& name) {
+  // The description's named frames first (the scenario speaks of hands and feet), then MJCF sites.
+  if (name == "left_hand") return model.left_hand();
+  if (name == "right_hand") return model.right_hand();
+  if (name == "left_foot") return model.left_foot();
+  if (name == "right_foot") return model.right_foot();
+  try {
+    return model.frame(name);
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument("no frame '" + name +
+                                "' (neither a frame of the robot description: left_hand, right_hand, left_foot, "
+                                "right_foot, nor an MJCF site of " + model.description().mjcf_path + ")");
+  }
+}
+
+void check(const FrameTaskConfig& c, ConfigChecker checker) {
+  if (c.frame.empty()) checker.fail("frame", "must name a frame (e.g. \"left_hand\" or an MJCF site)");
+  checker.non_negative("gain", c.gain, "1/s^2");
+  checker.non_negative("position_weight", c.position_weight, "");
+  checker.non_negative("orientation_weight", c.orientation_weight, "");
+}
+
+void check(const FrameTaskConfig& c, const model::Model& model, ConfigChecker checker) {
+  if (c.frame.empty()) return;  // reported by the range check
+  try {
+    resolve_frame(model, c.frame);
+  } catch (const std::invalid_argument& e) {
+    checker.fail("frame", e.what());
+  }
+}
+
+FrameTask::FrameTask(const model::Model& model, const FrameTaskConfig& config)
+    : config_(config), frame_(resolve_frame(model, config.frame)), gains_(critically_damped(config.gain)) {}
+
+void FrameTask::set_target(const FrameReference& target) {
+  if (!target.pose.R.allFinite() || !target.pose.p.allFinite() || !target.velocity.allFinite() ||
+      !target.acceleration.allFinite())
+    throw std::invalid_argument("frugal::control: the target of the frame task on '" + config_.frame +
+                                "' contains NaN or Inf");
+  target_ = target;
+}
+
+void FrameTask::hold(const model::Model& model, const model::Data& data) {
+  target_ = FrameReference{};
+  target_.pose = model::frame_pose(model, data, frame_);
+}
+
+void FrameTask::update_rows(const model::Model& model, model::Data& data, Eigen::Ref<model::Matrix6X> rows,
+                            Eigen::Ref<Eigen::VectorXd> weights) const {
+  model::frame_jacobian(model, data, frame_, rows);
+  weights.head<3>().setConstant(config_.position_weight);
+  weights.tail<3>().setConstant(config_.orientation_weight);
+}
+
+void FrameTask::update_targets(const model::Model& model, model::Data& data, Eigen::Ref<Eigen::VectorXd> s) const {
+  const PoseError err = pose_error(model::frame_pose(model, data, frame_), model::frame_velocity(model, data, frame_),
+                                   target_.pose, target_.velocity);
+  s = pose_row_target(err, target_.acceleration, model::frame_drift(model, data, frame_), gains_, gains_);
+}
+
+}  // namespace frugal::control
