@@ -249,6 +249,47 @@ TEST(Controller, ContactActivityChangesVectorsOnly) {
   EXPECT_THROW(controller.set_contact_active(2, false), std::invalid_argument);
 }
 
+// What walking will do with these types, at the QP level: a frame task on a foot that is also a
+// contact has no effect while the contact holds the foot (its rows are fixed by the equalities),
+// and tracks its target once the contact is inactive; the switch changes vectors only.
+TEST(Controller, FootFrameTaskTakesOverWhenItsContactIsInactive) {
+  const model::Model& model = humanoid();
+  ControllerConfig config;
+  config.update_ratio = 1000;
+  config.posture.group_weights["left_leg"] = 1;  // the swing leg's posture must not hold the foot back
+  ControllerConfig with_foot = config;
+  with_foot.frame_tasks.push_back(FrameTaskConfig{"left_foot", 400, 1e4, 1e4});
+  WholeBodyController plain(model, config), swing(model, with_foot);
+  Sequence seq(model, 23);
+  for (auto* c : {&plain, &swing}) c->reset(seq.q, Eigen::VectorXd::Zero(model.nv()));
+  FrameReference lifted = swing.frame_task(1).target();  // the foot where it stands, 1 cm up
+  lifted.pose.p.z() += 0.01;
+  swing.set_frame_target(1, lifted);
+  const StepOutput& held = swing.step(seq.q, seq.v);
+  ASSERT_FALSE(held.qp_failed);
+  ASSERT_FALSE(plain.step(seq.q, seq.v).qp_failed);
+  // Stance: the same solution with and without the foot task.
+  EXPECT_LT((held.x - plain.solver().x()).cwiseAbs().maxCoeff(), 1e-6 * (1 + held.x.cwiseAbs().maxCoeff()));
+
+  swing.set_contact_active(0, false);
+  const StepOutput& out = swing.step(seq.q, seq.v);
+  EXPECT_FALSE(out.refactorized);
+  ASSERT_FALSE(out.qp_failed) << qp::to_string(out.status);
+  model::Data data(model);
+  model::compute_terms(model, data, seq.q, seq.v);
+  model::Matrix6X J(6, model.nv());
+  model::frame_jacobian(model, data, model.left_foot(), J);
+  const model::Vector6 acc = J * out.x.head(model.nv()) + model::frame_drift(model, data, model.left_foot());
+  const PoseError err = pose_error(model::frame_pose(model, data, model.left_foot()),
+                                   model::frame_velocity(model, data, model.left_foot()), lifted.pose, lifted.velocity);
+  const PdGains g = critically_damped(400);
+  const model::Vector6 wanted = lifted.acceleration - g.k * err.e - g.d * err.e_dot;
+  ASSERT_GT(wanted.head<3>().norm(), 3.0);  // ≈ k · 1 cm up
+  EXPECT_LT((acc - wanted).norm(), 0.05 * wanted.norm()) << acc.transpose() << "\n" << wanted.transpose();
+  const Slot lf = swing.contact(0).forces();
+  EXPECT_LT(out.x.segment(lf.offset, lf.size).cwiseAbs().maxCoeff(), 1e-9);
+}
+
 TEST(Controller, NoiseIsReproducibleAndBounded) {
   const model::Model& model = humanoid();
   ControllerConfig clean_config;
