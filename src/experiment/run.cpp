@@ -2,8 +2,8 @@
 //   setup:  the controller's model::Model and the simulator's own MuJoCo from one robot description;
 //           the simulated robot starts at its nominal standing state (no settling phase: the
 //           controller is reset from the measured state at t = 0 and holds it from the first period);
-//   period: measured (q, v) → controller.step(t, q, v, ξ*(t)) → servo references (and τ_ff) →
-//           N physics steps, with N·dt = 1/f exactly (see physics_steps_per_period);
+//   period: the hand target ξ*(t) → measured (q, v) → controller.step(q, v) → its servo reference
+//           → N physics steps that sample it, with N·dt = 1/f exactly (see physics_steps_per_period);
 //   measures of Table I on the simulated state at the start of every period, with our own
 //           model::Data, outside the controller's timed effort.
 #include <algorithm>
