@@ -22,7 +22,7 @@ void ContactAcceleration::hold(const model::Model& model, const model::Data& dat
   target_.pose = model::frame_pose(model, data, contact.frame());
 }
 
-void ContactAcceleration::update_rows(const Contact& contact, Eigen::Ref<Eigen::MatrixXd> rows) const {
+void ContactAcceleration::update_rows(const Contact& contact, Eigen::Ref<model::Matrix6X> rows) const {
   rows.leftCols(contact.frame_jacobian().cols()) = contact.frame_jacobian();
 }
 

@@ -36,7 +36,7 @@ class ContactAcceleration {
   void hold(const model::Model& model, const model::Data& data, const Contact& contact);  // at rest where it is
 
   // Matrix part: its rows of C (6×n): the contact frame's J on the v̇ columns.
-  void update_rows(const Contact& contact, Eigen::Ref<Eigen::MatrixXd> rows) const;
+  void update_rows(const Contact& contact, Eigen::Ref<model::Matrix6X> rows) const;
   // Vector part: its bounds (6 each): l = u = s when the contact is active, (−∞, +∞) when not.
   void update_bounds(const model::Model& model, model::Data& data, const Contact& contact, Eigen::Ref<Eigen::VectorXd> lower,
                      Eigen::Ref<Eigen::VectorXd> upper) const;

@@ -3,7 +3,7 @@
 namespace frugal::control {
 
 void FloatingBaseDynamics::update_rows(const model::Data& data, const std::vector<Contact>& contacts,
-                                       Eigen::Ref<Eigen::MatrixXd> rows) const {
+                                       Eigen::Ref<model::Matrix6X> rows) const {
   const auto nv = data.M.cols();
   rows.leftCols(nv) = data.M.topRows<kRows>();
   for (const Contact& c : contacts)

@@ -19,7 +19,7 @@ class FloatingBaseDynamics {
   void place(Slot rows) { rows_ = rows; }
 
   // Matrix part: its rows of C (6×n).
-  void update_rows(const model::Data& data, const std::vector<Contact>& contacts, Eigen::Ref<Eigen::MatrixXd> rows) const;
+  void update_rows(const model::Data& data, const std::vector<Contact>& contacts, Eigen::Ref<model::Matrix6X> rows) const;
   // Vector part: its bounds (6 each), l = u.
   void update_bounds(const model::Data& data, Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const;
 

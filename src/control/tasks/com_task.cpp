@@ -23,7 +23,7 @@ void ComTask::hold(const model::Data& data) {
   target_.position = data.com;
 }
 
-void ComTask::update_rows(const model::Data& data, Eigen::Ref<Eigen::MatrixXd> rows, Eigen::Ref<Eigen::VectorXd> weights) const {
+void ComTask::update_rows(const model::Data& data, Eigen::Ref<model::Matrix3X> rows, Eigen::Ref<Eigen::VectorXd> weights) const {
   rows = data.J_com;
   weights << config_.weight_xy, config_.weight_xy, config_.weight_z;
 }

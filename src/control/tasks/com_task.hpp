@@ -42,7 +42,7 @@ class ComTask {
   void hold(const model::Data& data);             // at rest at the CoM of the last compute_terms
 
   // Matrix part: J_com into rows (3×nv), the weights into weights (3).
-  void update_rows(const model::Data& data, Eigen::Ref<Eigen::MatrixXd> rows, Eigen::Ref<Eigen::VectorXd> weights) const;
+  void update_rows(const model::Data& data, Eigen::Ref<model::Matrix3X> rows, Eigen::Ref<Eigen::VectorXd> weights) const;
   // Vector part: s (3) for the state (data, v).
   void update_targets(const model::Data& data, const Eigen::Ref<const Eigen::VectorXd>& v,
                       Eigen::Ref<Eigen::VectorXd> s) const;
