@@ -21,7 +21,7 @@ TEST(ControllerConfig, DefaultsAreValid) {
   EXPECT_TRUE(config_problems(ControllerConfig{}, testing::humanoid()).empty());
 }
 
-TEST(ControllerConfig, EveryProblemIsReportedWithItsFieldValueAndRange) {
+TEST(ControllerConfig, EveryProblemReported) {
   ControllerConfig c;
   c.control_frequency_hz = 0;
   c.hand.gain = -1;

@@ -113,7 +113,7 @@ TEST(Controller, ObjectiveIsStackedFromTheTasks) {
 
 // A second frame task is a few lines of configuration; its rows join G and a, and the QP's
 // solution gives the right hand the acceleration its PD target asks for.
-TEST(Controller, RightHandTaskFromConfigurationIsTracked) {
+TEST(Controller, RightHandTaskIsTracked) {
   const model::Model& model = humanoid();
   ControllerConfig config;
   FrameTaskConfig right_hand;
@@ -252,7 +252,7 @@ TEST(Controller, ContactActivityChangesVectorsOnly) {
 // What walking will do with these types, at the QP level: a frame task on a foot that is also a
 // contact has no effect while the contact holds the foot (its rows are fixed by the equalities),
 // and tracks its target once the contact is inactive; the switch changes vectors only.
-TEST(Controller, FootFrameTaskTakesOverWhenItsContactIsInactive) {
+TEST(Controller, SwingFootTaskTakesOver) {
   const model::Model& model = humanoid();
   ControllerConfig config;
   config.update_ratio = 1000;

@@ -108,7 +108,7 @@ INSTANTIATE_TEST_SUITE_P(PerturbedStates, QpTest, ::testing::Values(1u, 2u, 3u, 
 
 // An inactive contact at the QP level: its forces are fixed at zero by their bounds, its
 // acceleration and friction rows relaxed; the other foot carries the robot and the dynamics hold.
-TEST(Qp, InactiveContactCarriesNoForceAndItsRowsAreRelaxed) {
+TEST(Qp, InactiveContact) {
   const model::Model& model = humanoid();
   constexpr double inf = std::numeric_limits<double>::infinity();
   WholeBodyController controller(model, {});

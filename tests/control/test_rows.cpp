@@ -107,7 +107,7 @@ TEST_F(RowsTest, FrameTaskRowsMatchFiniteDifferences) {
   EXPECT_THROW(FrameTask(model, FrameTaskConfig{"no_such_frame"}), std::invalid_argument);
 }
 
-TEST_F(RowsTest, FrameTaskOrientationRowsCarryTheWorldRotationError) {
+TEST_F(RowsTest, FrameTaskOrientationError) {
   // At rest with a rotated target: ė = 0, and J·0 − s = k e + J̇v with e = R* log(R*ᵀ R) (world).
   const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(model.nv());
   model::compute_terms(model, data, state.q, v0);
@@ -159,7 +159,7 @@ TEST_F(RowsTest, ComTaskRowsMatchFiniteDifferences) {
       << "rows: " << residual.transpose() << "\nFD:   " << expected.transpose();
 }
 
-TEST_F(RowsTest, ContactAccelerationRowsMatchFiniteDifferencesAndRelaxWhenInactive) {
+TEST_F(RowsTest, ContactAccelerationRows) {
   // Targets: the feet poses at the state translated by δ, so that their position errors are δ and
   // their orientation errors zero.
   Eigen::VectorXd q_target = state.q;
@@ -260,7 +260,7 @@ TEST_F(RowsTest, ContactForceRowsMatchPointJacobians) {
   }
 }
 
-TEST_F(RowsTest, FrictionPyramidsBoundTheForcesAndReleaseAnInactiveContact) {
+TEST_F(RowsTest, FrictionPyramids) {
   FrictionConfig config;
   config.coefficient = 0.5;
   FrictionPyramids friction(config);
@@ -324,7 +324,7 @@ TEST_F(RowsTest, PostureTargetsAndGroupWeights) {
   EXPECT_THROW(PostureTask(model, config), std::invalid_argument);
 }
 
-TEST_F(RowsTest, ForceRegularizationSharesTheWeightAmongActivePoints) {
+TEST_F(RowsTest, ForceRegularizationTargets) {
   std::vector<Contact> contacts;
   for (const ContactSpec& s : foot_contacts(model)) contacts.emplace_back(model, s);
   contacts[0].place({model.nv(), 12});

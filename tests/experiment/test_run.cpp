@@ -341,7 +341,7 @@ TEST(RunConfig, ValidationRejectsBadValues) {
   expect_invalid(c, "push.duration_s");
 }
 
-TEST(RunConfig, ValidationListsEveryProblemWithItsField) {
+TEST(RunConfig, ValidationListsEveryProblem) {
   RunConfig c;
   c.controller.hand.gain = -1;
   c.controller.com.weight_z = -2;

@@ -21,7 +21,7 @@ ServoReference example() {
   return r;
 }
 
-TEST(ServoReference, ServoRateSamplesTheDoubleIntegration) {
+TEST(ServoReference, ServoRateSampling) {
   const ServoReference r = example();
   Eigen::VectorXd q(3), v(3);
   for (double s : {0.0, 0.001, 0.0073, 0.02}) {
@@ -48,7 +48,7 @@ TEST(ServoReference, ServoRateSamplesTheDoubleIntegration) {
   EXPECT_EQ(v, r.v0);
 }
 
-TEST(ServoReference, HeldIsThePolynomialAtTheHoldInstantWhateverS) {
+TEST(ServoReference, HeldSampling) {
   ServoReference r = example();
   r.sampling = ServoReference::Sampling::Held;
   r.hold_s = 0.5 * r.period_s;

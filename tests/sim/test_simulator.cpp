@@ -158,7 +158,7 @@ TEST(Simulator, ServoLawAndClamp) {
 
 // The servo reads the period's reference at the start of every physics step: at s = i·h into the
 // period for a servo-rate reference (and at most at s = T after it), at hold_s for a held one.
-TEST(Simulator, ServoSamplesTheReferenceAtEveryPhysicsStep) {
+TEST(Simulator, ServoSamplesEveryStep) {
   Simulator sim(robot());
   const double h = sim.timestep();
   const int steps = 5;
