@@ -27,6 +27,7 @@ find_package(benchmark REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(tinyxml2 REQUIRED)
 
 # Where the robot models and the shared test data live, compiled in as defaults
 # (both can be overridden at run time: --robot, FRUGAL_TESTDATA).
@@ -48,7 +49,7 @@ frugal_layer(qp)
 target_link_libraries(frugal_qp PUBLIC Eigen3::Eigen)
 
 frugal_layer(model)
-target_link_libraries(frugal_model PUBLIC Eigen3::Eigen PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json)
+target_link_libraries(frugal_model PUBLIC Eigen3::Eigen PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json tinyxml2::tinyxml2)
 
 frugal_layer(sim)
 target_link_libraries(frugal_sim PUBLIC frugal_model Eigen3::Eigen

@@ -2,8 +2,11 @@
 # Installs the Debian packages frugal needs, only when one is missing.
 # Quiet when there is nothing to do; `apt-get update` runs once, before the first install.
 set -euo pipefail
+# libtinyxml2-dev: frugal reads URDF and MJCF files itself (URDF <mimic>, <limit effort velocity>, which
+# MuJoCo 2.2.2 drops; in-memory edits of the model). It adds no runtime library: Debian's libmujoco2.2.2
+# already links libtinyxml2.so.9.
 PKGS=(cmake g++ make pkg-config
-      libeigen3-dev libmujoco-dev libqhull-dev
+      libeigen3-dev libmujoco-dev libqhull-dev libtinyxml2-dev
       libgl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libglx-mesa0
       libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libfmt-dev libpng-dev
       gnuplot-nox python3-cvxopt python3-numpy)
