@@ -19,6 +19,7 @@
 
 #include "model/conventions.hpp"
 #include "model/mujoco_impl.hpp"
+#include "model/robot_build.hpp"
 
 namespace frugal::model {
 namespace {
@@ -31,16 +32,6 @@ std::string cat(const Args&... args) {
 }
 
 using Vec3Map = Eigen::Map<const Eigen::Vector3d>;
-
-const char* joint_type_name(int type) {
-  switch (type) {
-    case mjJNT_FREE: return "free";
-    case mjJNT_BALL: return "ball";
-    case mjJNT_SLIDE: return "slide";
-    case mjJNT_HINGE: return "hinge";
-    default: return "unknown";
-  }
-}
 
 void check_frame(const ModelImpl& mi, FrameId frame) {
   if (frame < 0 || frame >= mi.m->nsite)
@@ -109,7 +100,6 @@ void check_quaternion(const Eigen::Ref<const Eigen::VectorXd>& q, const char* wh
                                     " (expected a unit quaternion (w, x, y, z))"));
 }
 
-std::mutex g_load_mutex;  // mj_loadXML is not thread-safe in 2.2.2
 
 }  // namespace
 
@@ -122,108 +112,42 @@ Model::~Model() = default;
 
 Model Model::load(const std::string& robot_description_path) {
   auto impl = std::make_unique<ModelImpl>();
-  impl->description = load_robot_description(robot_description_path);
-  const RobotDescription& desc = impl->description;
-  const std::string where = cat("robot '", desc.name, "' (", desc.path, ", MJCF ", desc.mjcf_path, ")");
-
-  char error[1024] = "";
-  {
-    std::lock_guard<std::mutex> lock(g_load_mutex);
-    impl->m = mj_loadXML(desc.mjcf_path.c_str(), nullptr, error, sizeof error);
-  }
-  if (!impl->m) throw std::runtime_error(cat("frugal::model: cannot load MJCF of ", where, ": ", error));
+  BuiltRobot built = load_and_build_robot(robot_description_path, &impl->description);
+  impl->owned = std::move(built.m);
+  impl->m = impl->owned.get();
   mjModel* m = impl->m;
-  // The controller's model only does kinematics and smooth dynamics; contacts and actuators belong
-  // to the simulator. Disabling them also keeps mj_inverse (used by the tests) contact-free.
-  m->opt.disableflags |= mjDSBL_CONTACT | mjDSBL_ACTUATION;
-
-  // Structure: one free joint (the floating base, qpos 0..6) and hinges only.
-  if (m->njnt < 1 || m->jnt_type[0] != mjJNT_FREE || m->jnt_qposadr[0] != 0 || m->jnt_dofadr[0] != 0)
-    throw std::runtime_error(cat("frugal::model: ", where, ": the first joint must be the floating base's free joint"));
-  const int base = mj_name2id(m, mjOBJ_BODY, desc.base_body.c_str());
-  if (base < 0) throw std::runtime_error(cat("frugal::model: ", where, ": base body '", desc.base_body, "' not found"));
-  if (m->jnt_bodyid[0] != base)
-    throw std::runtime_error(cat("frugal::model: ", where, ": the free joint is not on the base body '", desc.base_body, "'"));
-  if (m->neq > 0) throw std::runtime_error(cat("frugal::model: ", where, ": equality constraints are not supported"));
-  if (m->ntendon > 0) throw std::runtime_error(cat("frugal::model: ", where, ": tendons are not supported"));
-  for (int b = 1; b < m->nbody; ++b)
-    if (m->body_dofnum[b] > 0 && m->body_rootid[b] != base)
-      throw std::runtime_error(cat("frugal::model: ", where, ": body '", mj_id2name(m, mjOBJ_BODY, b),
-                                   "' has joints but is not part of the robot under '", desc.base_body, "'"));
-
-  const int nj = m->njnt - 1;
-  impl->joints.reserve(nj);
-  for (int id = 1; id < m->njnt; ++id) {
-    const char* name = mj_id2name(m, mjOBJ_JOINT, id);
-    if (m->jnt_type[id] != mjJNT_HINGE)
-      throw std::runtime_error(cat("frugal::model: ", where, ": joint '", name ? name : "(unnamed)", "' is a ",
-                                   joint_type_name(m->jnt_type[id]), " joint; only hinges are supported besides the base"));
-    if (!name) throw std::runtime_error(cat("frugal::model: ", where, ": joint ", id, " has no name"));
-    Joint joint;
-    joint.name = name;
-    joint.q_index = m->jnt_qposadr[id];
-    joint.v_index = m->jnt_dofadr[id];
-    if (joint.q_index != 7 + id - 1 || joint.v_index != 6 + id - 1)
-      throw std::runtime_error(cat("frugal::model: ", where, ": unexpected address of joint '", name, "'"));
-    if (m->jnt_limited[id]) {
-      joint.lower = m->jnt_range[2 * id];
-      joint.upper = m->jnt_range[2 * id + 1];
-    } else {
-      joint.lower = -std::numeric_limits<double>::infinity();
-      joint.upper = std::numeric_limits<double>::infinity();
-    }
-    joint.armature = m->dof_armature[joint.v_index];
-    const JointSpec spec = desc.joint(joint.name);
-    joint.kp = spec.kp;
-    joint.kv = spec.kv;
-    joint.torque_limit = spec.torque_limit;
-    joint.velocity_limit = spec.velocity_limit;
-    impl->joints.push_back(joint);
-    impl->joint_mj_id.push_back(id);
-  }
-
-  // Names the description uses must exist (a typo would otherwise silently drop a gain or a group).
-  auto known_joint = [&](const std::string& n) { return mj_name2id(m, mjOBJ_JOINT, n.c_str()) > 0; };
-  for (const auto& [group, members] : desc.joint_groups)
-    for (const auto& n : members)
-      if (!known_joint(n))
-        throw std::runtime_error(cat("frugal::model: ", where, ": joint group '", group, "' names unknown joint '", n, "'"));
-  for (const auto& [key, spec] : desc.joint_entries) {
-    if (key == "@default") continue;
-    if (key.front() == '@') {
-      if (!desc.joint_groups.count(key.substr(1)))
-        throw std::runtime_error(cat("frugal::model: ", where, ": joints entry '", key, "' names an unknown group"));
-    } else if (!known_joint(key)) {
-      throw std::runtime_error(cat("frugal::model: ", where, ": joints entry '", key, "' names an unknown joint"));
-    }
-  }
-
-  auto site = [&](const std::string& n, const char* role) {
-    const int id = mj_name2id(m, mjOBJ_SITE, n.c_str());
-    if (id < 0) throw std::runtime_error(cat("frugal::model: ", where, ": ", role, " site '", n, "' not found"));
-    return id;
-  };
-  impl->left_hand = site(desc.left_hand, "left hand");
-  impl->right_hand = site(desc.right_hand, "right hand");
-  impl->left_foot = site(desc.left_foot, "left foot");
-  impl->right_foot = site(desc.right_foot, "right foot");
-  for (const auto& n : desc.left_foot_contacts) impl->left_contacts.push_back(site(n, "left foot contact"));
-  for (const auto& n : desc.right_foot_contacts) impl->right_contacts.push_back(site(n, "right foot contact"));
+  // The controller's model only does kinematics and smooth dynamics; contacts, actuators, the mimic
+  // equalities and joint friction (all constraints of MuJoCo's solver) belong to the simulator.
+  // Disabling them also keeps mj_inverse (used by the tests) to the smooth dynamics.
+  m->opt.disableflags |= mjDSBL_CONTACT | mjDSBL_ACTUATION | mjDSBL_EQUALITY | mjDSBL_FRICTIONLOSS;
+  impl->joints = std::move(built.joints);
+  impl->joint_mj_id = std::move(built.joint_mj_id);
+  impl->servoed = std::move(built.servoed);
+  impl->passive = std::move(built.passive);
+  impl->mimic = std::move(built.mimic);
+  impl->left_hand = built.left_hand;
+  impl->right_hand = built.right_hand;
+  impl->left_foot = built.left_foot;
+  impl->right_foot = built.right_foot;
+  impl->left_contacts = std::move(built.left_contacts);
+  impl->right_contacts = std::move(built.right_contacts);
   impl->contact_points = impl->left_contacts;
   impl->contact_points.insert(impl->contact_points.end(), impl->right_contacts.begin(), impl->right_contacts.end());
-
-  const int key = mj_name2id(m, mjOBJ_KEY, desc.nominal_keyframe.c_str());
-  if (key < 0) throw std::runtime_error(cat("frugal::model: ", where, ": keyframe '", desc.nominal_keyframe, "' not found"));
-  impl->nominal_q = Eigen::Map<const Eigen::VectorXd>(m->key_qpos + key * m->nq, m->nq);
-  const double qn = impl->nominal_q.segment<4>(3).norm();
-  if (!(qn > 0.5)) throw std::runtime_error(cat("frugal::model: ", where, ": keyframe base quaternion is not a rotation"));
-  impl->nominal_q.segment<4>(3) /= qn;
-
-  impl->total_mass = m->body_subtreemass[base];
+  impl->nominal_q = std::move(built.nominal_q);
+  impl->total_mass = m->body_subtreemass[built.base_body];
   impl->gravity = Vec3Map(m->opt.gravity);
   Model model;
   model.impl_ = std::move(impl);
   return model;
+}
+
+const char* to_string(JointKind kind) {
+  switch (kind) {
+    case JointKind::servoed: return "servoed";
+    case JointKind::passive: return "passive";
+    case JointKind::mimic: return "mimic";
+  }
+  return "unknown";
 }
 
 int Model::nq() const { return impl_->m->nq; }
@@ -231,6 +155,10 @@ int Model::nv() const { return impl_->m->nv; }
 int Model::nj() const { return static_cast<int>(impl_->joints.size()); }
 const RobotDescription& Model::description() const { return impl_->description; }
 const std::vector<Joint>& Model::joints() const { return impl_->joints; }
+const std::vector<int>& Model::servoed_joints() const { return impl_->servoed; }
+const std::vector<int>& Model::passive_joints() const { return impl_->passive; }
+const std::vector<int>& Model::mimic_joints() const { return impl_->mimic; }
+double Model::timestep() const { return impl_->m->opt.timestep; }
 
 int Model::joint_index(std::string_view name) const {
   for (size_t j = 0; j < impl_->joints.size(); ++j)
@@ -241,7 +169,8 @@ int Model::joint_index(std::string_view name) const {
 std::vector<int> Model::group(std::string_view group) const {
   const auto it = impl_->description.joint_groups.find(std::string(group));
   if (it == impl_->description.joint_groups.end())
-    throw std::invalid_argument(cat("frugal::model: unknown joint group '", group, "'"));
+    throw std::invalid_argument(cat("frugal::model: unknown joint group '", group, "' (robot description ",
+                                    impl_->description.path, " has no such entry in \"joint_groups\")"));
   std::vector<int> out;
   out.reserve(it->second.size());
   for (const auto& n : it->second) out.push_back(joint_index(n));
@@ -250,7 +179,7 @@ std::vector<int> Model::group(std::string_view group) const {
 
 FrameId Model::frame(std::string_view site_name) const {
   const int id = mj_name2id(impl_->m, mjOBJ_SITE, std::string(site_name).c_str());
-  if (id < 0) throw std::invalid_argument(cat("frugal::model: unknown frame (MJCF site) '", site_name, "'"));
+  if (id < 0) throw std::invalid_argument(cat("frugal::model: unknown frame (site of the compiled model) '", site_name, "'"));
   return id;
 }
 

@@ -9,7 +9,8 @@
 //   Frame Jacobians J (6×nv) map v to [ṗ_frame (world, m/s); ω_frame (world, rad/s)],
 //   and drifts are J̇v in the same rows, so that [p̈; ω̇] = J v̇ + J̇v (p̈ is the classical acceleration
 //   of the frame origin). Poses are frame→world.
-//   Joint order: the order of the actuated joints in the MJCF; joint j has q index 7+j and v index 6+j.
+//   Joint order: every hinge of the compiled model in MuJoCo's (depth-first tree) order; joint j has
+//   q index 7+j and v index 6+j. Each joint has a kind (servoed, passive, mimic follower); see Joint.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>
@@ -30,23 +31,38 @@ struct Pose {                        // frame → world
   Eigen::Vector3d p = Eigen::Vector3d::Zero();  // m
 };
 
+enum class JointKind {
+  servoed,                           // driven by frugal's servo (kp, kv, torque_limit)
+  passive,                           // no motor: zero torque (description's passive_joints)
+  mimic,                             // follows another joint (URDF <mimic>, MJCF joint equality, description)
+};
+const char* to_string(JointKind kind);
+
 struct Joint {
   std::string name;
   int q_index = 0, v_index = 0;      // into q and v
-  double lower = 0, upper = 0;       // position limits [rad]
-  double velocity_limit = 0;         // [rad/s]
-  double torque_limit = 0;           // [N·m]
-  double kp = 0, kv = 0;             // low-level servo gains
-  double armature = 0;               // [kg·m²]
+  JointKind kind = JointKind::servoed;
+  // Mimic followers: q = offset + multiplier · q[driver's q_index], with driver the index (into
+  // Model::joints()) of a servoed or passive joint: chains (a mimic of a mimic) are resolved.
+  int driver = -1;
+  double multiplier = 0, offset = 0; // [1], [rad]
+  double lower = 0, upper = 0;       // position limits [rad]; ±inf when the joint has none
+  double velocity_limit = 0;         // [rad/s]; +inf for a passive or mimic joint whose model gives none
+  double torque_limit = 0;           // [N·m] frugal's servo applies at most; 0 for passive and mimic joints
+  double kp = 0, kv = 0;             // low-level servo gains; 0 for passive and mimic joints
+  double armature = 0;               // [kg·m²], as in the compiled model (the description's if it sets one)
 };
 
-using FrameId = int;                 // index of a frame (an MJCF site), from Model::frame()
+// Index of a frame: a site of the compiled model. The description's frames and contact points given as
+// a body plus an offset are sites frugal adds to the model it compiles (the robot's file is untouched).
+using FrameId = int;
 
 struct ModelImpl;                    // MuJoCo model, hidden
 
 class Model {
  public:
-  // Loads the robot description file and its MJCF. Throws std::runtime_error with a clear message.
+  // Loads the robot description file and compiles its MJCF or URDF (model/robot_build.hpp). Throws
+  // DescriptionError (a std::runtime_error) listing every problem of the description and the model.
   static Model load(const std::string& robot_description_path = default_robot_path());
   Model(Model&&) noexcept;
   Model& operator=(Model&&) noexcept;
@@ -56,16 +72,23 @@ class Model {
   int nv() const;
   int nj() const;
   const RobotDescription& description() const;
-  const std::vector<Joint>& joints() const;
+  const std::vector<Joint>& joints() const;              // every hinge, see Joint
+  const std::vector<int>& servoed_joints() const;        // indices into joints() by kind, ascending
+  const std::vector<int>& passive_joints() const;
+  const std::vector<int>& mimic_joints() const;
   int joint_index(std::string_view name) const;          // throws std::invalid_argument if unknown
   std::vector<int> group(std::string_view group) const;  // joint indices of a joint group; throws if unknown
   FrameId frame(std::string_view site_name) const;       // throws std::invalid_argument if unknown
+  // The description's frames; right_hand() is -1 when the description gives none.
   FrameId left_hand() const, right_hand() const, left_foot() const, right_foot() const;
-  const std::vector<FrameId>& contact_points() const;    // 8 sole corners: left foot's 4, then right foot's 4
+  const std::vector<FrameId>& contact_points() const;    // the left foot's points, then the right foot's
   const std::vector<FrameId>& left_foot_contacts() const;   // the left foot's part of contact_points()
   const std::vector<FrameId>& right_foot_contacts() const;  // the right foot's part
-  std::string frame_name(FrameId frame) const;           // the MJCF site name; throws if out of range
-  const Eigen::VectorXd& nominal_q() const;              // nominal standing configuration (nq)
+  std::string frame_name(FrameId frame) const;           // the site's name; throws if out of range
+  // Nominal standing configuration (nq): the description's posture (joint values, mimic followers
+  // from their drivers, base on the floor; or the keyframe as it is).
+  const Eigen::VectorXd& nominal_q() const;
+  double timestep() const;                               // the compiled model's physics step [s]
   double total_mass() const;                             // kg
   Eigen::Vector3d gravity() const;                       // m/s², world
   const ModelImpl& impl() const { return *impl_; }

@@ -8,14 +8,17 @@
 #include <vector>
 
 #include "model/model.hpp"
+#include "model/mujoco_loader.hpp"
 
 namespace frugal::model {
 
 struct ModelImpl {
-  mjModel* m = nullptr;              // controller's copy: contacts disabled, actuators never evaluated
+  MjModelPtr owned;                  // controller's copy (model/robot_build.hpp): constraints disabled
+  mjModel* m = nullptr;              // = owned.get()
   RobotDescription description;
-  std::vector<Joint> joints;         // actuated (hinge) joints in MJCF order
+  std::vector<Joint> joints;         // every hinge, in model order
   std::vector<int> joint_mj_id;      // MuJoCo joint id of joints[j]
+  std::vector<int> servoed, passive, mimic;  // indices into joints by kind
   std::vector<FrameId> contact_points, left_contacts, right_contacts;
   FrameId left_hand = -1, right_hand = -1, left_foot = -1, right_foot = -1;
   Eigen::VectorXd nominal_q;
@@ -24,9 +27,6 @@ struct ModelImpl {
   ModelImpl() = default;
   ModelImpl(const ModelImpl&) = delete;
   ModelImpl& operator=(const ModelImpl&) = delete;
-  ~ModelImpl() {
-    if (m) mj_deleteModel(m);
-  }
 };
 
 struct DataImpl {

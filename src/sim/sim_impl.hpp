@@ -5,27 +5,27 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "model/mujoco_loader.hpp"
 #include "sim/convert.hpp"
 #include "sim/simulator.hpp"
 
 namespace frugal::sim {
 
 struct SimImpl {
-  mjModel* m = nullptr;
+  model::MjModelPtr owned;               // our own copy of the model (model/robot_build.hpp)
+  mjModel* m = nullptr;                  // = owned.get()
   mjData* d = nullptr;
   model::RobotDescription robot;
   StateLayout layout;
-  std::vector<int> joint_actuator;       // motor actuator driving frugal joint j
-  std::vector<double> actuator_gear;     // its gear: ctrl = τ / gear
-  Eigen::VectorXd kp, kv, torque_limit;  // servo of joint j, from the description
+  Eigen::VectorXd kp, kv, torque_limit;  // servo of joint j (0 for passive and mimic joints)
   Eigen::VectorXd q, v;                  // measured state, frugal convention
   Eigen::VectorXd q_ref, v_ref, tau_ff, tau;  // servo inputs and the last applied torques
-  Eigen::VectorXd nominal_q;             // keyframe posture with the soles on the floor
+  Eigen::VectorXd nominal_q;             // the description's posture with the soles on the floor
   std::vector<Push> pushes;
   std::vector<int> push_body;            // MuJoCo body id of pushes[i]
   int base_body = -1, torso_body = -1;
-  std::vector<char> is_foot_body;        // per MuJoCo body: carries a sole-corner site
-  std::vector<int> contact_sites;        // sole corners, left 4 then right 4
+  std::vector<char> is_foot_body;        // per MuJoCo body: may touch the floor (floor_contact_bodies)
+  std::vector<int> contact_sites;        // contact points, the left foot's then the right foot's
   double fall_height = 0.5;
   bool fallen = false;
 
@@ -34,11 +34,7 @@ struct SimImpl {
   SimImpl& operator=(const SimImpl&) = delete;
   ~SimImpl() {
     if (d) mj_deleteData(d);
-    if (m) mj_deleteModel(m);
   }
 };
-
-// Loads the description's MJCF; throws std::runtime_error naming the file on failure.
-mjModel* load_mjcf(const model::RobotDescription& robot);
 
 }  // namespace frugal::sim

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "model/robot_build.hpp"
 #include "sim/sim_impl.hpp"
 
 namespace frugal::sim {
@@ -17,103 +18,60 @@ void check_vector(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Index n, co
   if (!x.allFinite()) invalid(std::string(name) + " has a NaN or infinite entry");
 }
 
-int id_or_throw(const mjModel* m, mjtObj type, const std::string& name, const char* what, const std::string& file) {
-  const int id = mj_name2id(m, type, name.c_str());
-  if (id < 0) throw std::runtime_error(file + ": no " + what + " named \"" + name + "\"");
-  return id;
-}
-
-// Upper bound of the explicit servo's stiffness per unit inertia that the semi-implicit Euler
-// step integrates stably (both products must stay well below 2).
-constexpr double kMaxServoStepRatio = 1.0;
-
 }  // namespace
-
-mjModel* load_mjcf(const model::RobotDescription& robot) {
-  char error[1024] = "";
-  mjModel* m = mj_loadXML(robot.mjcf_path.c_str(), nullptr, error, sizeof error);
-  if (!m) throw std::runtime_error("cannot load MJCF " + robot.mjcf_path + ": " + error);
-  return m;
-}
 
 Simulator::Simulator(const model::RobotDescription& robot, const Settings& settings) : impl_(std::make_unique<SimImpl>()) {
   if (!(settings.timestep_s > 0) || !std::isfinite(settings.timestep_s)) invalid("timestep_s must be positive");
   if (!(settings.friction > 0) || !std::isfinite(settings.friction)) invalid("friction must be positive");
   SimImpl& s = *impl_;
   s.robot = robot;
-  s.m = load_mjcf(robot);
+  // The same model the controller's Model compiles (model/robot_build.hpp), a copy of our own.
+  model::ProblemList problems(robot.path);
+  model::BuiltRobot built = model::build_robot(robot, problems);
+  // The servo is explicit: refuse gains that this step cannot integrate (the message names the file,
+  // the joint, the gain and the ways out).
+  if (problems.empty()) model::check_servo_stiffness(robot, built, settings.timestep_s, problems);
+  problems.throw_if_any();
+  s.owned = std::move(built.m);
+  s.m = s.owned.get();
   mjModel* m = s.m;
-  const std::string& file = robot.mjcf_path;
   m->opt.timestep = settings.timestep_s;
+  // frugal computes every servo torque itself (its clamp is on the sum kp e + kv ė + τ_ff, which an
+  // actuator pair cannot do) and applies it as a generalized force, qfrc_applied: the robot's file
+  // needs no actuators, and those it has stay idle.
+  m->opt.disableflags |= mjDSBL_ACTUATION;
 
-  // Floating base: the free joint of the base body.
-  s.base_body = id_or_throw(m, mjOBJ_BODY, robot.base_body, "body", file);
-  s.torso_body = id_or_throw(m, mjOBJ_BODY, robot.torso_body, "body", file);
-  if (m->body_jntnum[s.base_body] != 1 || m->jnt_type[m->body_jntadr[s.base_body]] != mjJNT_FREE)
-    throw std::runtime_error(file + ": base body \"" + robot.base_body + "\" must have exactly one free joint");
-  const int free_joint = m->body_jntadr[s.base_body];
-  s.layout.base_qpos = m->jnt_qposadr[free_joint];
-  s.layout.base_qvel = m->jnt_dofadr[free_joint];
-
-  // Actuated joints: every hinge joint in model order, each driven by one motor-type actuator
-  // (gain = gear, no bias), so that ctrl·gear is exactly the servo torque.
-  for (int jid = 0; jid < m->njnt; ++jid) {
-    if (m->jnt_type[jid] == mjJNT_FREE) {
-      if (jid != free_joint) throw std::runtime_error(file + ": only the base body may have a free joint");
-      continue;
-    }
-    const char* jname = mj_id2name(m, mjOBJ_JOINT, jid);
-    if (m->jnt_type[jid] != mjJNT_HINGE)
-      throw std::runtime_error(file + ": joint \"" + (jname ? jname : "?") + "\" is not a hinge (frugal actuates hinges only)");
-    int act = -1;
-    for (int a = 0; a < m->nu; ++a)
-      if (m->actuator_trntype[a] == mjTRN_JOINT && m->actuator_trnid[2 * a] == jid) act = a;
-    const std::string name = jname ? jname : ("joint " + std::to_string(jid));
-    if (act < 0) throw std::runtime_error(file + ": joint \"" + name + "\" has no actuator");
-    if (m->actuator_gaintype[act] != mjGAIN_FIXED || m->actuator_biastype[act] != mjBIAS_NONE ||
-        m->actuator_dyntype[act] != mjDYN_NONE || m->actuator_gear[6 * act] == 0 ||
-        std::abs(m->actuator_gainprm[mjNGAIN * act] - 1) > 1e-12)
-      throw std::runtime_error(file + ": actuator of joint \"" + name + "\" must be a <motor> (the servo is computed by frugal)");
-    s.layout.joint_qpos.push_back(m->jnt_qposadr[jid]);
-    s.layout.joint_qvel.push_back(m->jnt_dofadr[jid]);
-    s.joint_actuator.push_back(act);
-    s.actuator_gear.push_back(m->actuator_gear[6 * act]);
-  }
-  // Torque limits are enforced by the servo on the sum; MuJoCo must not clamp ctrl on its own.
-  for (int a = 0; a < m->nu; ++a) m->actuator_ctrllimited[a] = 0;
-
-  for (const auto& [group, names] : robot.joint_groups)  // a typo in robot.json must not go unnoticed
-    for (const auto& name : names)
-      if (mj_name2id(m, mjOBJ_JOINT, name.c_str()) < 0)
-        throw std::runtime_error(robot.path + ": joint group \"" + group + "\" names joint \"" + name + "\", which " + file +
-                                 " does not have");
-
-  const int nj = s.layout.nj();
+  s.base_body = built.base_body;
+  s.torso_body = built.torso_body;
+  s.layout.base_qpos = m->jnt_qposadr[0];
+  s.layout.base_qvel = m->jnt_dofadr[0];
+  const int nj = static_cast<int>(built.joints.size());
   s.kp.resize(nj);
   s.kv.resize(nj);
   s.torque_limit.resize(nj);
   for (int j = 0; j < nj; ++j) {
-    const auto spec = robot.joint(mj_id2name(m, mjOBJ_JOINT, m->actuator_trnid[2 * s.joint_actuator[j]]));
-    s.kp[j] = spec.kp;
-    s.kv[j] = spec.kv;
-    s.torque_limit[j] = spec.torque_limit;
+    const model::Joint& joint = built.joints[j];
+    s.layout.joint_qpos.push_back(joint.q_index);
+    s.layout.joint_qvel.push_back(joint.v_index);
+    // Passive joints and mimic followers have gains and limit 0, so the servo law gives them τ = 0;
+    // the followers move with their drivers through the model's joint equalities.
+    s.kp[j] = joint.kp;
+    s.kv[j] = joint.kv;
+    s.torque_limit[j] = joint.torque_limit;
   }
 
-  // Contacts: the bodies holding the sole-corner sites are the feet.
+  // Contacts: the floor-contact bodies (the feet) may touch the floor; anything else touching it is a fall.
   s.is_foot_body.assign(m->nbody, 0);
-  for (const auto* list : {&robot.left_foot_contacts, &robot.right_foot_contacts})
-    for (const auto& site : *list) {
-      const int id = id_or_throw(m, mjOBJ_SITE, site, "site", file);
-      s.contact_sites.push_back(id);
-      s.is_foot_body[m->site_bodyid[id]] = 1;
-    }
+  for (int b : built.floor_contact_bodies) s.is_foot_body[b] = 1;
+  s.contact_sites = built.left_contacts;
+  s.contact_sites.insert(s.contact_sites.end(), built.right_contacts.begin(), built.right_contacts.end());
   for (int g = 0; g < m->ngeom; ++g)  // the simulated friction: floor (world geoms) and soles
     if (m->geom_bodyid[g] == 0 || (s.is_foot_body[m->geom_bodyid[g]] && m->geom_contype[g] != 0))
       m->geom_friction[3 * g] = settings.friction;
   s.fall_height = robot.fall_height_m;
 
   s.d = mj_makeData(m);
-  if (!s.d) throw std::runtime_error(file + ": mj_makeData failed");
+  if (!s.d) throw std::runtime_error(robot.path + ": mj_makeData failed");
   s.q.setZero(7 + nj);
   s.v.setZero(6 + nj);
   s.q_ref.setZero(nj);
@@ -121,9 +79,8 @@ Simulator::Simulator(const model::RobotDescription& robot, const Settings& setti
   s.tau_ff.setZero(nj);
   s.tau.setZero(nj);
 
-  // Nominal posture: the keyframe, lifted or lowered so that the lowest sole corner is at z = 0.
-  const int key = id_or_throw(m, mjOBJ_KEY, robot.nominal_keyframe, "keyframe", file);
-  mj_resetDataKeyframe(m, s.d, key);
+  // Nominal posture: the description's, lifted or lowered so that the lowest contact point is at z = 0.
+  Eigen::Map<Eigen::VectorXd>(s.d->qpos, m->nq) = built.nominal_q;
   mj_kinematics(m, s.d);
   double lowest = INFINITY;
   for (int id : s.contact_sites) lowest = std::min(lowest, s.d->site_xpos[3 * id + 2]);
@@ -131,19 +88,6 @@ Simulator::Simulator(const model::RobotDescription& robot, const Settings& setti
   s.nominal_q.setZero(7 + nj);
   Eigen::VectorXd v0 = Eigen::VectorXd::Zero(6 + nj);
   to_frugal(s.layout, s.d->qpos, s.d->qvel, s.nominal_q, v0);
-
-  // The servo is explicit: refuse gains that the time step cannot integrate (inertia at nominal,
-  // armature included: the diagonal of M).
-  mj_forward(m, s.d);
-  for (int j = 0; j < nj; ++j) {
-    const int dof = s.layout.joint_qvel[j];
-    const double inertia = s.d->qM[m->dof_Madr[dof]];
-    const double h = m->opt.timestep;
-    if (s.kv[j] * h / inertia > kMaxServoStepRatio || s.kp[j] * h * h / inertia > kMaxServoStepRatio)
-      invalid("servo of joint \"" + std::string(mj_id2name(m, mjOBJ_JOINT, m->actuator_trnid[2 * s.joint_actuator[j]])) +
-              "\" (kp " + std::to_string(s.kp[j]) + ", kv " + std::to_string(s.kv[j]) + ") is too stiff for the time step " +
-              std::to_string(h) + " s and its inertia " + std::to_string(inertia) + " kg·m² (add armature or reduce the step)");
-  }
   reset_to_nominal();
 }
 
@@ -213,7 +157,7 @@ void Simulator::step() {
     const double de = s.v_ref[j] - d->qvel[s.layout.joint_qvel[j]];
     const double t = std::clamp(s.kp[j] * e + s.kv[j] * de + s.tau_ff[j], -s.torque_limit[j], s.torque_limit[j]);
     s.tau[j] = t;
-    d->ctrl[s.joint_actuator[j]] = t / s.actuator_gear[j];
+    d->qfrc_applied[s.layout.joint_qvel[j]] = t;
   }
   // Pushes active during [start, start + duration): force at the body's center of mass.
   for (size_t i = 0; i < s.pushes.size(); ++i) {

@@ -12,10 +12,12 @@
 
 namespace frugal::model::testing {
 
-// The shipped humanoid and the small test robot (tests/model/data): every property test runs on both.
+// The shipped humanoid (MJCF), the shipped kid (URDF) and the small test robot (tests/model/data):
+// every property test runs on the three.
 inline std::string humanoid_path() { return default_robot_path(); }
+inline std::string kid_robot_path() { return std::string(FRUGAL_SOURCE_DIR) + "/models/kid/robot.json"; }
 inline std::string tiny_path() { return std::string(FRUGAL_SOURCE_DIR) + "/tests/model/data/robot.json"; }
-inline std::vector<std::string> robot_paths() { return {humanoid_path(), tiny_path()}; }
+inline std::vector<std::string> robot_paths() { return {humanoid_path(), kid_robot_path(), tiny_path()}; }
 
 // Loading is a few ms; share one Model per file across the tests of a binary.
 inline const Model& cached_model(const std::string& path) {
@@ -26,7 +28,7 @@ inline const Model& cached_model(const std::string& path) {
 }
 
 inline std::string robot_label(const ::testing::TestParamInfo<std::string>& info) {
-  return info.param == humanoid_path() ? "humanoid" : "tiny";
+  return info.param == humanoid_path() ? "humanoid" : info.param == kid_robot_path() ? "kid" : "tiny";
 }
 
 // A random configuration around the nominal one: arbitrary base orientation and position,

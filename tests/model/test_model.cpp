@@ -62,17 +62,32 @@ TEST_P(ModelTest, StructureFollowsTheMjcf) {
     EXPECT_EQ(model.joint_index(joint.name), j);
     EXPECT_EQ(joint.armature, m->dof_armature[6 + j]);
     const JointSpec spec = model.description().joint(joint.name);
-    EXPECT_EQ(joint.kp, spec.kp);
-    EXPECT_EQ(joint.kv, spec.kv);
-    EXPECT_EQ(joint.torque_limit, spec.torque_limit);
-    EXPECT_EQ(joint.velocity_limit, spec.velocity_limit);
-    EXPECT_GT(joint.torque_limit, 0);
+    if (joint.kind == JointKind::servoed) {
+      EXPECT_EQ(joint.kp, spec.kp);
+      EXPECT_EQ(joint.kv, spec.kv);
+      if (!std::isnan(spec.torque_limit)) EXPECT_EQ(joint.torque_limit, spec.torque_limit);
+      if (!std::isnan(spec.velocity_limit)) EXPECT_EQ(joint.velocity_limit, spec.velocity_limit);
+      EXPECT_GT(joint.kp, 0);
+      EXPECT_GT(joint.torque_limit, 0);
+      EXPECT_TRUE(std::isfinite(joint.torque_limit));
+      EXPECT_TRUE(std::isfinite(joint.velocity_limit));
+      EXPECT_EQ(joint.driver, -1);
+    } else {
+      EXPECT_EQ(joint.kp, 0);
+      EXPECT_EQ(joint.kv, 0);
+      EXPECT_EQ(joint.torque_limit, 0);
+    }
+    if (joint.kind == JointKind::mimic) {
+      ASSERT_GE(joint.driver, 0);
+      EXPECT_NE(model.joints()[joint.driver].kind, JointKind::mimic);
+    }
     EXPECT_GT(joint.velocity_limit, 0);
     EXPECT_LE(joint.lower, joint.upper);
   }
+  EXPECT_EQ(model.servoed_joints().size() + model.passive_joints().size() + model.mimic_joints().size(), model.joints().size());
   EXPECT_EQ(model.contact_points().size(), model.left_foot_contacts().size() + model.right_foot_contacts().size());
-  EXPECT_EQ(model.frame_name(model.left_hand()), model.description().left_hand);
-  EXPECT_EQ(model.frame(model.description().right_foot), model.right_foot());
+  EXPECT_EQ(model.frame(model.frame_name(model.left_hand())), model.left_hand());
+  if (!model.description().right_foot.site.empty()) EXPECT_EQ(model.frame(model.description().right_foot.site), model.right_foot());
   EXPECT_THROW(model.frame("no_such_site"), std::invalid_argument);
   EXPECT_THROW(model.joint_index("no_such_joint"), std::invalid_argument);
   EXPECT_THROW(model.group("no_such_group"), std::invalid_argument);

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "common/no_malloc.hpp"
+#include "model/model.hpp"
 #include "model/robot_description.hpp"
 #include "sim/sim_impl.hpp"
 #include "sim/simulator.hpp"
@@ -22,6 +23,12 @@ namespace {
 const frugal::model::RobotDescription& robot() {
   static const auto d = frugal::model::load_robot_description(frugal::model::default_robot_path());
   return d;
+}
+
+// The controller's view of the same robot, for the joints' gains and kinds.
+const frugal::model::Model& humanoid_model() {
+  static const auto m = frugal::model::Model::load(frugal::model::default_robot_path());
+  return m;
 }
 
 void run(Simulator& sim, double seconds) {
@@ -130,14 +137,16 @@ TEST(Simulator, PushForceActsOnlyDuringItsWindow) {
   EXPECT_THROW(sim.add_push({Eigen::Vector3d(1, 0, 0), 0, 1, "no_such_body"}), std::invalid_argument);
 }
 
-// The servo law, read back from what MuJoCo applied: τ = clamp(kp (q^u − q) + kv (q̇^u − q̇) + τ_ff).
+// The servo law, read back from what MuJoCo applied: τ = clamp(kp (q^u − q) + kv (q̇^u − q̇) + τ_ff),
+// as generalized forces on the joints' dofs (the MJCF's motors stay idle).
 TEST(Simulator, ServoLawAndClamp) {
   Simulator sim(robot());
   const auto& s = sim.impl();
+  const auto& joints = humanoid_model().joints();
   Eigen::VectorXd q_ref = sim.q().tail(42), v_ref = Eigen::VectorXd::Zero(42), ff = Eigen::VectorXd::Zero(42);
   const int knee = 3, wrist = 23;  // l_knee, l_wrist_pitch (MJCF order)
-  ASSERT_STREQ(mj_id2name(s.m, mjOBJ_JOINT, s.m->actuator_trnid[2 * s.joint_actuator[knee]]), "l_knee");
-  ASSERT_STREQ(mj_id2name(s.m, mjOBJ_JOINT, s.m->actuator_trnid[2 * s.joint_actuator[wrist]]), "l_wrist_pitch");
+  ASSERT_EQ(joints[knee].name, "l_knee");
+  ASSERT_EQ(joints[wrist].name, "l_wrist_pitch");
   q_ref[knee] += 0.01;   // 30 N·m with kp 3000, within the 100 N·m limit
   v_ref[wrist] = 0.5;
   ff[wrist] = 1.5;
@@ -146,12 +155,14 @@ TEST(Simulator, ServoLawAndClamp) {
   sim.set_feedforward(ff);
   const Eigen::VectorXd q = sim.q(), v = sim.v();
   sim.step();
-  const auto spec_knee = robot().joint("l_knee"), spec_wrist = robot().joint("l_wrist_pitch");
-  EXPECT_NEAR(sim.applied_torque()[knee], spec_knee.kp * (q_ref[knee] - q[7 + knee]) + spec_knee.kv * (0 - v[6 + knee]), 1e-9);
-  EXPECT_NEAR(sim.applied_torque()[wrist], spec_wrist.kp * (q_ref[wrist] - q[7 + wrist]) + spec_wrist.kv * 0.5 + 1.5, 1e-9);
-  EXPECT_DOUBLE_EQ(sim.applied_torque()[0], robot().joint("l_hip_yaw").torque_limit);
-  // MuJoCo applied exactly these torques as actuator forces on the joints' dofs.
-  for (int j = 0; j < 42; ++j) EXPECT_NEAR(s.d->qfrc_actuator[s.layout.joint_qvel[j]], sim.applied_torque()[j], 1e-9) << j;
+  EXPECT_NEAR(sim.applied_torque()[knee], joints[knee].kp * (q_ref[knee] - q[7 + knee]) + joints[knee].kv * (0 - v[6 + knee]), 1e-9);
+  EXPECT_NEAR(sim.applied_torque()[wrist], joints[wrist].kp * (q_ref[wrist] - q[7 + wrist]) + joints[wrist].kv * 0.5 + 1.5, 1e-9);
+  EXPECT_DOUBLE_EQ(sim.applied_torque()[0], joints[0].torque_limit);
+  EXPECT_EQ(joints[0].torque_limit, 35);
+  for (int j = 0; j < 42; ++j) {
+    EXPECT_EQ(s.d->qfrc_applied[s.layout.joint_qvel[j]], sim.applied_torque()[j]) << j;
+    EXPECT_EQ(s.d->qfrc_actuator[s.layout.joint_qvel[j]], 0) << j;
+  }
 }
 
 TEST(Simulator, MisuseThrows) {
@@ -165,15 +176,33 @@ TEST(Simulator, MisuseThrows) {
   q[3] = 2;  // not a unit quaternion
   EXPECT_THROW(sim.reset(q, Eigen::VectorXd::Zero(48)), std::invalid_argument);
   EXPECT_THROW(sim.reset(sim.nominal_q(), Eigen::VectorXd::Zero(47)), std::invalid_argument);
-  EXPECT_THROW(Simulator(robot(), {0.01, 0.9}), std::invalid_argument);  // 10 ms: the stiff servos would blow up
   EXPECT_THROW(Simulator(robot(), {-1, 0.9}), std::invalid_argument);
   auto typo = robot();
   typo.joint_groups["left_arm"].push_back("l_elbow_pich");
   try {
     Simulator bad(typo);
     ADD_FAILURE() << "no error for an unknown joint in a group";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("l_elbow_pich"), std::string::npos) << e.what();
+  } catch (const frugal::model::DescriptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown joint \"l_elbow_pich\""), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("humanoid/robot.json"), std::string::npos) << e.what();
+  }
+}
+
+// 10 ms: the stiff servos would blow up. The error names the file, the joint, the gain and the ways out.
+TEST(Simulator, ServoTooStiffForItsStep) {
+  try {
+    Simulator sim(robot(), {0.01, 0.9});
+    ADD_FAILURE() << "no error";
+  } catch (const frugal::model::DescriptionError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("humanoid/robot.json"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("field \"joints.@legs.kp\": joint \"l_hip_yaw\": kp = 3000 N·m/rad is too stiff for the physics step h = 0.01 s"),
+              std::string::npos) << msg;
+    EXPECT_NE(msg.find("raise the joint's armature to ≥"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("or use a physics step ≤"), std::string::npos) << msg;
+    bool kv = false;
+    for (const auto& p : e.problems()) kv = kv || p.field == "joints.@legs.kv";
+    EXPECT_TRUE(kv) << msg;
   }
 }
 
@@ -197,6 +226,126 @@ TEST(Simulator, StepDoesNotAllocate) {
   frugal::testing::NoMallocScope scope;
   for (int i = 0; i < 200; ++i) {
     if (i % 5 == 0) sim.set_references(q_ref, v_ref);  // the controller's 200 Hz update
+    sim.step();
+  }
+  EXPECT_EQ(scope.allocations(), 0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The second robot: a URDF with mimic grippers and passive toes, no actuators, no floor, no sites.
+
+namespace {
+
+std::string kid_path() { return std::string(FRUGAL_SOURCE_DIR) + "/models/kid/robot.json"; }
+const frugal::model::RobotDescription& kid() {
+  static const auto d = frugal::model::load_robot_description(kid_path());
+  return d;
+}
+const frugal::model::Model& kid_model() {
+  static const auto m = frugal::model::Model::load(kid_path());
+  return m;
+}
+
+// Largest |q_f − (offset + multiplier q_driver)| over the mimic followers.
+double mimic_residual(const Simulator& sim) {
+  double r = 0;
+  for (int k : kid_model().mimic_joints()) {
+    const auto& f = kid_model().joints()[k];
+    r = std::max(r, std::abs(sim.q()[f.q_index] - (f.offset + f.multiplier * sim.q()[kid_model().joints()[f.driver].q_index])));
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST(Kid, SimulatorBuildsFromTheUrdf) {
+  Simulator sim(kid());
+  EXPECT_EQ(sim.nj(), 36);
+  EXPECT_EQ(sim.nq(), 43);
+  EXPECT_EQ(sim.nv(), 42);
+  EXPECT_EQ(sim.impl().m->nu, 0);  // no actuators: frugal's servo torques go through qfrc_applied
+  EXPECT_EQ(sim.impl().m->neq, 6);
+  EXPECT_EQ(sim.contact_points().size(), 8u);
+  for (const auto& c : sim.contact_points()) EXPECT_NEAR(c.z(), 0, 1e-9);
+  EXPECT_FALSE(sim.fallen());
+  EXPECT_LT(mimic_residual(sim), 1e-12);
+  EXPECT_EQ(sim.nominal_q(), kid_model().nominal_q());  // the model's posture is already on the floor
+}
+
+// The simulator alone, PD servos holding the nominal posture: the kid stands for 2 s, on its soles,
+// its passive toes and mimic followers without torque.
+TEST(Kid, StandsTwoSecondsOnItsServos) {
+  Simulator sim(kid());
+  const auto& joints = kid_model().joints();
+  const Eigen::VectorXd q0 = sim.q();
+  const auto c0 = sim.contact_points();
+  double max_dz = 0, max_slide = 0, max_tilt = 0, max_idle_torque = 0;
+  for (int k = 0; k < 200; ++k) {
+    run(sim, 0.01);
+    ASSERT_FALSE(sim.fallen()) << "at t = " << sim.time();
+    max_dz = std::max(max_dz, std::abs(sim.q()[2] - q0[2]));
+    const Eigen::Quaterniond quat(sim.q()[3], sim.q()[4], sim.q()[5], sim.q()[6]);
+    max_tilt = std::max(max_tilt, std::acos(std::clamp((quat.toRotationMatrix() * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0)));
+    const auto c = sim.contact_points();
+    for (size_t i = 0; i < c.size(); ++i) max_slide = std::max(max_slide, (c[i] - c0[i]).head<2>().norm());
+    for (int j = 0; j < sim.nj(); ++j)
+      if (joints[j].kind != frugal::model::JointKind::servoed) {
+        max_idle_torque = std::max(max_idle_torque, std::abs(sim.applied_torque()[j]));
+        max_idle_torque = std::max(max_idle_torque, std::abs(sim.impl().d->qfrc_applied[joints[j].v_index]));
+      }
+  }
+  EXPECT_NEAR(sim.time(), 2.0, 1e-9);
+  EXPECT_LT(max_dz, 0.02);
+  EXPECT_LT(max_tilt, 0.05);
+  EXPECT_LT(max_slide, 1e-3);
+  EXPECT_EQ(max_idle_torque, 0);
+  EXPECT_LT(mimic_residual(sim), 2e-3);
+  for (const char* toe : {"l_toe", "r_toe"}) {  // the floor and the upper limit hold the passive toes flat
+    const auto& j = joints[kid_model().joint_index(toe)];
+    EXPECT_LT(std::abs(sim.q()[j.q_index]), 0.02) << toe;
+  }
+  RecordProperty("max_pelvis_dz_m", std::to_string(max_dz));
+  RecordProperty("max_tilt_rad", std::to_string(max_tilt));
+}
+
+// The grippers open and close on their drivers' servos alone; the joint equalities carry the
+// followers (a mimic of a mimic included). Without them (disabled) the followers do not follow.
+TEST(Kid, MimicCouplingHoldsInSimulation) {
+  const auto& joints = kid_model().joints();
+  const int l_grip = kid_model().joint_index("l_grip"), r_grip = kid_model().joint_index("r_grip");
+  auto run_grippers = [&](bool equalities) {
+    Simulator sim(kid());
+    if (!equalities) sim.impl().m->opt.disableflags |= mjDSBL_EQUALITY;
+    Eigen::VectorXd q_ref = sim.q().tail(sim.nj()), v_ref = Eigen::VectorXd::Zero(sim.nj());
+    double residual = 0, moved = 0;
+    for (int i = 0; i < 1500; ++i) {
+      const double t = sim.time();
+      q_ref[l_grip] = 0.3 + 0.3 * std::sin(2 * M_PI * t);  // −0.2 … 0.8 is its range
+      q_ref[r_grip] = 0.3 - 0.3 * std::sin(2 * M_PI * t);
+      v_ref[l_grip] = 0.6 * M_PI * std::cos(2 * M_PI * t);
+      v_ref[r_grip] = -v_ref[l_grip];
+      sim.set_references(q_ref, v_ref);
+      sim.step();
+      if (t > 0.1) residual = std::max(residual, mimic_residual(sim));
+      moved = std::max(moved, std::abs(sim.q()[joints[l_grip].q_index] - 0.3));
+    }
+    EXPECT_FALSE(sim.fallen());
+    EXPECT_GT(moved, 0.2);  // the drivers did move
+    return residual;
+  };
+  const double with = run_grippers(true), without = run_grippers(false);
+  EXPECT_LT(with, 3e-3);
+  EXPECT_GT(without, 0.1);
+  RecordProperty("mimic_residual_rad", std::to_string(with));
+}
+
+TEST(Kid, StepDoesNotAllocate) {
+  Simulator sim(kid());
+  Eigen::VectorXd q_ref = sim.q().tail(sim.nj()), v_ref = Eigen::VectorXd::Zero(sim.nj());
+  sim.step();
+  frugal::testing::NoMallocScope scope;
+  for (int i = 0; i < 100; ++i) {
+    if (i % 5 == 0) sim.set_references(q_ref, v_ref);
     sim.step();
   }
   EXPECT_EQ(scope.allocations(), 0);

@@ -74,7 +74,8 @@
     <position joint="l_hip" kp="100"/>
     <velocity joint="l_hip" kv="5"/>
   </actuator>
+  <!-- Soles level within 0.5 mm (hip pitch = −knee: the ankles only roll). -->
   <keyframe>
-    <key name="stand" qpos="0.01 0.02 0.79  1 0 0 0   -0.3 0.6 -0.3  -0.3 0.6 -0.3  0.2 0.1 -0.4  0.1 -0.3"/>
+    <key name="stand" qpos="0.01 0.02 0.79  1 0 0 0   -0.6076 0.606 0.0009  -0.5878 0.5942 -0.0999  0.2 0.1 -0.4  0.1 -0.3"/>
   </keyframe>
 </mujoco>
