@@ -561,12 +561,21 @@ void resolve_joints(Context& c, BuiltRobot& r, const Raw& raw, const std::map<st
     std::string list;
     for (size_t k = 0; k < joints.size(); ++k) list += (k ? ", " : "") + std::string("\"") + joints[k] + "\"";
     const bool limit = field == "torque_limit" || field == "velocity_limit";
+    // A URDF names its motors in <transmission>s: those of these joints without one are likely passive.
+    std::string no_motor;
+    bool any_transmission = false;
+    for (const urdf::Joint& uj : raw.urdf.joints) any_transmission = any_transmission || uj.has_transmission;
+    for (const auto& name : joints)
+      if (const urdf::Joint* uj = raw.urdf.joint(name); any_transmission && uj && !uj->has_transmission)
+        no_motor += (no_motor.empty() ? "\"" : ", \"") + name + "\"";
     c.p.add("joints", cat("\"", field, "\" is set for no servoed joint of: ", list,
                           limit ? (field == "torque_limit" ? " (and the model file gives no torque limit for them)"
                                                            : " (and the model file gives no velocity limit for them)")
                                 : ""),
             cat("add \"", field, "\" to an entry that covers them (a \"@<group>\" entry, \"@default\" or their own)",
-                limit ? "" : ", or list joints without a motor in \"passive_joints\""));
+                limit ? "" : ", or list joints without a motor in \"passive_joints\"",
+                no_motor.empty() ? "" : cat(" (", no_motor, " ha", no_motor.find(',') == std::string::npos ? "s" : "ve",
+                                            " no <transmission> in the URDF)")));
   }
   for (Joint& j : r.joints) {
     if (j.kind != JointKind::mimic) continue;
@@ -702,15 +711,26 @@ BuiltRobot build_robot(const RobotDescription& d, ProblemList& problems) {
       mjcf::Document doc(raw.is_urdf ? raw.edit_text : read_file(d.model_path), fs::path(d.model_path).parent_path().string());
       if (!raw.is_urdf)
         for (const auto& [k, v] : d.compiler) doc.set_compiler(k, v);
+      // The compiled file has these bodies and joints; its text must too (a name MuJoCo made up, e.g.
+      // by a <replicate>, would not be there).
+      auto in_text = [&](bool found, const std::string& what, const std::string& field) {
+        if (!found)
+          c.p.add(field, cat(what, " is in the compiled model but not in the text of ", c.model_file, ", so frugal cannot edit it"),
+                  "name an element the file itself defines");
+      };
       if (add_free_joint && base0 >= 0 && m0->body_parentid[base0] == 0) {
-        doc.add_free_joint(d.base_body, kFreeJoint);
+        in_text(doc.add_free_joint(d.base_body, kFreeJoint), cat("body \"", d.base_body, "\""), "base_body");
         // Bodies come out in tree order, so the base's free joint is qpos 0..6 if no body before it moves.
         doc.prepend_base_to_keys("0 0 0 1 0 0 0");
       }
       if (add_floor) doc.add_floor(kFloor);
-      for (const auto& [role, f] : body_frames) doc.add_site(f->body, frame_site_name(role), f->pos, f->quat);
-      for (const auto& [foot, s] : body_contacts)
-        for (size_t k = 0; k < s->points.size(); ++k) doc.add_site(s->body, contact_site_name(foot, k), s->points[k], {1, 0, 0, 0});
+      for (const auto& [role, f] : body_frames)
+        in_text(doc.add_site(f->body, frame_site_name(role), f->pos, f->quat), cat("body \"", f->body, "\""), "frames." + role + ".body");
+      for (const auto& [foot, s] : body_contacts) {
+        bool found = true;
+        for (size_t k = 0; k < s->points.size(); ++k) found = doc.add_site(s->body, contact_site_name(foot, k), s->points[k], {1, 0, 0, 0}) && found;
+        in_text(found, cat("body \"", s->body, "\""), "contacts." + foot + ".body");
+      }
       for (const auto& [f, cp] : couplings) {
         if (cp.in_file) {
           if (sim.mimic_solref) doc.set_joint_equality_solref(f, *sim.mimic_solref);
@@ -721,7 +741,8 @@ BuiltRobot build_robot(const RobotDescription& d, ProblemList& problems) {
         doc.add_joint_equality("frugal_mimic_" + f, cp.follower, cp.driver, cp.offset + cp.multiplier * rd - rf, cp.multiplier,
                                sim.mimic_solref.value_or(kMimicSolref));
       }
-      for (const auto& [joint, a] : armature) doc.set_joint_attribute(joint, "armature", mjcf::number_text(a));
+      for (const auto& [joint, a] : armature)
+        in_text(doc.set_joint_attribute(joint, "armature", mjcf::number_text(a)), cat("joint \"", joint, "\""), "joints");
       if (sim.timestep_s) doc.set_option("timestep", mjcf::number_text(*sim.timestep_s));
       if (!sim.integrator.empty()) doc.set_option("integrator", sim.integrator);
       if (!sim.cone.empty()) doc.set_option("cone", sim.cone);

@@ -117,6 +117,39 @@ TEST(ModelLoad, BodyOffsetFramesAndRectanglesMatchTheFilesSites) {
   mj_deleteData(d);
 }
 
+// An MJCF split into files: the right leg in an <include>d file, a mesh under the compiler's meshdir.
+// frugal's edits (sites for the right foot's frame and sole) reach the included body, and the meshes
+// are still found where the file says.
+TEST(ModelLoad, IncludesAndMeshesOfAnMjcfAreKept) {
+  ScratchRobot robot;
+  const size_t begin = robot.mjcf.find("      <body name=\"r_thigh\"");
+  const size_t end = robot.mjcf.find("      <body name=\"l_upper_arm\"");
+  ASSERT_NE(begin, std::string::npos);
+  fs::create_directories(robot.dir / "parts");
+  fs::create_directories(robot.dir / "assets/meshes");
+  std::ofstream(robot.dir / "parts/right_leg.xml") << "<mujocoinclude>\n" << robot.mjcf.substr(begin, end - begin) << "</mujocoinclude>\n";
+  robot.mjcf.replace(begin, end - begin, "      <include file=\"parts/right_leg.xml\"/>\n");
+  fs::copy_file(std::string(FRUGAL_SOURCE_DIR) + "/models/kid/meshes/head.stl", robot.dir / "assets/meshes/head.stl");
+  replace(robot.mjcf, "<compiler angle=\"radian\"", "<compiler meshdir=\"assets/meshes\" angle=\"radian\"");
+  replace(robot.mjcf, "<worldbody>", "<asset><mesh name=\"head\" file=\"head.stl\"/></asset>\n  <worldbody>");
+  replace(robot.mjcf, "<geom type=\"box\" size=\"0.1 0.15 0.1\" contype=\"0\" conaffinity=\"0\"/>",
+          "<geom type=\"box\" size=\"0.1 0.15 0.1\" contype=\"0\" conaffinity=\"0\"/>\n      "
+          "<geom type=\"mesh\" mesh=\"head\" pos=\"0 0 0.2\" contype=\"0\" conaffinity=\"0\" mass=\"0\"/>");
+  const std::string path = robot.write();
+  const std::string included = read_text(robot.dir / "parts/right_leg.xml");
+  const Model model = Model::load(path);
+  EXPECT_EQ(read_text(robot.dir / "parts/right_leg.xml"), included);
+  const mjModel* m = model.impl().m;
+  EXPECT_EQ(m->nmesh, 1);
+  EXPECT_EQ(model.nj(), 11);
+  EXPECT_EQ(model.frame_name(model.right_foot()), "frugal_right_foot");
+  mjData* d = mj_makeData(m);
+  Eigen::Map<Eigen::VectorXd>(d->qpos, m->nq) = model.nominal_q();
+  mj_kinematics(m, d);
+  EXPECT_LT((site_pos(m, d, model.right_foot()) - site_pos(m, d, mj_name2id(m, mjOBJ_SITE, "rf_sole"))).norm(), 1e-14);
+  mj_deleteData(d);
+}
+
 TEST(ModelLoad, TheModelFileIsNeverWritten) {
   ScratchRobot robot;
   const std::string path = robot.write();

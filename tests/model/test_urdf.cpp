@@ -290,7 +290,9 @@ TEST(KidProblems, APassiveJointLeftOutOfPassiveJoints) {
   kid.description["passive_joints"] = {"r_toe"};  // l_toe: servoed, yet its URDF effort is 0 and no entry gives it gains
   const auto problems = load_problems(kid.write());
   EXPECT_TRUE(find(problems, "passive_joints", "joint \"l_toe\" is servoed, but its URDF <limit effort> is 0 N·m")) << dump(problems);
-  EXPECT_TRUE(find(problems, "joints", "\"kp\" is set for no servoed joint of: \"l_toe\"")) << dump(problems);
+  const auto* kp = find(problems, "joints", "\"kp\" is set for no servoed joint of: \"l_toe\"");
+  ASSERT_TRUE(kp) << dump(problems);
+  EXPECT_NE(kp->fix.find("(\"l_toe\" has no <transmission> in the URDF)"), std::string::npos) << kp->fix;
 }
 
 TEST(KidProblems, MimicTheDescriptionGetsWrong) {
