@@ -57,7 +57,7 @@ std::string join(const std::string& where, const std::string& key) { return wher
 // A reader of one JSON object that records every problem and lets parsing go on.
 class Reader {
  public:
-  Reader(ProblemList& p) : p_(p) {}
+  explicit Reader(ProblemList& p) : p_(p) {}
   ProblemList& problems() { return p_; }
 
   // Unknown keys are typos as often as not: report them with the valid ones.
@@ -360,11 +360,7 @@ void parse_simulation(Reader& r, const Json* v, SimulationSpec& s) {
     if (sc->is_boolean()) s.self_collision = sc->get<bool>();
     else r.problems().add(w + ".self_collision", "expected true or false, got " + sc->dump(), "write true or false");
   }
-  if (const Json* jf = r.member(*v, "joint_friction", w, false)) {
-    const std::string x = choice("joint_friction", {"model", "off"});
-    if (!x.empty()) s.joint_friction = x == "model";
-    (void)jf;
-  }
+  if (const std::string x = choice("joint_friction", {"model", "off"}); !x.empty()) s.joint_friction = x == "model";
   if (const Json* sole = r.member(*v, "sole_contact", w, false)) {
     const std::string ws = w + ".sole_contact";
     if (!sole->is_object()) {

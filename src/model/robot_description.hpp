@@ -141,8 +141,8 @@ struct RobotDescription {
   double fall_height_m = 0.5;
 
   // The spec of one joint: "@default", then every "@group" entry whose group contains it (file order),
-  // then its own entry. Fields no entry sets stay NaN; *_from (if given) receives, per field, the key of
-  // the entry that set it ("joints.@legs"), for error messages.
+  // then its own entry. Fields no entry sets stay NaN; set_by (if given) receives, per field name, the
+  // entry that set it ("joints.@legs"), for error messages.
   JointSpec joint(const std::string& joint_name, std::map<std::string, std::string>* set_by = nullptr) const;
   bool in_group(const std::string& group, const std::string& joint_name) const;
 };

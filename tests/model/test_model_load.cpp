@@ -150,6 +150,29 @@ TEST(ModelLoad, IncludesAndMeshesOfAnMjcfAreKept) {
   mj_deleteData(d);
 }
 
+// The floor: the file's (auto), one frugal adds (add; auto without one), or an error (model without one).
+// frugal's floor, under the file's own collision filters, takes every bit the robot's geoms have.
+TEST(ModelLoad, Floor) {
+  ScratchRobot robot;
+  EXPECT_LT(mj_name2id(Model::load(robot.write()).impl().m, mjOBJ_GEOM, "frugal_floor"), 0);
+  robot.description["floor"] = "add";
+  EXPECT_GE(mj_name2id(Model::load(robot.write()).impl().m, mjOBJ_GEOM, "frugal_floor"), 0);
+  replace(robot.mjcf, "<geom name=\"floor\" type=\"plane\" size=\"5 5 0.1\"/>", "");
+  robot.description["floor"] = "model";
+  const auto problems = load_problems(robot.write());
+  ASSERT_EQ(problems.size(), 1u) << dump(problems);
+  EXPECT_EQ(problems[0].field, "floor");
+  robot.description.erase("floor");
+  const Model model = Model::load(robot.write());
+  const mjModel* m = model.impl().m;
+  const int floor = mj_name2id(m, mjOBJ_GEOM, "frugal_floor");
+  ASSERT_GE(floor, 0);
+  EXPECT_EQ(m->geom_type[floor], mjGEOM_PLANE);
+  for (int g = 0; g < m->ngeom; ++g)  // every robot geom that collides at all collides with the floor
+    if (g != floor && (m->geom_contype[g] || m->geom_conaffinity[g]))
+      EXPECT_TRUE((m->geom_contype[floor] & m->geom_conaffinity[g]) || (m->geom_contype[g] & m->geom_conaffinity[floor])) << g;
+}
+
 TEST(ModelLoad, TheModelFileIsNeverWritten) {
   ScratchRobot robot;
   const std::string path = robot.write();

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "model/fixtures.hpp"
@@ -336,6 +337,73 @@ TEST(KidProblems, EveryProblemAtOnce) {
     const std::string msg = e.what();
     EXPECT_EQ(msg.find("robot description " + (kid.dir / "robot.json").string() + ": " + std::to_string(problems.size()) + " problems"), 0u) << msg;
   }
+}
+
+}  // namespace
+}  // namespace frugal::model::testing
+
+namespace frugal::model::testing {
+namespace {
+
+// The URDF has no collision filters: frugal's let the floor touch every collision geom, and the
+// robot not itself (self_collision false); visual geoms stay out; the soles get sole_contact.
+TEST(Kid, CollisionFiltersAndSoleContact) {
+  const Model& model = cached_model(kid_path());
+  const mjModel* m = model.impl().m;
+  const int floor = mj_name2id(m, mjOBJ_GEOM, "frugal_floor");
+  ASSERT_GE(floor, 0);
+  EXPECT_EQ(m->geom_contype[floor], 1);
+  EXPECT_EQ(m->geom_conaffinity[floor], 2);
+  EXPECT_EQ(m->geom_solref[mjNREF * floor], 0.004);
+  std::set<int> floor_bodies;
+  for (const char* b : {"l_foot", "l_toe", "r_foot", "r_toe"}) floor_bodies.insert(mj_name2id(m, mjOBJ_BODY, b));
+  int collision = 0, visual = 0;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (g == floor) continue;
+    if (m->geom_group[g] == 1) {  // the URDF's <visual>s
+      ++visual;
+      EXPECT_EQ(m->geom_contype[g], 0);
+      EXPECT_EQ(m->geom_conaffinity[g], 0);
+      continue;
+    }
+    ++collision;
+    EXPECT_EQ(m->geom_contype[g], 2);
+    EXPECT_EQ(m->geom_conaffinity[g], 1);
+    const bool sole = floor_bodies.count(m->geom_bodyid[g]) > 0;
+    EXPECT_EQ(m->geom_solref[mjNREF * g], sole ? 0.004 : 0.02) << mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[g]);
+    EXPECT_EQ(m->geom_friction[3 * g], sole ? 0.9 : 1.0);
+  }
+  EXPECT_EQ(collision, 37);  // the URDF's <collision>s
+  EXPECT_EQ(visual, 38);
+}
+
+TEST(Kid, SelfCollisionAndJointFrictionOptions) {
+  ScratchKid kid;
+  kid.description["simulation"]["self_collision"] = true;
+  kid.description["simulation"]["joint_friction"] = "off";
+  const Model model = Model::load(kid.write());
+  const mjModel* m = model.impl().m;
+  const int torso_geom = m->body_geomadr[mj_name2id(m, mjOBJ_BODY, "torso")] + 2;  // its first collision box
+  EXPECT_EQ(m->geom_contype[torso_geom], 2);
+  EXPECT_EQ(m->geom_conaffinity[torso_geom], 3);
+  for (int i = 0; i < m->nv; ++i) EXPECT_EQ(m->dof_frictionloss[i], 0) << i;
+}
+
+// The <compiler> attributes of the description reach MuJoCo: an inertia violating A + B ≥ C fails
+// to compile with a fix that names the attribute, and compiles with it.
+TEST(KidProblems, CompilerAttributesOfTheDescription) {
+  ScratchKid kid;
+  const std::string palm = "<inertia ixx=\"0.0001125\" ixy=\"0\" ixz=\"0\" iyy=\"0.00018\" iyz=\"0\" izz=\"0.0001125\"/>";
+  const size_t at = kid.urdf.find(palm);
+  ASSERT_NE(at, std::string::npos);
+  kid.urdf.replace(at, palm.size(), "<inertia ixx=\"0.0001\" ixy=\"0\" ixz=\"0\" iyy=\"0.0001\" iyz=\"0\" izz=\"0.0005\"/>");
+  const auto problems = load_problems(kid.write());
+  ASSERT_EQ(problems.size(), 1u) << dump(problems);
+  EXPECT_EQ(problems[0].field, "model");
+  EXPECT_NE(problems[0].message.find("A + B >= C"), std::string::npos) << problems[0].message;
+  EXPECT_NE(problems[0].fix.find("\"compiler\": {\"balanceinertia\": true}"), std::string::npos) << problems[0].fix;
+  kid.description["compiler"] = {{"balanceinertia", true}};
+  EXPECT_TRUE(load_problems(kid.write()).empty()) << dump(load_problems(kid.write()));
 }
 
 }  // namespace
