@@ -173,6 +173,29 @@ TEST(ModelLoad, Floor) {
       EXPECT_TRUE((m->geom_contype[floor] & m->geom_conaffinity[g]) || (m->geom_contype[g] & m->geom_conaffinity[floor])) << g;
 }
 
+// Limits the description does not give come from the file's actuators: forcerange, else a motor's
+// ctrlrange × gear; with neither, it is a problem.
+TEST(ModelLoad, TorqueLimitsDefaultToTheFilesActuators) {
+  ScratchRobot robot;
+  robot.description["joints"]["@default"].erase("torque_limit");
+  robot.description["joints"]["@legs"]["torque_limit"] = 50;
+  robot.description["joints"]["@left_arm"] = {{"torque_limit", 20}};
+  replace(robot.mjcf, "</actuator>",
+          "  <motor joint=\"r_elbow\" gear=\"2\" ctrllimited=\"true\" ctrlrange=\"-7 8\"/>\n"
+          "    <motor joint=\"r_shoulder_pitch\" forcelimited=\"true\" forcerange=\"-15 12\"/>\n  </actuator>");
+  {
+    const Model model = Model::load(robot.write());
+    EXPECT_EQ(model.joints()[model.joint_index("r_elbow")].torque_limit, 14);          // 2 × min(7, 8)
+    EXPECT_EQ(model.joints()[model.joint_index("r_shoulder_pitch")].torque_limit, 12);  // min(15, 12)
+    EXPECT_EQ(model.joints()[model.joint_index("l_hip")].torque_limit, 50);            // the description's
+  }
+  replace(robot.mjcf, "    <motor joint=\"r_shoulder_pitch\" forcelimited=\"true\" forcerange=\"-15 12\"/>\n", "");
+  const auto problems = load_problems(robot.write());
+  ASSERT_EQ(problems.size(), 1u) << dump(problems);
+  EXPECT_NE(problems[0].message.find("\"torque_limit\" is set for no servoed joint of: \"r_shoulder_pitch\" (and the model file"),
+            std::string::npos) << problems[0].message;
+}
+
 TEST(ModelLoad, TheModelFileIsNeverWritten) {
   ScratchRobot robot;
   const std::string path = robot.write();

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <set>
+#include <thread>
 #include <sstream>
 
 #include "model/fixtures.hpp"
@@ -404,6 +405,38 @@ TEST(KidProblems, CompilerAttributesOfTheDescription) {
   EXPECT_NE(problems[0].fix.find("\"compiler\": {\"balanceinertia\": true}"), std::string::npos) << problems[0].fix;
   kid.description["compiler"] = {{"balanceinertia", true}};
   EXPECT_TRUE(load_problems(kid.write()).empty()) << dump(load_problems(kid.write()));
+}
+
+}  // namespace
+}  // namespace frugal::model::testing
+
+namespace frugal::model::testing {
+namespace {
+
+// Models loaded from several threads at once (as the studies do) are the same model: every compile,
+// with its VFS and mj_saveLastXML, runs under one lock.
+TEST(Kid, ConcurrentLoadsAreTheSameModel) {
+  constexpr int kThreads = 4;
+  std::vector<std::unique_ptr<Model>> models(kThreads);
+  std::vector<std::string> errors(kThreads);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t)
+    threads.emplace_back([&, t] {
+      try {
+        models[t] = std::make_unique<Model>(Model::load(t % 2 ? kid_path() : humanoid_path()));
+      } catch (const std::exception& e) {
+        errors[t] = e.what();
+      }
+    });
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < kThreads; ++t) {
+    ASSERT_TRUE(models[t]) << errors[t];
+    const Model& reference = cached_model(t % 2 ? kid_path() : humanoid_path());
+    Data a(*models[t]), b(reference);
+    EXPECT_EQ(models[t]->nominal_q(), reference.nominal_q());
+    EXPECT_EQ(a.M, b.M);
+    EXPECT_EQ(a.h, b.h);
+  }
 }
 
 }  // namespace
