@@ -24,7 +24,6 @@ class SquareTrajectory {
 
   // Pose, velocity and acceleration at time t [s] (world frame). No heap allocation.
   control::HandReference at(double t) const;
-  Eigen::Vector3d position(double t) const { return at(t).pose.p; }
 
   const Eigen::Vector3d& corner(int i) const { return corners_.at(static_cast<std::size_t>(i)); }
   const SquareConfig& config() const { return config_; }

@@ -50,7 +50,7 @@ TEST(Square, CornersLieInTheVerticalYZPlane) {
     c.sharp = sharp;
     const SquareTrajectory t(start_pose(), c);
     for (int i = 0; i <= 8; ++i)  // two laps: corner i at t = i · lap/4
-      EXPECT_LT((t.position(i * 1.0) - t.corner(i % 4)).norm(), 1e-12) << "corner " << i << " sharp " << sharp;
+      EXPECT_LT((t.at(i * 1.0).pose.p - t.corner(i % 4)).norm(), 1e-12) << "corner " << i << " sharp " << sharp;
   }
 }
 
@@ -74,7 +74,7 @@ TEST(Square, OrientationFixedAndPathOnTheSquare) {
     const double to_edge = std::min({std::abs(y), std::abs(y - s), std::abs(z), std::abs(z - s)});
     EXPECT_LT(to_edge, 1e-12) << "t = " << t;
   }
-  EXPECT_TRUE(sq.position(-0.5).isApprox(p0));  // rests at the start before t = 0
+  EXPECT_TRUE(sq.at(-0.5).pose.p.isApprox(p0));  // rests at the start before t = 0
 }
 
 TEST(Square, ContinuousWithVelocityAndAccelerationByFiniteDifferences) {
@@ -91,11 +91,11 @@ TEST(Square, ContinuousWithVelocityAndAccelerationByFiniteDifferences) {
     for (double t = 0.001; t < 2 * cfg.lap_s; t += 0.0071) {
       const control::HandReference r = sq.at(t);
       // Continuity: no jump larger than the peak speed allows.
-      EXPECT_LE((sq.position(t + 1e-4) - r.pose.p).norm(), vmax * 1e-4 * (1 + 1e-9) + 1e-15);
+      EXPECT_LE((sq.at(t + 1e-4).pose.p - r.pose.p).norm(), vmax * 1e-4 * (1 + 1e-9) + 1e-15);
       max_speed = std::max(max_speed, r.velocity.head<3>().norm());
       const double in_side = std::fmod(t, T);
       if (in_side < 2 * h || in_side > T - 2 * h) continue;  // central differences straddle a corner
-      const Eigen::Vector3d v_fd = (sq.position(t + h) - sq.position(t - h)) / (2 * h);
+      const Eigen::Vector3d v_fd = (sq.at(t + h).pose.p - sq.at(t - h).pose.p) / (2 * h);
       const Eigen::Vector3d a_fd = (sq.at(t + h).velocity.head<3>() - sq.at(t - h).velocity.head<3>()) / (2 * h);
       EXPECT_LT((v_fd - r.velocity.head<3>()).norm(), 1e-7) << "t = " << t;
       EXPECT_LT((a_fd - r.acceleration.head<3>()).norm(), 1e-5) << "t = " << t;
@@ -115,7 +115,7 @@ TEST(Square, ContinuousWithVelocityAndAccelerationByFiniteDifferences) {
 TEST(Square, Periodic) {
   const SquareTrajectory sq(start_pose(), SquareConfig{});
   for (double t = 0; t < 4; t += 0.173) {
-    EXPECT_LT((sq.position(t) - sq.position(t + 4)).norm(), 1e-12);
+    EXPECT_LT((sq.at(t).pose.p - sq.at(t + 4).pose.p).norm(), 1e-12);
     EXPECT_LT((sq.at(t).velocity - sq.at(t + 8).velocity).norm(), 1e-10);
   }
 }
