@@ -4,10 +4,10 @@
 // (RunSummary::wall_time_s), reported through manual timing.
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
 #include <vector>
 
 #include "experiment/run.hpp"
+#include "qp/replay.hpp"
 
 namespace {
 
@@ -50,15 +50,9 @@ void BM_ControllerPeriodAlongTheSquare(benchmark::State& state) {
       qp_us.push_back(p.qp_solve_us);
     }
   }
-  const auto quantile = [](std::vector<double> v, double q) {
-    if (v.empty()) return 0.0;
-    const std::size_t k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-    return v[k];
-  };
-  state.counters["period_median_us"] = quantile(period_us, 0.5);
-  state.counters["period_p90_us"] = quantile(period_us, 0.9);
-  state.counters["qp_median_us"] = quantile(qp_us, 0.5);
+  state.counters["period_median_us"] = frugal::qp::median(period_us);
+  state.counters["period_p90_us"] = frugal::qp::percentile_nearest_rank(period_us, 0.9);
+  state.counters["qp_median_us"] = frugal::qp::median(qp_us);
   state.counters["periods"] = static_cast<double>(period_us.size());
 }
 BENCHMARK(BM_ControllerPeriodAlongTheSquare)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -13,11 +13,12 @@
 #include <thread>
 
 #include "experiment/io.hpp"
+#include "qp/stopwatch.hpp"
 
 namespace frugal::experiment {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
+using Clock = qp::Stopwatch::Clock;
 
 std::uint64_t fnv1a64(std::string_view text) {
   std::uint64_t h = 1469598103934665603ull;
@@ -150,7 +151,7 @@ std::vector<RunSummary> run_batch(const std::vector<RunJob>& jobs, const RunStor
                                   const BatchOptions& options, BatchStats* stats) {
   if (options.jobs < 1) throw std::invalid_argument(fmt::format("run_batch: jobs must be >= 1, got {}", options.jobs));
   if (!run) throw std::invalid_argument("run_batch: no run function");
-  const auto t0 = Clock::now();
+  const qp::Stopwatch wall;
   const int n = static_cast<int>(jobs.size());
   std::vector<RunSummary> results(jobs.size());
   std::vector<std::string> keys(jobs.size());
@@ -205,7 +206,7 @@ std::vector<RunSummary> run_batch(const std::vector<RunJob>& jobs, const RunStor
   progress.finish();
   if (error) std::rethrow_exception(error);
   local.executed = static_cast<int>(todo.size());
-  local.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  local.wall_s = wall.elapsed_s();
   if (stats) {
     stats->executed += local.executed;
     stats->reused += local.reused;

@@ -7,7 +7,6 @@
 //   measures of Table I on the simulated state at the start of every period, with our own
 //           model::Data, outside the controller's timed effort.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
@@ -17,6 +16,7 @@
 #include "experiment/run.hpp"
 #include "experiment/square.hpp"
 #include "qp/qp_file.hpp"
+#include "qp/stopwatch.hpp"
 
 namespace frugal::experiment {
 
@@ -81,7 +81,6 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir) {
 
 RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
                           std::vector<TrajectorySample>* trajectory) {
-  using Clock = std::chrono::steady_clock;
   validate(config);
   if (!out_dir.empty()) ensure_directory(out_dir);
   if (!config.record_qp_dir.empty()) ensure_directory(config.record_qp_dir);
@@ -117,7 +116,7 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
   RunSummary s;
   qp::Problem problem;
 
-  const auto start = Clock::now();
+  const qp::Stopwatch loop;
   for (int k = 0; k < periods; ++k) {
     const double t = k / f;
     const control::HandReference ref = square.at(t);
@@ -150,10 +149,10 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
     s.qp_failures += out.qp_failed ? 1 : 0;
 
     if (!config.record_qp_dir.empty()) {  // not part of the loop's wall time
-      const auto r0 = Clock::now();
+      const qp::Stopwatch recording;
       problem.name = fmt::format("{:06d}", k);
-      // The .qp format stores G exactly symmetric; the solver factorizes G's lower triangle
-      // (Eigen LLT<Lower>), so that triangle mirrored is the problem it actually solved.
+      // The .qp format stores G exactly symmetric; the solver reads only G's lower triangle, so
+      // that triangle mirrored is the problem it actually solved.
       problem.G = controller.G().selfadjointView<Eigen::Lower>();
       problem.a = controller.a();
       problem.C = controller.C();
@@ -166,7 +165,7 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
                                     t, f, config.controller.update_ratio,
                                     out.refactorized ? "G and C refreshed" : "G and C frozen",
                                     qp::to_string(out.status)));
-      recording_s += std::chrono::duration<double>(Clock::now() - r0).count();
+      recording_s += recording.elapsed_s();
     }
 
     // Each physics step's servo torque is computed from the state at its start, so the references it
@@ -187,7 +186,7 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
       break;
     }
   }
-  s.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count() - recording_s;
+  s.wall_time_s = loop.elapsed_s() - recording_s;
 
   s.duration_s = s.control_periods / f;  // simulated time actually run (shorter when it fell)
   s.control_frequency_hz = f;
