@@ -44,8 +44,11 @@ void print_headline(const nlohmann::json& s, const std::string& out) {
   line("reference", s.at("reference"));
   line("cheapest", s.at("cheapest"));
   if (s.at("effort_reduction").is_number())
-    fmt::print("  effort reduction {:.1f}x at equal Table I accuracy (paper: 91.9 -> 3.3 ms, 27.8x); meets accuracy: {}\n",
-               s.at("effort_reduction").get<double>(), s.at("meets_accuracy").get<bool>() ? "true" : "false");
+    fmt::print("  effort reduction {:.1f}x at equal Table I accuracy (paper: {:g} -> {:g} ms, {:.1f}x); meets accuracy: {}\n",
+               s.at("effort_reduction").get<double>(), experiment::paper::kReferenceQp_ms_per_s,
+               experiment::paper::kCheapestQp_ms_per_s,
+               experiment::paper::kReferenceQp_ms_per_s / experiment::paper::kCheapestQp_ms_per_s,
+               s.at("meets_accuracy").get<bool>() ? "true" : "false");
   else
     fmt::print("  effort reduction: none (no configuration met Table I); meets accuracy: false\n");
 }
@@ -55,9 +58,9 @@ void print_headline(const nlohmann::json& s, const std::string& out) {
 void add_study_command(CLI::App& app, Action& action) {
   auto args = std::make_shared<StudyArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "study", "Run a study of the paper's sections III-IV (noise | ratio | frequency | square | all), "
-               "writing CSV, PNG figures and summary.json into DIR/<study>/ (and DIR/report.md for all)");
-  cmd->add_option("name", args->name, "noise | ratio | frequency | square | all")->required();
+      "study", "Run a study of the paper's sections III-IV (" + experiment::study_kind_names(" | ") +
+                   "), writing CSV, PNG figures and summary.json into DIR/<study>/ (and DIR/report.md for all)");
+  cmd->add_option("name", args->name, experiment::study_kind_names(" | "))->required();
   cmd->add_option("--out", args->out, "output directory (finished runs in it are reused: studies resume)")->required();
   cmd->add_option("--jobs,-j", args->jobs, "parallel runs (default: all hardware threads)");
   cmd->add_flag("--quick", args->quick, "few points per sweep and 2 s runs (smoke test)");

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "control/controller.hpp"
+#include "experiment/paper.hpp"   // Table I thresholds
 #include "sim/simulator.hpp"
 
 namespace frugal::experiment {
@@ -28,12 +29,6 @@ struct RunConfig {
 };
 RunConfig run_config_from_json(const nlohmann::json& j);   // throws std::runtime_error naming the bad key
 nlohmann::json to_json(const RunConfig& c);
-
-// Table I thresholds.
-inline constexpr double kHandPositionThreshold_m = 1e-3;
-inline constexpr double kHandOrientationThreshold_rad = 1e-3;
-inline constexpr double kComThreshold_m = 1e-2;
-inline constexpr double kPostureThreshold_m = 1e-2;
 
 struct Stat { double mean = 0, max = 0; };
 struct RunSummary {

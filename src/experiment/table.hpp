@@ -1,7 +1,7 @@
 #pragma once
 // frugal::experiment — tabular output of the studies: one Table renders as CSV (for users and tests),
 // as a whitespace .dat file (for gnuplot; empty cells become NaN, which gnuplot skips) and as a
-// Markdown table (for report.md). Plus a CSV reader and a description of the machine and build.
+// Markdown table (for report.md). Plus the CSV reader.
 #include <map>
 #include <string>
 #include <vector>
@@ -41,13 +41,5 @@ class Table {
 // Reads a CSV file written by Table::csv (no quoted commas): one map column -> cell per row.
 // Throws std::runtime_error naming the file for a row with the wrong number of cells.
 std::vector<std::map<std::string, std::string>> read_csv(const std::string& path);
-
-struct MachineInfo {
-  std::string cpu_model;     // lscpu's "Model name" (from /proc/cpuinfo)
-  int logical_cpus = 0;
-  std::string build;         // "Release (optimized, NDEBUG)" or what the binary was compiled as
-  std::string compiler;
-};
-MachineInfo machine_info();
 
 }  // namespace frugal::experiment

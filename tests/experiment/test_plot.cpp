@@ -8,7 +8,8 @@
 
 #include "experiment/io.hpp"
 #include "experiment/plot.hpp"
-#include "experiment/report.hpp"
+#include "experiment/machine.hpp"
+#include "experiment/table.hpp"
 
 namespace fs = std::filesystem;
 using namespace frugal::experiment;

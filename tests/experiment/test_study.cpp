@@ -14,7 +14,7 @@
 
 #include "experiment/io.hpp"
 #include "experiment/parallel.hpp"
-#include "experiment/report.hpp"
+#include "experiment/table.hpp"
 #include "experiment/study.hpp"
 #include "experiment/study_fake.hpp"
 
@@ -208,7 +208,7 @@ TEST(StudyOptions, BadArgumentsAreClearErrors) {
     parse_study_kind("noize");
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("noise, ratio, frequency, square, all"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("noise, ratio, frequency, cheapest, headline, square, all"), std::string::npos);
   }
 }
 
@@ -346,7 +346,7 @@ TEST(Study, NoiseWritesFilesAndItsSummaryMatchesTheCsv) {
   const std::string dir = fresh_dir("noise");
   frugal::testing::FakeLoop fake;
   const StudyOptions o = quick_options(dir, fake);
-  const json s = run_noise_study(o);
+  const json s = to_json(run_noise_study(o));
   EXPECT_EQ(fake.calls.load(), 1 + 2 + 2);  // I_σ = 0 once; 1e-4 and 1 with 2 seeds
   for (const char* f : {"noise.csv", "noise_runs.csv", "noise.dat", "noise.gp", "noise.png", "summary.json"})
     EXPECT_TRUE(fs::is_regular_file(dir + "/noise/" + f)) << f;
@@ -375,7 +375,7 @@ TEST(Study, NoiseWritesFilesAndItsSummaryMatchesTheCsv) {
   EXPECT_DOUBLE_EQ(s.at("largest_noise_meeting").at("all").get<double>(), expect_all);
   EXPECT_DOUBLE_EQ(expect_all, 1e-4);
   // Resume: a second invocation reruns nothing and gives the same summary.
-  const json again = run_noise_study(o);
+  const json again = to_json(run_noise_study(o));
   EXPECT_EQ(fake.calls.load(), 5);
   EXPECT_EQ(again.at("per_level"), s.at("per_level"));
 }
@@ -386,7 +386,7 @@ TEST(Study, RatioChoosesByTheRuleAndMatchesTheCsv) {
   StudyOptions o = quick_options(dir, fake);
   o.quick = false;  // the full r = 1…max sweep, kept short
   o.max_update_ratio = 30;
-  const json s = run_ratio_study(o);
+  const json s = to_json(run_ratio_study(o));
   EXPECT_EQ(fake.calls.load(), 30);
   EXPECT_EQ(s.at("r").get<int>(), frugal::testing::FakeLoop::r_knee(200));  // the fake's knee: 22
   EXPECT_EQ(s.at("first_violation").get<int>(), 23);
@@ -412,7 +412,7 @@ TEST(Study, CheapestSearchTriesLowerFrequenciesAndLargeRatios) {
   StudyOptions o = quick_options(dir, fake);
   o.quick = false;
   o.max_update_ratio = 40;
-  const json s = run_cheapest_search(o);
+  const json s = to_json(run_cheapest_search(o));
   // The fake meets Table I at 50 Hz and above only (its errors scale with 200/f): 25 Hz fails, so of the
   // extra frequencies only those above 25 Hz are searched, centered on k ∝ f² from 50 Hz's best gain.
   const json freq = json::parse(read_file(dir + "/frequency/summary.json"));
@@ -464,7 +464,7 @@ TEST(Study, FrequencyTableAndSharedRunsWithOtherStudies) {
   const StudyOptions o = quick_options(dir, fake);
   run_ratio_study(o);  // r = 1, 2, 4 at 200 Hz, k = 18000
   const int after_ratio = fake.calls.load();
-  const json s = run_frequency_study(o);
+  const json s = to_json(run_frequency_study(o));
   for (const char* f : {"table3.csv", "gain_search.csv", "ratio_sweeps.csv", "frequency.png", "gain_search.png", "summary.json"})
     EXPECT_TRUE(fs::is_regular_file(dir + "/frequency/" + f)) << f;
   const auto table = read_csv(dir + "/frequency/table3.csv");
@@ -475,7 +475,7 @@ TEST(Study, FrequencyTableAndSharedRunsWithOtherStudies) {
     EXPECT_DOUBLE_EQ(num(table[i], "f_hz"), fj.at("f_hz").get<double>());
     EXPECT_EQ(static_cast<int>(num(table[i], "r_table_gain")), fj.at("table_gain").at("r").get<int>());
     EXPECT_DOUBLE_EQ(num(table[i], "k_tuned"), fj.at("tuned_gain").at("hand_gain").get<double>());
-    EXPECT_DOUBLE_EQ(num(table[i], "paper_k"), paper_table3()[i == 0 ? 0 : 3].k);
+    EXPECT_DOUBLE_EQ(num(table[i], "paper_k"), paper::kTable3[i == 0 ? 0 : 3].k);
   }
   // r = 1 and 2 at (200 Hz, 18000) were already run by the ratio study: not run again.
   const auto sweeps = read_csv(dir + "/frequency/ratio_sweeps.csv");
@@ -491,7 +491,7 @@ TEST(Study, AllWritesReportSummaryAndResumesOnlyTheTimingRuns) {
   frugal::testing::FakeLoop fake;
   StudyOptions o = quick_options(dir, fake);
   o.timing_repetitions = 2;
-  const json s = run_all_studies(o);
+  const json s = to_json(run_all_studies(o));
   for (const char* f : {"report.md", "summary.json", "noise/noise.png", "ratio/ratio.png", "frequency/frequency.png",
                         "square/square.png", "square/reference/trajectory.csv", "square/cheapest/trajectory.csv",
                         "headline/headline.csv", "cheapest/candidates.csv"})
@@ -533,7 +533,7 @@ TEST(Study, SquareAloneFindsItsCheapestCase) {
   const std::string dir = fresh_dir("square");
   frugal::testing::FakeLoop fake;
   const StudyOptions o = quick_options(dir, fake);
-  const json s = run_square_study(o);
+  const json s = to_json(run_square_study(o));
   EXPECT_TRUE(fs::is_regular_file(dir + "/square/square.png"));
   EXPECT_TRUE(fs::is_regular_file(dir + "/frequency/summary.json"));  // ran the search it needed
   ASSERT_FALSE(s.at("cheapest").is_null());

@@ -1,0 +1,50 @@
+#include "experiment/study.hpp"
+
+#include <stdexcept>
+
+namespace frugal::experiment {
+
+namespace {
+constexpr StudyKind kKinds[] = {StudyKind::Noise,    StudyKind::Ratio,  StudyKind::Frequency, StudyKind::Cheapest,
+                                StudyKind::Headline, StudyKind::Square, StudyKind::All};
+}  // namespace
+
+std::string to_string(StudyKind kind) {
+  switch (kind) {
+    case StudyKind::Noise: return "noise";
+    case StudyKind::Ratio: return "ratio";
+    case StudyKind::Frequency: return "frequency";
+    case StudyKind::Cheapest: return "cheapest";
+    case StudyKind::Headline: return "headline";
+    case StudyKind::Square: return "square";
+    case StudyKind::All: return "all";
+  }
+  return "?";
+}
+
+std::string study_kind_names(const char* separator) {
+  std::string s;
+  for (const StudyKind k : kKinds) s += (s.empty() ? "" : separator) + to_string(k);
+  return s;
+}
+
+StudyKind parse_study_kind(const std::string& name) {
+  for (const StudyKind k : kKinds)
+    if (to_string(k) == name) return k;
+  throw std::invalid_argument("unknown study '" + name + "' (expected one of: " + study_kind_names() + ")");
+}
+
+nlohmann::json run_study(StudyKind kind, const StudyOptions& o) {
+  switch (kind) {
+    case StudyKind::Noise: return to_json(run_noise_study(o));
+    case StudyKind::Ratio: return to_json(run_ratio_study(o));
+    case StudyKind::Frequency: return to_json(run_frequency_study(o));
+    case StudyKind::Cheapest: return to_json(run_cheapest_search(o));
+    case StudyKind::Headline: return to_json(run_headline(o));
+    case StudyKind::Square: return to_json(run_square_study(o));
+    case StudyKind::All: return to_json(run_all_studies(o));
+  }
+  throw std::invalid_argument("run_study: unknown kind");
+}
+
+}  // namespace frugal::experiment

@@ -1,0 +1,168 @@
+#include "experiment/study_common.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "experiment/io.hpp"
+
+namespace frugal::experiment {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+void validate(const StudyOptions& o) {
+  if (o.out_dir.empty()) throw std::invalid_argument("study: --out DIR is required");
+  if (o.jobs < 1) throw std::invalid_argument(fmt::format("study: --jobs must be >= 1, got {}", o.jobs));
+  if (o.seeds < 1) throw std::invalid_argument(fmt::format("study: --seeds must be >= 1, got {}", o.seeds));
+  if (!(std::isfinite(o.duration_s) && o.duration_s > 0))
+    throw std::invalid_argument(fmt::format("study: --duration must be > 0 s, got {}", o.duration_s));
+  if (o.timing_repetitions < 1)
+    throw std::invalid_argument(fmt::format("study: timing repetitions must be >= 1, got {}", o.timing_repetitions));
+  if (o.max_update_ratio < 1)
+    throw std::invalid_argument(fmt::format("study: the largest update ratio must be >= 1, got {}", o.max_update_ratio));
+}
+
+json to_json(const RunRecord& r) {
+  const RunConfig& c = r.config;
+  const RunSummary& s = r.run;
+  json j;
+  j["control_frequency_hz"] = c.controller.control_frequency_hz;
+  j["hand_gain"] = c.controller.hand_gain;
+  j["update_ratio"] = c.controller.update_ratio;
+  j["update_frequency_hz"] = c.controller.control_frequency_hz / c.controller.update_ratio;
+  j["warm_start"] = c.controller.warm_start;
+  j["noise"] = c.controller.noise;
+  j["seed"] = c.controller.seed;
+  j["duration_s"] = c.duration_s;
+  j["fell"] = s.fell;
+  j["qp_failures"] = s.qp_failures;
+  j["meets_accuracy"] = s.meets_accuracy;
+  json& e = j["errors"];
+  for (const auto& m : accuracy_measures()) e[m.name] = {{"mean", (s.*m.stat).mean}, {"max", (s.*m.stat).max}};
+  j["qp_solve_ms_per_s"] = s.qp_solve_ms_per_s;
+  j["controller_ms_per_s"] = s.controller_ms_per_s;
+  j["qp_iterations_mean"] = s.qp_iterations_mean;
+  return j;
+}
+
+const std::vector<AccuracyMeasure>& accuracy_measures() {
+  static const std::vector<AccuracyMeasure> m = {
+      {"hand_position_m", "hand position error [m]", "position", kHandPositionThreshold_m, &RunSummary::hand_position_m},
+      {"hand_orientation_rad", "hand orientation error [rad]", "orientation", kHandOrientationThreshold_rad,
+       &RunSummary::hand_orientation_rad},
+      {"com_m", "CoM error [m]", "CoM", kComThreshold_m, &RunSummary::com_m},
+      {"posture_m", "posture error [m]", "posture", kPostureThreshold_m, &RunSummary::posture_m}};
+  return m;
+}
+
+namespace detail {
+
+namespace {
+// The studies whose stores are read by each other (the headline and the square keep their own).
+const std::vector<std::string>& sharing_studies() {
+  static const std::vector<std::string> names = {"noise", "ratio", "frequency", "cheapest", "square"};
+  return names;
+}
+}  // namespace
+
+std::string study_dir(const StudyOptions& o, const std::string& name) { return (fs::path(o.out_dir) / name).string(); }
+
+RunStore store_for(const StudyOptions& o, const std::string& name) {
+  std::vector<std::string> others;
+  for (const auto& n : sharing_studies())
+    if (n != name) others.push_back((fs::path(study_dir(o, n)) / "runs").string());
+  return RunStore((fs::path(study_dir(o, name)) / "runs").string(), others);
+}
+
+RunFunction runner(const StudyOptions& o) {
+  if (o.run) return o.run;
+  return [](const RunConfig& c, const std::string& out_dir) { return run_simulation(c, out_dir); };
+}
+
+RunConfig make_config(const StudyOptions& o, double f_hz, double k, int r, bool warm, double noise, std::uint64_t seed) {
+  RunConfig c;
+  c.robot = o.robot;
+  c.duration_s = o.duration_s;
+  c.controller.control_frequency_hz = f_hz;
+  c.controller.hand_gain = k;
+  c.controller.update_ratio = r;
+  c.controller.warm_start = warm;
+  c.controller.noise = noise;
+  c.controller.seed = seed;
+  return c;
+}
+
+RunConfig reference_config(const StudyOptions& o) {
+  return make_config(o, paper::kStandardFrequency_hz, paper::kStandardHandGain, 1, false, 0, 0);
+}
+
+std::vector<RunSummary> batch(const StudyOptions& o, const RunStore& store, const std::vector<RunJob>& jobs,
+                              const std::string& label) {
+  BatchOptions b;
+  b.jobs = o.jobs;
+  b.label = label;
+  b.progress = o.progress;
+  return run_batch(jobs, store, runner(o), b);
+}
+
+std::vector<RunRecord> run_configs(const StudyOptions& o, const RunStore& store, const std::vector<RunConfig>& configs,
+                                   const std::string& label) {
+  std::vector<RunJob> jobs;
+  jobs.reserve(configs.size());
+  for (const auto& c : configs) jobs.push_back(RunJob{c, "", "", true});
+  const std::vector<RunSummary> runs = batch(o, store, jobs, label);
+  std::vector<RunRecord> out;
+  out.reserve(runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) out.push_back({configs[i], runs[i]});
+  return out;
+}
+
+const std::vector<std::string>& run_columns() {
+  static const std::vector<std::string> cols = {
+      "control_frequency_hz", "hand_gain", "update_ratio", "warm_start", "noise", "seed", "duration_s", "fell",
+      "fall_time_s", "qp_failures", "meets_accuracy", "hand_position_mean_m", "hand_position_max_m",
+      "hand_orientation_mean_rad", "hand_orientation_max_rad", "com_mean_m", "com_max_m", "posture_mean_m",
+      "posture_max_m", "qp_solve_ms_per_s", "controller_ms_per_s", "qp_iterations_mean"};
+  return cols;
+}
+
+void add_run_cells(Table& t, const RunRecord& r) {
+  const auto& k = r.config.controller;
+  const RunSummary& s = r.run;
+  t.add(k.control_frequency_hz).add(k.hand_gain).add(k.update_ratio).add(k.warm_start).add(k.noise)
+      .add(static_cast<int>(k.seed)).add(r.config.duration_s).add(s.fell);
+  if (s.fell) t.add(s.fall_time_s);
+  else t.add_empty();
+  t.add(s.qp_failures).add(s.meets_accuracy);
+  for (const auto& m : accuracy_measures()) t.add((s.*m.stat).mean).add((s.*m.stat).max);
+  t.add(s.qp_solve_ms_per_s).add(s.controller_ms_per_s).add(s.qp_iterations_mean);
+}
+
+std::vector<std::string> with_run_columns(std::vector<std::string> first) {
+  first.insert(first.end(), run_columns().begin(), run_columns().end());
+  return first;
+}
+
+int col(const Table& t, const std::string& name) {
+  const auto& c = t.columns();
+  const auto it = std::find(c.begin(), c.end(), name);
+  if (it == c.end()) throw std::logic_error("figure refers to unknown column '" + name + "'");
+  return static_cast<int>(it - c.begin()) + 1;
+}
+
+void write_text(const std::string& path, const std::string& text) { write_file_atomic(path, text); }
+
+void write_json(const std::string& path, const json& j) { write_file_atomic(path, j.dump(2) + "\n"); }
+
+json nan_to_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+void log_line(const StudyOptions& o, const std::string& text) {
+  if (o.progress) fmt::print(stderr, "{}\n", text);
+}
+
+}  // namespace detail
+}  // namespace frugal::experiment

@@ -1,0 +1,65 @@
+#pragma once
+// What the studies share: a run with its configuration (RunRecord), Table I's measures as a list, and
+// (in detail) each study's store and batch, the standard configurations, the per-run CSV columns and
+// the file writers.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "experiment/parallel.hpp"
+#include "experiment/plot.hpp"
+#include "experiment/run.hpp"
+#include "experiment/study_options.hpp"
+#include "experiment/table.hpp"
+
+namespace frugal::experiment {
+
+// One finished run and the configuration it ran.
+struct RunRecord {
+  RunConfig config;
+  RunSummary run;
+};
+// The per-run layout of the study summaries: the swept parameters, the outcome, the four errors
+// {mean, max} and the effort.
+nlohmann::json to_json(const RunRecord& r);
+
+// Table I's four measures as a list, so that a study loops over them instead of naming each.
+struct AccuracyMeasure {
+  const char* name;         // JSON / CSV stem, e.g. "hand_position_m"
+  const char* label;        // axis label with its unit
+  const char* short_name;   // in figure keys
+  double threshold;         // Table I
+  Stat RunSummary::*stat;
+};
+const std::vector<AccuracyMeasure>& accuracy_measures();
+
+namespace detail {
+
+std::string study_dir(const StudyOptions& o, const std::string& name);
+// DIR/<name>/runs, reading also the other studies' runs of the same DIR (shared configurations run once).
+RunStore store_for(const StudyOptions& o, const std::string& name);
+RunFunction runner(const StudyOptions& o);
+RunConfig make_config(const StudyOptions& o, double f_hz, double k, int r, bool warm, double noise, std::uint64_t seed);
+// The standard controller on the solver's cold path: 200 Hz, k = 18000, r = 1, no warm start, default settings.
+RunConfig reference_config(const StudyOptions& o);
+
+std::vector<RunSummary> batch(const StudyOptions& o, const RunStore& store, const std::vector<RunJob>& jobs,
+                              const std::string& label);
+// The configurations' runs, from the store or executed, in order.
+std::vector<RunRecord> run_configs(const StudyOptions& o, const RunStore& store, const std::vector<RunConfig>& configs,
+                                   const std::string& label);
+
+// The per-run CSV columns (configuration, outcome, the four errors, effort) and their cells.
+const std::vector<std::string>& run_columns();
+void add_run_cells(Table& t, const RunRecord& r);
+std::vector<std::string> with_run_columns(std::vector<std::string> first);
+// 1-based gnuplot column of a table column; throws when absent (a typo in a figure is a bug).
+int col(const Table& t, const std::string& name);
+
+void write_text(const std::string& path, const std::string& text);
+void write_json(const std::string& path, const nlohmann::json& j);
+nlohmann::json nan_to_null(double x);
+void log_line(const StudyOptions& o, const std::string& text);
+
+}  // namespace detail
+}  // namespace frugal::experiment
