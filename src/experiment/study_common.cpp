@@ -154,6 +154,16 @@ int col(const Table& t, const std::string& name) {
   return static_cast<int>(it - c.begin()) + 1;
 }
 
+Figure panel_row(const std::string& title, std::vector<Panel> panels) {
+  Figure fig;
+  fig.cols = static_cast<int>(panels.size());
+  fig.width_px = 600 * fig.cols;
+  fig.height_px = 560;
+  fig.title = title;
+  fig.panels = std::move(panels);
+  return fig;
+}
+
 void write_text(const std::string& path, const std::string& text) { write_file_atomic(path, text); }
 
 void write_json(const std::string& path, const json& j) { write_file_atomic(path, j.dump(2) + "\n"); }

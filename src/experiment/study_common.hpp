@@ -56,6 +56,9 @@ std::vector<std::string> with_run_columns(std::vector<std::string> first);
 // 1-based gnuplot column of a table column; throws when absent (a typo in a figure is a bug).
 int col(const Table& t, const std::string& name);
 
+// One row of panels, 600 × 560 px each (Figs. 3–5).
+Figure panel_row(const std::string& title, std::vector<Panel> panels);
+
 void write_text(const std::string& path, const std::string& text);
 void write_json(const std::string& path, const nlohmann::json& j);
 nlohmann::json nan_to_null(double x);

@@ -198,19 +198,15 @@ void write_frequency(const StudyOptions& o, const FrequencyResult& r) {
   Table std_t(with_run_columns({}));
   add_run_cells(std_t.row(), r.standard);
   write_text(dir + "/standard.dat", std_t.dat());
-  Figure fig;
-  fig.cols = 3;
-  fig.width_px = 1800;
-  fig.height_px = 560;
-  fig.title = fmt::format("Errors and QP effort for varying f, k and r (Table III); {} s runs, effort from parallel runs",
-                          r.duration_s);
-  fig.panels = {frequency_panel(fig_t, std_t, "(a) hand position", "hand position error, max [m]", "pos_max_{}_m",
-                                "hand_position_max_m", kHandPositionThreshold_m, "Table I: 10^{-3} m"),
-                frequency_panel(fig_t, std_t, "(b) hand orientation", "hand orientation error, max [rad]",
-                                "ori_max_{}_rad", "hand_orientation_max_rad", kHandOrientationThreshold_rad,
-                                "Table I: 10^{-3} rad"),
-                frequency_panel(fig_t, std_t, "(c) QP effort", "QP solve time per second of motion [ms/s]",
-                                "qp_ms_per_s_{}", "qp_solve_ms_per_s", 0, "")};
+  const Figure fig = panel_row(
+      fmt::format("Errors and QP effort for varying f, k and r (Table III); {} s runs, effort from parallel runs",
+                  r.duration_s),
+      {frequency_panel(fig_t, std_t, "(a) hand position", "hand position error, max [m]", "pos_max_{}_m",
+                       "hand_position_max_m", kHandPositionThreshold_m, "Table I: 10^{-3} m"),
+       frequency_panel(fig_t, std_t, "(b) hand orientation", "hand orientation error, max [rad]", "ori_max_{}_rad",
+                       "hand_orientation_max_rad", kHandOrientationThreshold_rad, "Table I: 10^{-3} rad"),
+       frequency_panel(fig_t, std_t, "(c) QP effort", "QP solve time per second of motion [ms/s]", "qp_ms_per_s_{}",
+                       "qp_solve_ms_per_s", 0, "")});
   render_figure(fig, dir, "frequency");
   render_figure(gain_figure(r, gain_t), dir, "gain_search");
   write_json(dir + "/summary.json", to_json(r));

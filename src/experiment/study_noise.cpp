@@ -162,15 +162,12 @@ void write_noise(const StudyOptions& o, const NoiseResult& r) {
   const Table per_level = level_table(r);
   write_text(dir + "/noise.csv", per_level.csv());
   write_text(dir + "/noise.dat", per_level.dat());
-  Figure fig;
-  fig.cols = 3;
-  fig.width_px = 1800;
-  fig.height_px = 560;
-  fig.title = fmt::format("Tracking errors against the noise I_{{/Symbol s}} added to the QP solution "
-                          "(200 Hz, k = 18000, r = 1; {} s runs, {} seeds per level)",
-                          r.duration_s, r.seeds);
-  fig.panels = {noise_panel(r, per_level, "(a) left hand", {0, 1}), noise_panel(r, per_level, "(b) CoM", {2}),
-                noise_panel(r, per_level, "(c) posture (joints outside the left arm)", {3})};
+  const Figure fig = panel_row(
+      fmt::format("Tracking errors against the noise I_{{/Symbol s}} added to the QP solution "
+                  "(200 Hz, k = 18000, r = 1; {} s runs, {} seeds per level)",
+                  r.duration_s, r.seeds),
+      {noise_panel(r, per_level, "(a) left hand", {0, 1}), noise_panel(r, per_level, "(b) CoM", {2}),
+       noise_panel(r, per_level, "(c) posture (joints outside the left arm)", {3})});
   render_figure(fig, dir, "noise");
   write_json(dir + "/summary.json", to_json(r));
 }

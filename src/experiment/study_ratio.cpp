@@ -128,18 +128,14 @@ void write_ratio(const StudyOptions& o, const RatioResult& r) {
   const Table t = ratio_table(r);
   write_text(dir + "/ratio.csv", t.csv());
   write_text(dir + "/ratio.dat", t.dat());
-  Figure fig;
-  fig.cols = 3;
-  fig.width_px = 1800;
-  fig.height_px = 560;
-  fig.title = fmt::format("Hand tracking errors and QP effort against the update ratio r (200 Hz, k = 18000, {} s runs; "
-                          "effort from parallel runs, indicative)",
-                          r.duration_s);
-  fig.panels = {errors_panel(r, t, "(a) hand position", "hand_position", "m", r.choice.limit_position_m,
-                             kHandPositionThreshold_m),
-                errors_panel(r, t, "(b) hand orientation", "hand_orientation", "rad", r.choice.limit_orientation_rad,
-                             kHandOrientationThreshold_rad),
-                effort_panel(r, t)};
+  const Figure fig = panel_row(
+      fmt::format("Hand tracking errors and QP effort against the update ratio r (200 Hz, k = 18000, {} s runs; "
+                  "effort from parallel runs, indicative)",
+                  r.duration_s),
+      {errors_panel(r, t, "(a) hand position", "hand_position", "m", r.choice.limit_position_m, kHandPositionThreshold_m),
+       errors_panel(r, t, "(b) hand orientation", "hand_orientation", "rad", r.choice.limit_orientation_rad,
+                    kHandOrientationThreshold_rad),
+       effort_panel(r, t)});
   render_figure(fig, dir, "ratio");
   write_json(dir + "/summary.json", to_json(r));
 }
