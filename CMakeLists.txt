@@ -78,16 +78,13 @@ foreach(layer qp model sim control experiment)
     target_include_directories(test_${layer} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
     target_compile_definitions(test_${layer} PRIVATE
       FRUGAL_BINARY_DIR="${CMAKE_BINARY_DIR}" FRUGAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-    gtest_discover_tests(test_${layer} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
+    # NO_PRETTY_VALUES: ctest names parameterized tests by their label only, not by a dump of the
+    # parameter (which made names of ~300 characters, and ctest pads every line to the longest).
+    gtest_discover_tests(test_${layer} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES TIMEOUT 1200)
   endif()
 endforeach()
-# The in-process A/B timing tool (scripts/solver_ab.sh) must keep building and running against the
-# current solver; this runs it briefly, HEAD against the working tree, and checks nothing about speed.
-find_program(GIT_EXECUTABLE git)
-if(GIT_EXECUTABLE AND EXISTS ${CMAKE_SOURCE_DIR}/.git)
-  add_test(NAME tools.solver_ab COMMAND ${CMAKE_SOURCE_DIR}/scripts/solver_ab.sh HEAD WORKTREE 2 2)
-  set_tests_properties(tools.solver_ab PROPERTIES PASS_REGULAR_EXPRESSION "8 MiB evicted" TIMEOUT 900)
-endif()
+# The end-to-end study test runs the CLI.
+add_dependencies(test_experiment frugal)
 
 # Benchmarks: bench/bench_<name>.cpp -> bench_<name>
 file(GLOB bsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.cpp)
@@ -101,8 +98,5 @@ foreach(b ${bsrcs})
   target_link_libraries(${bname} PRIVATE ${blib} benchmark::benchmark)
   set_target_properties(${bname} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endforeach()
-# The phase survey (scripts/bench_survey.py) must keep reading bench_qp's counters; one short run,
-# nothing checked about speed.
-add_test(NAME tools.bench_survey COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/bench_survey.py
-         $<TARGET_FILE:bench_qp> --runs 1 --pause 0)
-set_tests_properties(tools.bench_survey PROPERTIES PASS_REGULAR_EXPRESSION "WarmFrozen/R:5: median over 1 runs" TIMEOUT 300)
+# Measurements (the benchmarks, the solver A/B, the benchmark survey) run from `make bench`
+# (scripts/bench.sh), not from ctest: `make test` checks features.

@@ -25,7 +25,7 @@ run: build
 	@$(BUILD)/frugal study all --out results
 
 bench: build
-	@for b in $(BUILD)/bench_*; do $$b --benchmark_repetitions=5 --benchmark_report_aggregates_only=true; done
+	@./scripts/bench.sh $(BUILD)
 
 clean:
 	rm -rf $(BUILD) $(BUILD).configure.log
