@@ -56,7 +56,7 @@ TEST_F(MeasuresTest, ZeroAtTheDesiredStateAndKnownOffsets) {
   EXPECT_LT(e.posture_m, 1e-14);
 }
 
-TEST_F(MeasuresTest, PostureIsTheMeanJointCentreDisplacementOutsideTheLeftArm) {
+TEST_F(MeasuresTest, PostureIsMeanJointDisplacement) {
   const model::Model& m = *model_;
   const Eigen::VectorXd q_des = m.nominal_q();
   const Eigen::VectorXd v = Eigen::VectorXd::Zero(m.nv());

@@ -77,7 +77,7 @@ TEST(Square, OrientationFixedAndPathOnTheSquare) {
   EXPECT_TRUE(sq.at(-0.5).pose.p.isApprox(p0));  // rests at the start before t = 0
 }
 
-TEST(Square, ContinuousWithVelocityAndAccelerationByFiniteDifferences) {
+TEST(Square, DerivativesMatchFiniteDifferences) {
   for (bool sharp : {false, true}) {
     SquareConfig cfg;
     cfg.sharp = sharp;

@@ -57,9 +57,9 @@ TEST(So3, LogExpRoundTripIncludingNearZeroAndNearPi) {
   }
 }
 
-class ConfigurationSpace : public RobotTest {};
+class ConfigSpace : public RobotTest {};
 
-TEST_P(ConfigurationSpace, IntegrateMatchesMujocoAndDifferenceInvertsIt) {
+TEST_P(ConfigSpace, IntegrateVsMujocoAndInverse) {
   const Model& model = this->model();
   const mjModel* m = model.impl().m;
   std::mt19937 rng(12);
@@ -87,7 +87,7 @@ TEST_P(ConfigurationSpace, IntegrateMatchesMujocoAndDifferenceInvertsIt) {
   }
 }
 
-TEST_P(ConfigurationSpace, DifferenceTakesTheShortestRotationForEitherQuaternionSign) {
+TEST_P(ConfigSpace, ShortestRotationEitherSign) {
   const Model& model = this->model();
   std::mt19937 rng(13);
   const Eigen::VectorXd q0 = random_q(model, rng), v = random_v(model, rng);
@@ -98,7 +98,7 @@ TEST_P(ConfigurationSpace, DifferenceTakesTheShortestRotationForEitherQuaternion
   EXPECT_LT((back - v).norm(), 1e-10 * v.norm());
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, ConfigurationSpace, ::testing::ValuesIn(robot_paths()), robot_label);
+INSTANTIATE_TEST_SUITE_P(Robots, ConfigSpace, ::testing::ValuesIn(robot_paths()), robot_label);
 
 }  // namespace
 }  // namespace frugal::model::testing

@@ -118,7 +118,7 @@ TEST_P(ModelTest, PosesMatchMujocoForward) {
   }
 }
 
-TEST_P(ModelTest, FrameJacobiansMatchMujocoAndFiniteDifferencesOfPoses) {
+TEST_P(ModelTest, FrameJacobiansVsMujocoAndFd) {
   const Model& model = this->model();
   const int nv = model.nv();
   Data data(model), probe(model);
@@ -202,7 +202,7 @@ TEST_P(ModelTest, DriftsMatchFiniteDifferences) {
 
 // [p̈; ω̇] = J v̇ + J̇v against MuJoCo's own acceleration recursion (mj_rnePostConstraint +
 // mj_objectAcceleration, which report accelerations relative to a world accelerating at −g).
-TEST_P(ModelTest, AccelerationsMatchMujocosRecursion) {
+TEST_P(ModelTest, AccelerationsMatchMujoco) {
   const Model& model = this->model();
   const int nv = model.nv();
   Data data(model);
@@ -253,7 +253,7 @@ TEST_P(ModelTest, ComJacobianMatchesMujoco) {
   EXPECT_LT((data.J_com - jc).norm(), 1e-12);
 }
 
-TEST_P(ModelTest, MassMatrixIsSymmetricPositiveDefiniteAndIncludesArmature) {
+TEST_P(ModelTest, MassMatrixSpdWithArmature) {
   const Model& model = this->model();
   Data data(model);
   Reference ref(model);
@@ -285,7 +285,7 @@ TEST_P(ModelTest, MassMatrixIsSymmetricPositiveDefiniteAndIncludesArmature) {
 
 // M v̇ + h is what MuJoCo's inverse dynamics says the generalized forces are (no contacts,
 // passive forces included in h), for random states and accelerations.
-TEST_P(ModelTest, EquationsOfMotionMatchMujocoInverseDynamics) {
+TEST_P(ModelTest, EquationsOfMotionVsMujoco) {
   const Model& model = this->model();
   const int nv = model.nv();
   Data data(model);

@@ -161,7 +161,7 @@ TEST_F(MarosMeszaros, PsdProximal) {
 // after x has settled to rounding. The outer loop must stop on the stationarity residual ε·step all
 // the same: waiting for an outer iteration without set changes cost more outer iterations, and
 // with a cap of 4 QSCTAP1 ended in max_iterations.
-TEST_F(MarosMeszaros, ProximalStopsOnStationarityWhileDegenerateConstraintsEnter) {
+TEST_F(MarosMeszaros, ProximalStopsOnStationarity) {
   for (const std::string name : {"QSCTAP1", "QSCSD1", "QSTAIR"}) {
     Settings st;
     st.proximal = true;

@@ -38,7 +38,7 @@ TEST(QpFamily, ShapeAndStructure) {
   std::printf("G eigenvalues in [%.3g, %.3g]\n", eig.minCoeff(), eig.maxCoeff());
 }
 
-TEST(QpFamily, SequenceIsSolvedOptimallyWithTenToThirtyPercentActive) {
+TEST(QpFamily, SolvedOptimallyWith10To30PercentActive) {
   const QpFamily family;
   constexpr int kCount = 1000;
   frugal::qp::Solver s;
