@@ -1,5 +1,5 @@
-// The closed loop end to end: the reference case meets Table I, r = 22 stays up, a push does not
-// topple it (and a large one does), a recorded QP satisfies its KKT conditions, the files agree
+// The closed loop end to end: the reference case meets Table I, so does r = 22, a push does not
+// topple it (and twice that push does), a recorded QP satisfies its KKT conditions, the files agree
 // with the returned summary, configurations round-trip and bad ones are rejected clearly.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -66,21 +66,25 @@ double column_mean(const std::vector<std::string>& c) {
   return sum / static_cast<double>(c.size());
 }
 
-TEST(ClosedLoop, ReferenceCaseMeetsTableIAndFilesAgreeWithTheSummary) {
-  const std::string dir = fresh_dir("reference");
-  RunConfig c;  // the reference case: 200 Hz, k = 18000, r = 1, no noise, 8 s
-  std::vector<TrajectorySample> series;
-  const RunSummary s = run_simulation(c, dir, &series);
-  print("reference", s);
+void expect_meets_table1(const RunSummary& s) {
   EXPECT_FALSE(s.fell);
-  EXPECT_EQ(s.control_periods, 1600);
-  EXPECT_DOUBLE_EQ(s.duration_s, 8.0);
   EXPECT_EQ(s.qp_failures, 0);
   EXPECT_LT(s.hand_position_m.max, kHandPositionThreshold_m);
   EXPECT_LT(s.hand_orientation_rad.max, kHandOrientationThreshold_rad);
   EXPECT_LT(s.com_m.max, kComThreshold_m);
   EXPECT_LT(s.posture_m.max, kPostureThreshold_m);
   EXPECT_TRUE(s.meets_accuracy);
+}
+
+TEST(ClosedLoop, ReferenceMeetsTableIAndFilesAgree) {
+  const std::string dir = fresh_dir("reference");
+  RunConfig c;  // the reference case: 200 Hz, k = 18000, r = 1, no noise, 8 s
+  std::vector<TrajectorySample> series;
+  const RunSummary s = run_simulation(c, dir, &series);
+  print("reference", s);
+  EXPECT_EQ(s.control_periods, 1600);
+  EXPECT_DOUBLE_EQ(s.duration_s, 8.0);
+  expect_meets_table1(s);
   EXPECT_GT(s.qp_solve_ms_per_s, 0);
   EXPECT_GE(s.controller_ms_per_s, s.qp_solve_ms_per_s);
   EXPECT_GT(s.qp_iterations_mean, 0);
@@ -114,15 +118,16 @@ TEST(ClosedLoop, ReferenceCaseMeetsTableIAndFilesAgreeWithTheSummary) {
   fs::remove_all(dir);
 }
 
+// The paper's Fig. 4: G and C refreshed every 22nd period keep the motion within Table I.
 TEST(ClosedLoop, UpdateRatio22StaysUp) {
   RunConfig c;
   c.controller.update_ratio = 22;
   std::vector<TrajectorySample> series;
   const RunSummary s = run_simulation(c, "", &series);
   print("r = 22", s);
-  EXPECT_FALSE(s.fell);
   EXPECT_EQ(s.control_periods, 1600);
   EXPECT_EQ(s.update_ratio, 22);
+  expect_meets_table1(s);
   // G and C were refreshed on every 22nd period only.
   int refreshed = 0;
   for (const auto& row : series) refreshed += row.refactorized ? 1 : 0;
@@ -151,30 +156,42 @@ TEST(ClosedLoop, ServoRateReferencesKeepTheHandOrientationAt50Hz) {
   EXPECT_GT(held.hand_orientation_rad.max, 5 * servo.hand_orientation_rad.max);
 }
 
-TEST(ClosedLoop, PushOnTheTorsoDoesNotTopple) {
+// A sideways push on the torso, 0.2 s from t = 1 s, during the square. kPush_N (an impulse of 20 N·s)
+// must be survived; twice that topples the robot, so the first test is not passed by a push too weak
+// to matter.
+constexpr double kPush_N = 100;
+RunConfig pushed(double force_N) {
   RunConfig c;
   c.duration_s = 3.0;
-  sim::Push p;
-  const char* env = std::getenv("FRUGAL_TEST_PUSH_N");  // the force is configurable
-  p.force_world_N = Eigen::Vector3d(0, env ? std::atof(env) : 50.0, 0);
-  p.start_s = 1.0;
-  p.duration_s = 0.1;
-  c.push = p;
-  const RunSummary s = run_simulation(c);
+  c.push = sim::Push{Eigen::Vector3d(0, force_N, 0), 1.0, 0.2, ""};
+  return c;
+}
+
+TEST(ClosedLoop, PushOnTheTorsoDoesNotTopple) {
+  std::vector<TrajectorySample> series;
+  const RunSummary s = run_simulation(pushed(kPush_N), "", &series);
   print("push", s);
   EXPECT_FALSE(s.fell);
   EXPECT_EQ(s.control_periods, 600);
+  EXPECT_EQ(s.qp_failures, 0);
+  // The push is felt: the CoM leaves Table I's band while the hand stays within its thresholds.
+  EXPECT_GT(s.com_m.max, kComThreshold_m);
+  EXPECT_LT(s.hand_position_m.max, kHandPositionThreshold_m);
+  EXPECT_LT(s.hand_orientation_rad.max, kHandOrientationThreshold_rad);
+  // And it recovers: over the last 0.5 s the CoM and the posture are back within Table I.
+  ASSERT_EQ(series.size(), 600u);
+  for (std::size_t i = 500; i < series.size(); ++i) {
+    EXPECT_LT(series[i].e_com_m, kComThreshold_m) << "t = " << series[i].t_s;
+    EXPECT_LT(series[i].e_posture_m, kPostureThreshold_m) << "t = " << series[i].t_s;
+  }
 }
 
-TEST(ClosedLoop, ViolentPushTopplesAndStopsTheRunEarly) {
-  // Cross-check of the push and of the fall detection: 3000 N for 0.2 s must throw the robot over.
-  RunConfig c;
-  c.duration_s = 3.0;
-  c.push = sim::Push{Eigen::Vector3d(3000, 0, 0), 0.5, 0.2, ""};
-  const RunSummary s = run_simulation(c);
-  print("violent push", s);
+TEST(ClosedLoop, TwiceThatPushTopplesAndStopsTheRunEarly) {
+  // Also a cross-check of the fall detection and of the early stop.
+  const RunSummary s = run_simulation(pushed(2 * kPush_N));
+  print("push x 2", s);
   EXPECT_TRUE(s.fell);
-  EXPECT_GT(s.fall_time_s, 0.5);
+  EXPECT_GT(s.fall_time_s, 1.0);
   EXPECT_LT(s.control_periods, 600);
   EXPECT_NEAR(s.duration_s, s.control_periods / 200.0, 1e-12);
   EXPECT_FALSE(s.meets_accuracy);
