@@ -2,9 +2,9 @@
 // The solver's O(k³) kernel: the Cholesky factor of a symmetric positive definite matrix and the
 // transpose of its inverse, computed together by 8×8 blocks. Eight doubles are one AVX-512 register,
 // so a block column is one register and every block product is 64 fused multiply–adds on
-// registers; at k = 48 this takes a third of the time of Eigen's LLT followed by a triangular
-// inverse (2.5 against 8.2 µs, Release, this project's 2-core EPYC VM), whose generic kernels spend
-// most of their time on dispatch and packing at these sizes.
+// registers; at k = 48 this is several times faster than Eigen's LLT followed by a triangular
+// inverse (docs/benchmarks.md), whose generic kernels spend most of their time on dispatch and
+// packing at these sizes.
 #include <Eigen/Core>
 
 namespace frugal::qp {

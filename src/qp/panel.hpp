@@ -3,9 +3,8 @@
 // a column-major A with rows a multiple of 8 (up to 96) and coefficients b_c read through two
 // strides, so that B and Bᵀ serve alike. One output column is one set of accumulator registers,
 // with no packing and no dispatch. At the solver's sizes Eigen's general product spends much of its
-// time packing: J = J0 − W Vᵀ (72×18 times 18×72, J0 copied in) took 3.7 µs with Eigen and takes
-// about 2.6 µs here (Release, this project's 2-core EPYC VM). Trapezoidal B (Householder vectors)
-// skips its structural zeros.
+// time packing, so J = J0 − W Vᵀ (72×18 times 18×72, J0 copied in) is faster here than with Eigen
+// (docs/benchmarks.md). Trapezoidal B (Householder vectors) skips its structural zeros.
 #include <Eigen/Core>
 
 namespace frugal::qp {

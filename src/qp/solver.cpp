@@ -72,8 +72,8 @@ void axpy_tail(double s, const double* a, double* b, int r0, int n) {
 }
 // out[j] = vᵀ(column first + j of the matrix at base, leading dimension ld) over rows [r0, n) for
 // j < count, v zero in the rows between r0 rounded down and r0 as for dot_tail. Four columns at a
-// time: one dot product alone is a chain of dependent FMAs, four interleave (2.0 against 2.7 µs
-// for the reflections of a 72×18 QR).
+// time: one dot product alone is a chain of dependent FMAs, four interleave (a quarter less time
+// for the reflections of a 72×18 QR; docs/benchmarks.md).
 void dots_tail(const double* v, const double* base, Eigen::Index ld, int first, int count, int r0, int n,
                double* out) {
   const int i0 = r0 & ~7, n8 = i0 + (n - i0) / 8 * 8;
@@ -135,7 +135,7 @@ void upper_times(const Eigen::MatrixXd& U, int q, const double* v, double* out) 
 
 // Whether every entry is finite: x − x is 0 for a finite x and NaN for ±∞ or NaN, and NaN survives
 // the sums. Four independent sums, so that loads rather than the latency of dependent adds bound it
-// (a single sum, as in M.sum(), took 1.9 µs of a 12 µs factorization); a matrix without gaps
+// (a single sum, as in M.sum(), took a sixth of a factorization); a matrix without gaps
 // between its columns is scanned as one array.
 bool all_finite(const double* p, Eigen::Index len) {
   Chunk s0 = Chunk::Zero(), s1 = Chunk::Zero(), s2 = Chunk::Zero(), s3 = Chunk::Zero();
@@ -396,7 +396,7 @@ void Solver::row_squares(const double* w, double* out) const {
 // C's zero pattern rarely changes from one factorization to the next (a controller's structure is
 // fixed), so the pattern of the last packing is reused when C's tiles outside it are still zero:
 // then only the listed tiles are copied, into the packing and into Cᵀ (whose other entries stay
-// zero from the last rebuild, which writes all of it: a whole strided transpose cost 1.2 µs).
+// zero from the last rebuild, which writes all of it: a whole strided transpose costs far more).
 // Otherwise the pattern is rebuilt. (A listed tile that has become zero is harmless.) The loops
 // are branch-free over the tiles: branches on an irregular pattern mispredict, and a write
 // position that depends on the previous test chains them all.
@@ -405,7 +405,7 @@ void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   const double* c = C.data();
   const Eigen::Index ld = C.outerStride();
   // Tile (b, j) as a vector; the rows past m of a last partial block read as zero. (Raw maps: the
-  // same through Ref::segment with a runtime branch ran 8× slower.)
+  // same through Ref::segment with a runtime branch was several times slower.)
   auto tile = [&](int b, int j) -> Tile {
     const double* p = c + j * ld + kTile * b;
     if (b < full) return Eigen::Map<const Tile>(p);
@@ -475,10 +475,10 @@ void Solver::selection_scales() {
 // equalities of a cold start, or those and a warm set), whose diagonal is the squared row norms of J₂: bound j gets
 // 1/√P_jj, row i 1/√(Σ_j C(i, j)² P_jj). P is G⁻¹ restricted to the null space of the equalities, so
 // it knows what they already fix, which diag(G)⁻¹ does not: on the controller family a cold solve
-// takes 1.8 fewer active-set changes (47.8 against 49.6) and 3.4 instead of 4.3 drops. The exact
-// ‖J₂ᵀn‖ of every candidate would save 5 (44.5), but costs a product per candidate row. Kept static
-// during the loop (updating P after every add picked worse: 48.5) and for the warm solves until the
-// next factorization (warm + frozen solves change as many constraints as with diag(G)'s scales).
+// takes fewer active-set changes and fewer drops (counts in docs/solver.md). The exact ‖J₂ᵀn‖ of
+// every candidate would save more, but costs a product per candidate row. Kept static during the
+// loop (updating P after every add picked worse) and for the warm solves until the next
+// factorization (warm + frozen solves change as many constraints as with diag(G)'s scales).
 void Solver::reduced_selection_scales() {
   Eigen::VectorXd& P = tmp_;
   P.setZero();
@@ -534,9 +534,9 @@ double Solver::normal_dot(int id, int sign, const Eigen::VectorXd& v) const {
 
 // Cx from the packed tiles: of all row blocks, or only of those whose cx_live_ flag is set (Live)
 // or clear (Dead). At n = 72, m = 92 the dense product reads 53 KB from the L2 cache, which bounds
-// its speed (0.43 µs); the controller family's C has half of its tiles zero (friction rows touch
-// the forces only, the feet rows the base and a leg), so this reads half as much and takes
-// 0.21 µs. Four accumulators per block of rows break the FMA dependency chain.
+// its speed; the controller family's C has half of its tiles zero (friction rows touch the forces
+// only, the feet rows the base and a leg), so this reads half as much and takes about half the
+// time (docs/benchmarks.md). Four accumulators per block of rows break the FMA dependency chain.
 void Solver::compute_Cx(CxBlocks which) {
   const double* val = tile_val_.data();
   const int* col = tile_col_.data();
@@ -1307,8 +1307,8 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
         // the dual method meets. A small one means converged whether or not the active set changed
         // in this outer iteration: on degenerate PSD problems (Maros–Meszaros QSCTAP1, QSCSD1, QSTAIR)
         // constraints with zero multipliers keep entering while x no longer moves beyond rounding,
-        // and waiting for an unchanged set cost more outer iterations (QSCTAP1: 1284 iterations in all
-        // instead of 1151), or hit the cap.
+        // and waiting for an unchanged set cost more iterations (counts in docs/solver.md), or hit
+        // the cap.
         // (Not after the first solve: its x carries the rounding of G + εI's conditioning, ~1/ε; DUALC2
         // then stopped there and came out as NumericalFailure, its objective 3e-4 off.)
         if (outer > 0 && (step <= settings_.proximal_tol * std::max(1.0, x_.lpNorm<Eigen::Infinity>()) ||
@@ -1365,7 +1365,7 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
   kkt = KKTResiduals{};
   // Stationarity Gx + a − Cᵀy − z. Only the active rows of C count: they are gathered (ids in
   // cand_, multipliers in rowbuf_) and summed by 8-row chunks in registers, reading those columns
-  // of Cᵀ only (the full product with Cᵀ read all m of them: 9 % of a warm frozen solve).
+  // of Cᵀ only (the full product with Cᵀ read all m of them, a noticeable share of a warm frozen solve).
   int rows = 0;
   for (int k = 0; k < q_; ++k) {
     const int id = act_id_[k];
