@@ -9,11 +9,6 @@ namespace frugal::experiment {
 
 namespace {
 
-std::string describe(const RunConfig& c) {
-  return fmt::format("{:g} Hz, k = {:g}, r = {}{}", c.controller.control_frequency_hz, c.controller.hand_gain,
-                     c.controller.update_ratio, c.controller.warm_start ? ", warm start" : "");
-}
-
 std::string or_dash(double x, const char* format_spec = "{:.3g}") {
   return std::isfinite(x) ? fmt::format(fmt::runtime(format_spec), x) : "–";
 }
@@ -47,12 +42,11 @@ std::string headline_section(const AllResult& all) {
   const TimedConfig* ch = h.cheapest();
   std::string s = "## Headline: QP effort at equal motion accuracy\n\n";
   s += h.method() + ". The reference is the standard controller on the solver's cold "
-       "path: 200 Hz, k = 18000, r = 1 (G, C and their factorization refreshed every period), no warm start, default "
+       "path: " + describe_standard() + " (G, C and their factorization refreshed every period), no warm start, default "
        "solver settings. The cheapest case is the configuration with the least QP time per second of motion that "
        "meets all four Table I thresholds (maximum over the run), found by the search below.\n\n";
   s += "| | paper | frugal |\n|---|---|---|\n";
-  s += fmt::format("| reference configuration | {:g} Hz, k = {:g}, r = 1 | {} |\n", paper::kStandardFrequency_hz,
-                   paper::kStandardHandGain, describe(h.reference.config));
+  s += fmt::format("| reference configuration | {} | {} |\n", describe_standard(), describe(h.reference.config));
   s += fmt::format("| reference QP time per second of motion | {:g} ms | {} ms |\n", paper::kReferenceQp_ms_per_s,
                    or_dash(h.reference.qp_median()));
   s += fmt::format("| cheapest configuration meeting Table I | {:g} Hz, k = {:g}, r = {} | {} |\n",
@@ -80,10 +74,10 @@ std::string headline_section(const AllResult& all) {
 
 std::string noise_section(const NoiseResult& n) {
   std::string s = "## Motion accuracy against QP solution accuracy (paper Fig. 3)\n\n![noise](noise/noise.png)\n\n";
-  s += fmt::format("Uniform noise U(−I_σ, +I_σ) on every component of the QP solution, 200 Hz, k = 18000, r = 1, "
+  s += fmt::format("Uniform noise U(−I_σ, +I_σ) on every component of the QP solution, {}, "
                    "{} seeds per level (one run at I_σ = 0, which is deterministic). Largest I_σ such that it and every "
                    "smaller level meet the threshold in every seed:\n\n",
-                   n.seeds);
+                   describe_standard(), n.seeds);
   const double all = paper::kNoiseMeetsAllUpTo, com = paper::kNoiseComMeetsUpTo;
   s += "| objective | paper | frugal |\n|---|---|---|\n";
   const char* names[] = {"hand position", "hand orientation", "CoM", "posture"};

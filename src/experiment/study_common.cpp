@@ -49,6 +49,15 @@ json to_json(const RunRecord& r) {
   return j;
 }
 
+std::string describe(const RunConfig& c, const char* warm) {
+  return fmt::format("{:g} Hz, k = {:g}, r = {}{}", c.controller.control_frequency_hz, c.controller.hand_gain,
+                     c.controller.update_ratio, c.controller.warm_start ? warm : "");
+}
+
+std::string describe_standard() {
+  return fmt::format("{:g} Hz, k = {:g}, r = 1", paper::kStandardFrequency_hz, paper::kStandardHandGain);
+}
+
 const std::vector<AccuracyMeasure>& accuracy_measures() {
   static const std::vector<AccuracyMeasure> m = {
       {"hand_position_m", "hand position error [m]", "position", kHandPositionThreshold_m, &RunSummary::hand_position_m},

@@ -23,6 +23,11 @@ struct RunRecord {
 // {mean, max} and the effort.
 nlohmann::json to_json(const RunRecord& r);
 
+// "50 Hz, k = 1150, r = 5, warm start": a configuration's swept parameters, for labels and tables.
+std::string describe(const RunConfig& c, const char* warm = ", warm start");
+// The standard controller's, "200 Hz, k = 18000, r = 1".
+std::string describe_standard();
+
 // Table I's four measures as a list, so that a study loops over them instead of naming each.
 struct AccuracyMeasure {
   const char* name;         // JSON / CSV stem, e.g. "hand_position_m"

@@ -164,8 +164,8 @@ void write_noise(const StudyOptions& o, const NoiseResult& r) {
   write_text(dir + "/noise.dat", per_level.dat());
   const Figure fig = panel_row(
       fmt::format("Tracking errors against the noise I_{{/Symbol s}} added to the QP solution "
-                  "(200 Hz, k = 18000, r = 1; {} s runs, {} seeds per level)",
-                  r.duration_s, r.seeds),
+                  "({}; {} s runs, {} seeds per level)",
+                  describe_standard(), r.duration_s, r.seeds),
       {noise_panel(r, per_level, "(a) left hand", {0, 1}), noise_panel(r, per_level, "(b) CoM", {2}),
        noise_panel(r, per_level, "(c) posture (joints outside the left arm)", {3})});
   render_figure(fig, dir, "noise");

@@ -129,9 +129,9 @@ void write_ratio(const StudyOptions& o, const RatioResult& r) {
   write_text(dir + "/ratio.csv", t.csv());
   write_text(dir + "/ratio.dat", t.dat());
   const Figure fig = panel_row(
-      fmt::format("Hand tracking errors and QP effort against the update ratio r (200 Hz, k = 18000, {} s runs; "
+      fmt::format("Hand tracking errors and QP effort against the update ratio r ({:g} Hz, k = {:g}, {} s runs; "
                   "effort from parallel runs, indicative)",
-                  r.duration_s),
+                  paper::kStandardFrequency_hz, paper::kStandardHandGain, r.duration_s),
       {errors_panel(r, t, "(a) hand position", "hand_position", "m", r.choice.limit_position_m, kHandPositionThreshold_m),
        errors_panel(r, t, "(b) hand orientation", "hand_orientation", "rad", r.choice.limit_orientation_rad,
                     kHandOrientationThreshold_rad),

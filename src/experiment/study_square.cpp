@@ -79,11 +79,7 @@ std::optional<RunConfig> find_cheapest(const StudyOptions& o, std::string& sourc
 }
 
 Figure square_figure(const std::optional<RunConfig>& cheapest) {
-  const std::string cheap_label =
-      cheapest ? fmt::format("cheapest ({:g} Hz, k = {:g}, r = {}{})", cheapest->controller.control_frequency_hz,
-                             cheapest->controller.hand_gain, cheapest->controller.update_ratio,
-                             cheapest->controller.warm_start ? ", warm" : "")
-               : "";
+  const std::string cheap_label = cheapest ? "cheapest (" + describe(*cheapest, ", warm") + ")" : "";
   Panel yz;
   yz.title = "left hand in the y–z plane";
   yz.xlabel = "y [m] (world)";
@@ -91,7 +87,7 @@ Figure square_figure(const std::optional<RunConfig>& cheapest) {
   yz.key = "inside center center";  // the square's empty middle: an outside key hid the x label
   yz.commands = {"set size ratio -1", "set format x '%.2f'", "set format y '%.2f'"};
   yz.series.push_back({"desired square", "reference.dat", "2:3", "lines", "lw 5 lc rgb '#66bb66'"});
-  yz.series.push_back({"reference (200 Hz, k = 18000, r = 1)", "reference.dat", "4:5", "lines", "lw 2 lc rgb '#1f77b4'"});
+  yz.series.push_back({"reference (" + describe_standard() + ")", "reference.dat", "4:5", "lines", "lw 2 lc rgb '#1f77b4'"});
   if (cheapest) yz.series.push_back({cheap_label, "cheapest.dat", "4:5", "lines", "lw 2 dt 2 lc rgb '#d62728'"});
   Panel ex;
   ex.title = "hand position error over time";
