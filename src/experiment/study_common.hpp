@@ -61,6 +61,14 @@ std::vector<std::string> with_run_columns(std::vector<std::string> first);
 // 1-based gnuplot column of a table column; throws when absent (a typo in a figure is a bug).
 int col(const Table& t, const std::string& name);
 
+// A study as the CLI runs it: the result from its runs (stored or executed), then its files.
+template <class Measure, class Write>
+auto measure_and_write(const StudyOptions& o, Measure&& measure, Write&& write) {
+  auto r = measure(o);
+  write(o, r);
+  return r;
+}
+
 // One row of panels, 600 × 560 px each (Figs. 3–5).
 Figure panel_row(const std::string& title, std::vector<Panel> panels);
 

@@ -212,11 +212,7 @@ void write_frequency(const StudyOptions& o, const FrequencyResult& r) {
   write_json(dir + "/summary.json", to_json(r));
 }
 
-FrequencyResult run_frequency_study(const StudyOptions& o) {
-  FrequencyResult r = measure_frequency(o);
-  write_frequency(o, r);
-  return r;
-}
+FrequencyResult run_frequency_study(const StudyOptions& o) { return measure_and_write(o, measure_frequency, write_frequency); }
 
 json to_json(const FrequencyResult& r) {
   json per_f = json::array();

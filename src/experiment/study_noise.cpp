@@ -172,11 +172,7 @@ void write_noise(const StudyOptions& o, const NoiseResult& r) {
   write_json(dir + "/summary.json", to_json(r));
 }
 
-NoiseResult run_noise_study(const StudyOptions& o) {
-  NoiseResult r = measure_noise(o);
-  write_noise(o, r);
-  return r;
-}
+NoiseResult run_noise_study(const StudyOptions& o) { return measure_and_write(o, measure_noise, write_noise); }
 
 json to_json(const NoiseResult& r) {
   const auto& measures = accuracy_measures();

@@ -140,11 +140,7 @@ void write_ratio(const StudyOptions& o, const RatioResult& r) {
   write_json(dir + "/summary.json", to_json(r));
 }
 
-RatioResult run_ratio_study(const StudyOptions& o) {
-  RatioResult r = measure_ratio(o);
-  write_ratio(o, r);
-  return r;
-}
+RatioResult run_ratio_study(const StudyOptions& o) { return measure_and_write(o, measure_ratio, write_ratio); }
 
 json to_json(const RatioResult& r) {
   const RatioChoice& c = r.choice;
