@@ -1,6 +1,7 @@
 #pragma once
-// Conversions between MuJoCo's memory conventions and frugal's, in one place (tested in
-// tests/model/test_conventions.cpp). Plain double arrays only, so nothing here needs MuJoCo.
+// Conversions between MuJoCo's memory conventions and frugal's, in one place (tested through the
+// model against MuJoCo in tests/model/test_model.cpp and test_configuration_space.cpp). Plain double
+// arrays only, so nothing here needs MuJoCo.
 //
 // frugal's q and v use MuJoCo's free-joint layout unchanged:
 //   q = [p_base (world, m); quat_base (w, x, y, z), base→world; joints (rad)]
