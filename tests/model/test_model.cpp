@@ -62,17 +62,32 @@ TEST_P(ModelTest, StructureFollowsTheMjcf) {
     EXPECT_EQ(model.joint_index(joint.name), j);
     EXPECT_EQ(joint.armature, m->dof_armature[6 + j]);
     const JointSpec spec = model.description().joint(joint.name);
-    EXPECT_EQ(joint.kp, spec.kp);
-    EXPECT_EQ(joint.kv, spec.kv);
-    EXPECT_EQ(joint.torque_limit, spec.torque_limit);
-    EXPECT_EQ(joint.velocity_limit, spec.velocity_limit);
-    EXPECT_GT(joint.torque_limit, 0);
+    if (joint.kind == JointKind::servoed) {
+      EXPECT_EQ(joint.kp, spec.kp);
+      EXPECT_EQ(joint.kv, spec.kv);
+      if (!std::isnan(spec.torque_limit)) EXPECT_EQ(joint.torque_limit, spec.torque_limit);
+      if (!std::isnan(spec.velocity_limit)) EXPECT_EQ(joint.velocity_limit, spec.velocity_limit);
+      EXPECT_GT(joint.kp, 0);
+      EXPECT_GT(joint.torque_limit, 0);
+      EXPECT_TRUE(std::isfinite(joint.torque_limit));
+      EXPECT_TRUE(std::isfinite(joint.velocity_limit));
+      EXPECT_EQ(joint.driver, -1);
+    } else {
+      EXPECT_EQ(joint.kp, 0);
+      EXPECT_EQ(joint.kv, 0);
+      EXPECT_EQ(joint.torque_limit, 0);
+    }
+    if (joint.kind == JointKind::mimic) {
+      ASSERT_GE(joint.driver, 0);
+      EXPECT_NE(model.joints()[joint.driver].kind, JointKind::mimic);
+    }
     EXPECT_GT(joint.velocity_limit, 0);
     EXPECT_LE(joint.lower, joint.upper);
   }
+  EXPECT_EQ(model.servoed_joints().size() + model.passive_joints().size() + model.mimic_joints().size(), model.joints().size());
   EXPECT_EQ(model.contact_points().size(), model.left_foot_contacts().size() + model.right_foot_contacts().size());
-  EXPECT_EQ(model.frame_name(model.left_hand()), model.description().left_hand);
-  EXPECT_EQ(model.frame(model.description().right_foot), model.right_foot());
+  EXPECT_EQ(model.frame(model.frame_name(model.left_hand())), model.left_hand());
+  if (!model.description().right_foot.site.empty()) EXPECT_EQ(model.frame(model.description().right_foot.site), model.right_foot());
   EXPECT_THROW(model.frame("no_such_site"), std::invalid_argument);
   EXPECT_THROW(model.joint_index("no_such_joint"), std::invalid_argument);
   EXPECT_THROW(model.group("no_such_group"), std::invalid_argument);
@@ -118,7 +133,7 @@ TEST_P(ModelTest, PosesMatchMujocoForward) {
   }
 }
 
-TEST_P(ModelTest, FrameJacobiansMatchMujocoAndFiniteDifferencesOfPoses) {
+TEST_P(ModelTest, FrameJacobiansVsMujocoAndFd) {
   const Model& model = this->model();
   const int nv = model.nv();
   Data data(model), probe(model);
@@ -202,7 +217,7 @@ TEST_P(ModelTest, DriftsMatchFiniteDifferences) {
 
 // [p̈; ω̇] = J v̇ + J̇v against MuJoCo's own acceleration recursion (mj_rnePostConstraint +
 // mj_objectAcceleration, which report accelerations relative to a world accelerating at −g).
-TEST_P(ModelTest, AccelerationsMatchMujocosRecursion) {
+TEST_P(ModelTest, AccelerationsMatchMujoco) {
   const Model& model = this->model();
   const int nv = model.nv();
   Data data(model);
@@ -253,7 +268,7 @@ TEST_P(ModelTest, ComJacobianMatchesMujoco) {
   EXPECT_LT((data.J_com - jc).norm(), 1e-12);
 }
 
-TEST_P(ModelTest, MassMatrixIsSymmetricPositiveDefiniteAndIncludesArmature) {
+TEST_P(ModelTest, MassMatrixSpdWithArmature) {
   const Model& model = this->model();
   Data data(model);
   Reference ref(model);
@@ -285,7 +300,7 @@ TEST_P(ModelTest, MassMatrixIsSymmetricPositiveDefiniteAndIncludesArmature) {
 
 // M v̇ + h is what MuJoCo's inverse dynamics says the generalized forces are (no contacts,
 // passive forces included in h), for random states and accelerations.
-TEST_P(ModelTest, EquationsOfMotionMatchMujocoInverseDynamics) {
+TEST_P(ModelTest, EquationsOfMotionVsMujoco) {
   const Model& model = this->model();
   const int nv = model.nv();
   Data data(model);

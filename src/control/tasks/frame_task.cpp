@@ -6,16 +6,21 @@ namespace frugal::control {
 
 model::FrameId resolve_frame(const model::Model& model, const std::string& name) {
   // The description's named frames first (the scenario speaks of hands and feet), then MJCF sites.
-  if (name == "left_hand") return model.left_hand();
-  if (name == "right_hand") return model.right_hand();
-  if (name == "left_foot") return model.left_foot();
-  if (name == "right_foot") return model.right_foot();
+  const std::pair<const char*, model::FrameId> named[] = {{"left_hand", model.left_hand()},
+                                                          {"right_hand", model.right_hand()},
+                                                          {"left_foot", model.left_foot()},
+                                                          {"right_foot", model.right_foot()}};
+  for (const auto& [key, id] : named) {
+    if (name != key) continue;
+    if (id < 0) throw std::invalid_argument("the robot description " + model.description().path + " gives no frame '" + name + "'");
+    return id;
+  }
   try {
     return model.frame(name);
   } catch (const std::invalid_argument&) {
     throw std::invalid_argument("no frame '" + name +
                                 "' (neither a frame of the robot description: left_hand, right_hand, left_foot, "
-                                "right_foot, nor an MJCF site of " + model.description().mjcf_path + ")");
+                                "right_foot, nor a site of " + model.description().model_path + ")");
   }
 }
 
