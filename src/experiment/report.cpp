@@ -137,7 +137,7 @@ std::string cheapest_section(const CheapestResult& c) {
     s += "\n| f [Hz] | k | highest r meeting Table I | swept up to r |\n|---|---|---|---|\n";
     for (const auto& sw : c.sweeps)
       s += fmt::format("| {:g} | {:g} | {} | {} |\n", sw.base.controller.control_frequency_hz,
-                       sw.base.controller.hand_gain, sw.highest_meeting_r, sw.swept_r_max());
+                       sw.base.controller.hand.gain, sw.highest_meeting_r, sw.swept_r_max());
   }
   s += fmt::format("\n{} runs met all four thresholds; the best {} by parallel-run effort (at most two per frequency) "
                    "were re-measured above. Data: `cheapest/candidates.csv`.\n\n",

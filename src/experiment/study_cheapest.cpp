@@ -70,7 +70,7 @@ void sweep_low_frequencies(const StudyOptions& o, const RunStore& store, Cheapes
   for (const auto& sw : r.sweeps)
     if (sw.highest_meeting_r > 0 && sw.highest_meeting_r < o.max_update_ratio) {
       RunConfig c = sw.base;
-      c.controller.hand_gain = round_sig3(c.controller.hand_gain / std::sqrt(2.0));
+      c.controller.hand.gain = round_sig3(c.controller.hand.gain / std::sqrt(2.0));
       softer.push_back({c, o.max_update_ratio});
     }
   const auto more = sweep_ratios(o, store, softer, SweepRule::TableI, "cheapest, k/√2");
@@ -159,7 +159,7 @@ json to_json(const CheapestResult& r) {
     extra.push_back({{"f_hz", g.f_hz}, {"k_center", g.k_center}, {"k_best", g.k_best},
                      {"meets_accuracy", g.best_meets_accuracy()}, {"best_cost", nan_to_null(g.cost_best)}});
   for (const auto& sw : r.sweeps)
-    sweeps.push_back({{"f_hz", sw.base.controller.control_frequency_hz}, {"hand_gain", sw.base.controller.hand_gain},
+    sweeps.push_back({{"f_hz", sw.base.controller.control_frequency_hz}, {"hand_gain", sw.base.controller.hand.gain},
                       {"highest_r_meeting_table1", sw.highest_meeting_r}, {"swept_r_max", sw.swept_r_max()}});
   for (const auto& c : r.candidates) top.push_back({{"config", to_json(c.config)}, {"run", to_json(c)}});
   return {{"study", "cheapest"},

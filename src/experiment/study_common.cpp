@@ -31,7 +31,7 @@ json to_json(const RunRecord& r) {
   const RunSummary& s = r.run;
   json j;
   j["control_frequency_hz"] = c.controller.control_frequency_hz;
-  j["hand_gain"] = c.controller.hand_gain;
+  j["hand_gain"] = c.controller.hand.gain;
   j["update_ratio"] = c.controller.update_ratio;
   j["update_frequency_hz"] = c.controller.control_frequency_hz / c.controller.update_ratio;
   j["warm_start"] = c.controller.warm_start;
@@ -50,7 +50,7 @@ json to_json(const RunRecord& r) {
 }
 
 std::string describe(const RunConfig& c, const char* warm) {
-  return fmt::format("{:g} Hz, k = {:g}, r = {}{}", c.controller.control_frequency_hz, c.controller.hand_gain,
+  return fmt::format("{:g} Hz, k = {:g}, r = {}{}", c.controller.control_frequency_hz, c.controller.hand.gain,
                      c.controller.update_ratio, c.controller.warm_start ? warm : "");
 }
 
@@ -97,7 +97,7 @@ RunConfig make_config(const StudyOptions& o, double f_hz, double k, int r, bool 
   c.robot = o.robot;
   c.duration_s = o.duration_s;
   c.controller.control_frequency_hz = f_hz;
-  c.controller.hand_gain = k;
+  c.controller.hand.gain = k;
   c.controller.update_ratio = r;
   c.controller.warm_start = warm;
   c.controller.noise = noise;
@@ -142,7 +142,7 @@ const std::vector<std::string>& run_columns() {
 void add_run_cells(Table& t, const RunRecord& r) {
   const auto& k = r.config.controller;
   const RunSummary& s = r.run;
-  t.add(k.control_frequency_hz).add(k.hand_gain).add(k.update_ratio).add(k.warm_start).add(k.noise)
+  t.add(k.control_frequency_hz).add(k.hand.gain).add(k.update_ratio).add(k.warm_start).add(k.noise)
       .add(static_cast<int>(k.seed)).add(r.config.duration_s).add(s.fell);
   if (s.fell) t.add(s.fall_time_s);
   else t.add_empty();

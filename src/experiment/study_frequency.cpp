@@ -58,7 +58,7 @@ Table figure_table(const FrequencyResult& r) {
   for (const auto& p : r.points) {
     t.row().add(p.f_hz);
     for (const SweepResult* s : {&p.table_gain, &p.tuned()}) {
-      t.add(s->base.controller.hand_gain).add(s->choice.r);
+      t.add(s->base.controller.hand.gain).add(s->choice.r);
       if (const auto a = s->at_choice()) t.add(a->run.hand_position_m.max).add(a->run.hand_orientation_rad.max).add(a->run.qp_solve_ms_per_s);
       else t.add_empty().add_empty().add_empty();
     }
@@ -115,7 +115,7 @@ Figure gain_figure(const FrequencyResult& r, const Table& gain_t) {
 }
 
 json sweep_json(const SweepResult& s) {
-  json j = {{"hand_gain", s.base.controller.hand_gain},
+  json j = {{"hand_gain", s.base.controller.hand.gain},
             {"r", s.choice.r},
             {"update_frequency_hz", nan_to_null(update_frequency(s))},
             {"highest_r_within", s.choice.highest_r},
@@ -152,7 +152,7 @@ Table FrequencyResult::table3() const {
   for (const auto& p : points) {
     t.row().add(p.f_hz);
     for (const SweepResult* s : {&p.table_gain, &p.tuned()})
-      t.add(s->base.controller.hand_gain).add(s->choice.r).add(update_frequency(*s));
+      t.add(s->base.controller.hand.gain).add(s->choice.r).add(update_frequency(*s));
     if (p.paper) t.add(p.paper->k).add(p.paper->r).add(p.paper->f_u_hz);
     else t.add_empty().add_empty().add_empty();
   }

@@ -84,7 +84,7 @@ TEST(Readme, ClosedLoopSnippet) {
   // [readme:closed_loop]
   frugal::experiment::RunConfig config;       // the reference: 200 Hz, k = 18000, r = 1, 8 s
   config.controller.control_frequency_hz = 50;
-  config.controller.hand_gain = 1150;
+  config.controller.hand.gain = 1150;
   config.controller.update_ratio = 5;         // G, C and their factorization kept for 5 periods
   config.controller.warm_start = true;
   config.duration_s = 4;                      // one lap of the square
@@ -107,26 +107,19 @@ TEST(Readme, OwnLoopWithTheControllerAndTheSimulator) {
   frugal::sim::Simulator sim(model.description());
   sim.reset_to_nominal();
   frugal::control::WholeBodyController controller(model, config);
-  controller.reset(sim.q(), sim.v());
-  frugal::control::HandReference hand;         // hold the hand where it starts
-  hand.pose = controller.hand_pose_at_reset();
+  controller.reset(sim.q(), sim.v());          // every task holds where the robot stands
+  const frugal::model::Pose hand = controller.frame_task(0).target().pose;
   const int steps = 5;
-  const double dt = 1.0 / config.control_frequency_hz / steps;
-  Eigen::VectorXd q_ref(model.nj()), v_ref(model.nj());
   for (int k = 0; k < 100; ++k) {
-    const frugal::control::StepOutput& out = controller.step(k / config.control_frequency_hz, sim.q(), sim.v(), hand);
-    sim.set_feedforward(out.tau_ff);
-    for (int i = 0; i < steps; ++i) {
-      controller.servo_references(i * dt, q_ref, v_ref);
-      sim.set_references(q_ref, v_ref);
-      sim.step();
-    }
+    const frugal::control::StepOutput& out = controller.step(sim.q(), sim.v());
+    sim.set_servo_reference(out.servo);        // the servos sample it at every physics step
+    for (int i = 0; i < steps; ++i) sim.step();
     ASSERT_FALSE(out.qp_failed) << "period " << k;
   }
   EXPECT_FALSE(sim.fallen());
   frugal::model::Data data(model);   // where the simulated hand is, by the model's kinematics
   frugal::model::compute_terms(model, data, sim.q(), sim.v());
-  EXPECT_LT((frugal::model::frame_pose(model, data, model.left_hand()).p - hand.pose.p).norm(), kHandPositionThreshold_m);
+  EXPECT_LT((frugal::model::frame_pose(model, data, model.left_hand()).p - hand.p).norm(), kHandPositionThreshold_m);
 }
 
 }  // namespace

@@ -132,7 +132,7 @@ void check_headline_medians(const StudyAllRun& r) {
               ref.at("qp_solve_ms_per_s").get<double>() / ch.at("qp_solve_ms_per_s").get<double>(), 1e-12);
   const RunConfig c = run_config_from_json(s.at("cheapest_config"));
   EXPECT_DOUBLE_EQ(c.controller.control_frequency_hz, ch.at("control_frequency_hz").get<double>());
-  EXPECT_DOUBLE_EQ(c.controller.hand_gain, ch.at("hand_gain").get<double>());
+  EXPECT_DOUBLE_EQ(c.controller.hand.gain, ch.at("hand_gain").get<double>());
   EXPECT_EQ(c.controller.update_ratio, ch.at("update_ratio").get<int>());
   EXPECT_EQ(read_json(r.dir / "square/summary.json").at("cheapest").at("hand_gain"), ch.at("hand_gain"));
 }

@@ -4,7 +4,9 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "common/no_malloc.hpp"
 #include "model/model.hpp"
@@ -17,6 +19,7 @@ FRUGAL_DEFINE_MALLOC_COUNTER
 
 using frugal::sim::Push;
 using frugal::sim::Simulator;
+namespace model = frugal::model;
 
 namespace {
 
@@ -151,8 +154,7 @@ TEST(Simulator, ServoLawAndClamp) {
   v_ref[wrist] = 0.5;
   ff[wrist] = 1.5;
   q_ref[0] += 1.0;       // hip yaw: 3000 N·m asked, clamped to 35
-  sim.set_references(q_ref, v_ref);
-  sim.set_feedforward(ff);
+  sim.set_servo_reference(model::ServoReference::hold(q_ref, v_ref, ff));
   const Eigen::VectorXd q = sim.q(), v = sim.v();
   sim.step();
   EXPECT_NEAR(sim.applied_torque()[knee], joints[knee].kp * (q_ref[knee] - q[7 + knee]) + joints[knee].kv * (0 - v[6 + knee]), 1e-9);
@@ -165,13 +167,56 @@ TEST(Simulator, ServoLawAndClamp) {
   }
 }
 
+// The servo reads the period's reference at the start of every physics step: at s = i·h into the
+// period for a servo-rate reference (and at most at s = T after it), at hold_s for a held one.
+TEST(Simulator, ServoSamplesEveryStep) {
+  Simulator sim(robot());
+  const double h = sim.timestep();
+  const int steps = 5;
+  model::ServoReference r(42);
+  r.q0 = sim.q().tail(42);
+  r.v0.setConstant(0.05);
+  r.qdd.setLinSpaced(42, -2.0, 2.0);
+  r.tau_ff.setConstant(0.25);
+  r.period_s = steps * h;
+  const auto& joints = humanoid_model().joints();
+  Eigen::VectorXd kp(42), kv(42), limit(42);
+  for (int j = 0; j < 42; ++j) {
+    kp[j] = joints[j].kp;
+    kv[j] = joints[j].kv;
+    limit[j] = joints[j].torque_limit;
+  }
+  for (const auto sampling : {model::ServoReference::Sampling::ServoRate, model::ServoReference::Sampling::Held}) {
+    sim.reset_to_nominal();
+    r.sampling = sampling;
+    r.hold_s = 0.4 * r.period_s;
+    sim.set_servo_reference(r);
+    for (int i = 0; i < steps + 3; ++i) {  // three steps past the period's end
+      const Eigen::VectorXd q = sim.q().tail(42), v = sim.v().tail(42);
+      const double s = sampling == model::ServoReference::Sampling::Held ? r.hold_s : std::min(i * h, r.period_s);
+      const Eigen::VectorXd q_u = r.q0 + r.v0 * s + 0.5 * r.qdd * s * s, v_u = r.v0 + r.qdd * s;
+      sim.step();
+      const Eigen::VectorXd expected =
+          (kp.cwiseProduct(q_u - q) + kv.cwiseProduct(v_u - v) + r.tau_ff).cwiseMax(-limit).cwiseMin(limit);
+      EXPECT_LT((sim.applied_torque() - expected).cwiseAbs().maxCoeff(), 1e-9) << "step " << i;
+    }
+  }
+  // The reference set is the one the servos read.
+  EXPECT_EQ(sim.servo_reference().qdd, r.qdd);
+}
+
 TEST(Simulator, MisuseThrows) {
   Simulator sim(robot());
-  EXPECT_THROW(sim.set_references(Eigen::VectorXd::Zero(41), Eigen::VectorXd::Zero(42)), std::invalid_argument);
-  Eigen::VectorXd bad = Eigen::VectorXd::Zero(42);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(42);
+  EXPECT_THROW(sim.set_servo_reference(model::ServoReference::hold(Eigen::VectorXd::Zero(41), zero, zero)),
+               std::invalid_argument);
+  Eigen::VectorXd bad = zero;
   bad[5] = NAN;
-  EXPECT_THROW(sim.set_references(Eigen::VectorXd::Zero(42), bad), std::invalid_argument);
-  EXPECT_THROW(sim.set_feedforward(bad), std::invalid_argument);
+  EXPECT_THROW(sim.set_servo_reference(model::ServoReference::hold(zero, bad, zero)), std::invalid_argument);
+  EXPECT_THROW(sim.set_servo_reference(model::ServoReference::hold(zero, zero, bad)), std::invalid_argument);
+  model::ServoReference late(42);
+  late.period_s = -1;
+  EXPECT_THROW(sim.set_servo_reference(late), std::invalid_argument);
   Eigen::VectorXd q = sim.nominal_q();
   q[3] = 2;  // not a unit quaternion
   EXPECT_THROW(sim.reset(q, Eigen::VectorXd::Zero(48)), std::invalid_argument);
@@ -221,11 +266,14 @@ TEST(Simulator, ResetRestoresStateAndTime) {
 TEST(Simulator, StepDoesNotAllocate) {
   Simulator sim(robot());
   sim.add_push({Eigen::Vector3d(30, 0, 0), 0.0, 0.05, ""});
-  Eigen::VectorXd q_ref = sim.q().tail(42), v_ref = Eigen::VectorXd::Zero(42);
+  model::ServoReference reference(42);
+  reference.q0 = sim.q().tail(42);
+  reference.qdd.setConstant(0.1);
+  reference.period_s = 0.005;
   sim.step();
   frugal::testing::NoMallocScope scope;
   for (int i = 0; i < 200; ++i) {
-    if (i % 5 == 0) sim.set_references(q_ref, v_ref);  // the controller's 200 Hz update
+    if (i % 5 == 0) sim.set_servo_reference(reference);  // the controller's 200 Hz update
     sim.step();
   }
   EXPECT_EQ(scope.allocations(), 0);
@@ -316,15 +364,16 @@ TEST(Kid, MimicCouplingHoldsInSimulation) {
   auto run_grippers = [&](bool equalities) {
     Simulator sim(kid());
     if (!equalities) sim.impl().m->opt.disableflags |= mjDSBL_EQUALITY;
-    Eigen::VectorXd q_ref = sim.q().tail(sim.nj()), v_ref = Eigen::VectorXd::Zero(sim.nj());
+    model::ServoReference r = model::ServoReference::hold(sim.q().tail(sim.nj()), Eigen::VectorXd::Zero(sim.nj()),
+                                                          Eigen::VectorXd::Zero(sim.nj()));
     double residual = 0, moved = 0;
     for (int i = 0; i < 1500; ++i) {
       const double t = sim.time();
-      q_ref[l_grip] = 0.3 + 0.3 * std::sin(2 * M_PI * t);  // −0.2 … 0.8 is its range
-      q_ref[r_grip] = 0.3 - 0.3 * std::sin(2 * M_PI * t);
-      v_ref[l_grip] = 0.6 * M_PI * std::cos(2 * M_PI * t);
-      v_ref[r_grip] = -v_ref[l_grip];
-      sim.set_references(q_ref, v_ref);
+      r.q0[l_grip] = 0.3 + 0.3 * std::sin(2 * M_PI * t);  // −0.2 … 0.8 is its range
+      r.q0[r_grip] = 0.3 - 0.3 * std::sin(2 * M_PI * t);
+      r.v0[l_grip] = 0.6 * M_PI * std::cos(2 * M_PI * t);
+      r.v0[r_grip] = -r.v0[l_grip];
+      sim.set_servo_reference(r);
       sim.step();
       if (t > 0.1) residual = std::max(residual, mimic_residual(sim));
       moved = std::max(moved, std::abs(sim.q()[joints[l_grip].q_index] - 0.3));
@@ -341,11 +390,12 @@ TEST(Kid, MimicCouplingHoldsInSimulation) {
 
 TEST(Kid, StepDoesNotAllocate) {
   Simulator sim(kid());
-  Eigen::VectorXd q_ref = sim.q().tail(sim.nj()), v_ref = Eigen::VectorXd::Zero(sim.nj());
+  const model::ServoReference hold = model::ServoReference::hold(
+      sim.q().tail(sim.nj()), Eigen::VectorXd::Zero(sim.nj()), Eigen::VectorXd::Zero(sim.nj()));
   sim.step();
   frugal::testing::NoMallocScope scope;
   for (int i = 0; i < 100; ++i) {
-    if (i % 5 == 0) sim.set_references(q_ref, v_ref);
+    if (i % 5 == 0) sim.set_servo_reference(hold);
     sim.step();
   }
   EXPECT_EQ(scope.allocations(), 0);
