@@ -2,7 +2,9 @@
 #include <fmt/format.h>
 
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "experiment/study.hpp"
@@ -23,6 +25,9 @@ struct StudyArgs {
   int repetitions = 5;
   bool no_progress = false;
   bool no_snapshot = false;
+  // push study: when not given, the defaults of experiment::PushStudyOptions (or its quick_defaults)
+  std::optional<double> push_start_s, push_duration_s, recovery_s, push_resolution;
+  std::vector<std::string> push_directions;
 };
 
 double json_number(const nlohmann::json& j, const char* key) {
@@ -53,6 +58,24 @@ void print_headline(const nlohmann::json& s, const std::string& out) {
     fmt::print("  effort reduction: none (no configuration met Table I); meets accuracy: false\n");
 }
 
+// Per direction: the limit impulse of each configuration, their ratio and the capture-point bounds.
+void print_push(const nlohmann::json& s) {
+  const nlohmann::json& dirs = s.at("directions");
+  for (std::size_t d = 0; d < dirs.size(); ++d) {
+    std::string line = fmt::format("  {:<9}", dirs[d].at("label").get<std::string>());
+    for (const auto& c : s.at("cases")) {
+      const nlohmann::json& l = c.at("limits");
+      line += l.size() > d ? fmt::format(" {} {:.3g} N s,", c.at("role").get<std::string>(),
+                                         json_number(l[d], "limit_impulse_Ns"))
+                           : fmt::format(" {} not searched,", c.at("role").get<std::string>());
+    }
+    if (dirs[d].at("cheapest_over_reference").is_number())
+      line += fmt::format(" ratio {:.2f},", dirs[d].at("cheapest_over_reference").get<double>());
+    fmt::print("{} capture-point bound {:.3g} N s at the torso's height ({:.3g} through the CoM)\n", line,
+               json_number(dirs[d], "bound_at_push_height_Ns"), json_number(dirs[d], "bound_Ns"));
+  }
+}
+
 }  // namespace
 
 void add_study_command(CLI::App& app, Action& action) {
@@ -76,6 +99,20 @@ void add_study_command(CLI::App& app, Action& action) {
   cmd->add_option("--repetitions", args->repetitions, "headline: sequential timing repetitions per configuration (default 5)");
   cmd->add_flag("--no-progress", args->no_progress, "no progress output on stderr");
   cmd->add_flag("--no-snapshot", args->no_snapshot, "square: skip the rendered robot snapshot");
+  const experiment::PushStudyOptions push_defaults, push_quick = experiment::PushStudyOptions::quick_defaults();
+  cmd->add_option("--push-start", args->push_start_s,
+                  fmt::format("push: when the push starts [s] (default {:g})", push_defaults.start_s));
+  cmd->add_option("--push-duration", args->push_duration_s,
+                  fmt::format("push: push duration T [s], constant force (default {:g})", push_defaults.duration_s));
+  cmd->add_option("--recovery", args->recovery_s,
+                  fmt::format("push: seconds after the push a survived run stays up (default {:g}; {:g} with --quick)",
+                              push_defaults.recovery_s, push_quick.recovery_s));
+  cmd->add_option("--push-resolution", args->push_resolution,
+                  fmt::format("push: relative width of the final force bracket (default {:g}; {:g} with --quick)",
+                              push_defaults.resolution, push_quick.resolution));
+  cmd->add_option("--push-directions", args->push_directions,
+                  "push: comma-separated world directions among +x,-x,+y,-y (forward, backward, left, right; default all)")
+      ->delimiter(',');
   cmd->callback([args, &action] {
     action = [args]() {
       const experiment::StudyKind kind = experiment::parse_study_kind(args->name);
@@ -89,12 +126,20 @@ void add_study_command(CLI::App& app, Action& action) {
       o.timing_repetitions = args->repetitions;
       o.progress = !args->no_progress;
       o.render_snapshot = !args->no_snapshot;
+      o.push = args->quick ? experiment::PushStudyOptions::quick_defaults() : experiment::PushStudyOptions{};
+      if (args->push_start_s) o.push.start_s = *args->push_start_s;
+      if (args->push_duration_s) o.push.duration_s = *args->push_duration_s;
+      if (args->recovery_s) o.push.recovery_s = *args->recovery_s;
+      if (args->push_resolution) o.push.resolution = *args->push_resolution;
+      if (!args->push_directions.empty()) o.push.directions = args->push_directions;
       experiment::validate(o);
+      if (kind == experiment::StudyKind::Push || kind == experiment::StudyKind::All) experiment::validate(o.push);
       const nlohmann::json summary = experiment::run_study(kind, o);
       if (kind == experiment::StudyKind::All) {
         print_headline(summary, o.out_dir);
       } else {
         fmt::print("{} study: {}/{}/summary.json\n", args->name, o.out_dir, args->name);
+        if (kind == experiment::StudyKind::Push) print_push(summary);
       }
       return 0;
     };

@@ -346,6 +346,8 @@ json to_json(const RunSummary& s) {
   j["qp_failures"] = s.qp_failures;
   j["control_periods"] = s.control_periods;
   j["wall_time_s"] = s.wall_time_s;
+  j["final_com_error_m"] = s.final_com_error_m;   // NaN is written as null
+  j["final_com_speed_mps"] = s.final_com_speed_mps;
   return j;
 }
 
@@ -383,6 +385,9 @@ RunSummary summary_from_json(const json& j) {
   s.qp_failures = static_cast<int>(int_at("qp_failures"));
   s.control_periods = static_cast<int>(int_at("control_periods"));
   if (auto it = j.find("wall_time_s"); it != j.end()) s.wall_time_s = number_or_nan(*it, "wall_time_s");
+  for (auto [key, field] : {std::pair{"final_com_error_m", &RunSummary::final_com_error_m},
+                            std::pair{"final_com_speed_mps", &RunSummary::final_com_speed_mps}})
+    if (auto it = j.find(key); it != j.end()) s.*field = number_or_nan(*it, key);
   return s;
 }
 

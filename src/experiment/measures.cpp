@@ -29,6 +29,7 @@ const Errors& Measures::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, con
   errors_.hand_position_m = (hand_.p - hand_reference.p).norm();
   errors_.hand_orientation_rad = model::log3(hand_.R.transpose() * hand_reference.R).norm();
   errors_.com_m = (data_.com - com_target_m).norm();
+  com_velocity_.noalias() = data_.J_com * v;
   model::joint_positions(m, data_, joints_);
   double sum = 0;
   for (int j : posture_joints_) sum += (joints_.col(j) - desired_joints_.col(j)).norm();

@@ -35,6 +35,7 @@ class Measures {
   const Errors& errors() const { return errors_; }
   const model::Pose& hand_pose() const { return hand_; }
   const Eigen::Vector3d& com() const { return data_.com; }
+  const Eigen::Vector3d& com_velocity() const { return com_velocity_; }   // J_com v [m/s], world
   const std::vector<int>& posture_joints() const { return posture_joints_; }
   const model::Matrix3X& desired_joint_positions() const { return desired_joints_; }
 
@@ -45,6 +46,7 @@ class Measures {
   model::Matrix3X desired_joints_;    // x_j* for all nj joints (3×nj)
   model::Matrix3X joints_;            // x_j at the measured state
   model::Pose hand_;
+  Eigen::Vector3d com_velocity_ = Eigen::Vector3d::Zero();
   Errors errors_;
 };
 

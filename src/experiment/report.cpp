@@ -152,11 +152,98 @@ std::string square_section(const SquareResult& q) {
   return s;
 }
 
+// "23.3 (116 N)": a limit impulse with its force; "–" when the case was not searched.
+std::string limit_cell(const PushCase* c, std::size_t d) {
+  if (!c || !c->searched()) return "–";
+  const PushLimit& l = c->limits[d];
+  std::string s = fmt::format("{:.3g} ({:.4g} N)", l.limit_impulse_Ns(), l.search.limit_N());
+  if (!l.search.bracketed()) s += l.search.upper_N() < ForceSearch::kInf ? ", none survived" : ", no fall found";
+  return s;
+}
+
+std::string push_notes(const PushCase& c, const std::vector<PushDirection>& directions) {
+  std::string s;
+  for (std::size_t d = 0; d < c.limits.size(); ++d) {
+    const PushLimit& l = c.limits[d];
+    const ForceTrial* at = l.search.at_limit();
+    std::vector<std::string> notes;
+    if (at && at->qp_failures > 0) notes.push_back(fmt::format("{} QP failures in the run at the limit", at->qp_failures));
+    if (l.search.limit_without_qp_failure_N() < l.search.limit_N())
+      notes.push_back(fmt::format("without any QP failure up to {:.4g} N", l.search.limit_without_qp_failure_N()));
+    if (l.search.non_monotone())
+      notes.push_back(fmt::format("NOT monotone in the force: the bisection's {:.4g} N, but a smaller force was not "
+                                  "survived, so the limit stated is {:.4g} N",
+                                  l.search.lower_N(), l.search.limit_N()));
+    if (!notes.empty()) s += fmt::format("- {}, {}: {}\n", c.role, directions[d].label, fmt::join(notes, "; "));
+  }
+  return s;
+}
+
+std::string push_section(const PushResult& p) {
+  const PushStudyOptions& o = p.options;
+  const StandingGeometry& g = p.geometry;
+  const Pendulum lip = g.pendulum();
+  const PushCase *ref = p.find("reference"), *cheap = p.find("cheapest");
+  std::string s = "## Pushes on the standing robot (beyond the paper)\n\n![push limits](push/limits.png)\n\n";
+  s += fmt::format(
+      "A constant horizontal force F on the torso (at its centre of mass, {:.3g} m above the soles) during T = {:g} s "
+      "from t = {:g} s of the square; each run lasts {:g} s ({:g} s after the push). Survived: no fall in the run and "
+      "back at rest at its end (CoM error + CoM speed / ω0 ≤ {:g} m, so that a robot still toppling slowly is not "
+      "counted); QP failures are reported apart. Per direction, the force is bracketed by doubling or halving from the "
+      "capture-point force through the CoM, bisected until the bracket is narrower than {:g} % of its lower end, and "
+      "forces at [{}] × the limit are run again to check that the outcome is monotone in the force. Limits are "
+      "impulses J = F·T. {} runs ({} executed by this invocation), {:.0f} s of wall time. Method and derivation: "
+      "docs/pushes.md.\n\n",
+      g.push_point_m.z() - g.support_height_m, o.duration_s, o.start_s, o.start_s + o.duration_s + o.recovery_s,
+      o.recovery_s, kRecoveredOffset_m, 100 * o.resolution, fmt::join(o.check_fractions, ", "), p.runs_total,
+      p.runs_executed, p.wall_time_s);
+  s += fmt::format(
+      "Capture-point bound (linear inverted pendulum, centre of pressure at the support polygon's edge during the push): "
+      "J_max = m ω0 d · ω0T / (1 − e^(−ω0T)) with m = {:.4g} kg, CoM {:.3g} m above the soles (ω0 = {:.3g} 1/s), d the "
+      "distance from the CoM's ground projection to the edge of the polygon of the sole corners; at the torso's height "
+      "(z_f / z_c = {:.3g}, constant angular momentum) it is divided by z_f / z_c.\n\n",
+      g.mass_kg, lip.com_height_m, lip.omega0(), g.push_height_ratio());
+  s += "| direction | d [m] | bound through the CoM [N·s] | bound at the torso's height [N·s] | reference limit [N·s] | "
+       "reference / bound at the torso's height | cheapest limit [N·s] | cheapest / reference |\n";
+  s += "|---|---|---|---|---|---|---|---|\n";
+  const std::vector<double> ratios = p.margin_ratios();
+  for (std::size_t d = 0; d < p.directions.size(); ++d) {
+    const PushBound& b = p.bounds[d];
+    const double ref_J = ref && ref->searched() ? ref->limits[d].limit_impulse_Ns() : NAN;
+    s += fmt::format("| {} ({}) | {} | {} | {} | {} | {} | {} | {} |\n", p.directions[d].label, p.directions[d].name,
+                     or_dash(b.edge_distance_m), or_dash(b.impulse_Ns), or_dash(b.impulse_at_push_height_Ns),
+                     limit_cell(ref, d), or_dash(ref_J / b.impulse_at_push_height_Ns, "{:.2f}"), limit_cell(cheap, d),
+                     or_dash(ratios[d], "{:.2f}"));
+  }
+  s += "\n";
+  for (const PushCase* c : {ref, cheap})
+    if (c) s += fmt::format("- {}: {}\n", c->role, describe(c->config));
+  if (!cheap) s += "- cheapest: none (no configuration met Table I)\n";
+  for (const PushCase* c : {ref, cheap})
+    if (c && !c->searched())
+      s += fmt::format("- the {} did not stay at rest without a push: not searched\n", c->role);
+  std::string notes;
+  for (const PushCase* c : {ref, cheap})
+    if (c) notes += push_notes(*c, p.directions);
+  s += "\n";
+  if (!notes.empty()) s += "Notes:\n\n" + notes + "\n";
+  if (cheap && cheap->searched() && ref && ref->searched()) {
+    const double m = p.smallest_margin_ratio();
+    s += fmt::format("The cheapest configuration keeps at least {:.0f} % of the reference's limit impulse in every "
+                     "direction: {} (most = at least {:.0f} %).\n\n",
+                     100 * m, p.cheapest_keeps_most_of_the_margin() ? "most of its margin" : "NOT most of its margin",
+                     100 * PushResult::kMostOfTheMargin);
+  }
+  s += "![CoM and capture point at the limits](push/com.png)\n\n";
+  return s + "Data: `push/limits.csv` (per configuration and direction), `push/trials.csv` (every run).\n\n";
+}
+
 }  // namespace
 
 std::string report_markdown(const AllResult& r) {
   return header(r) + headline_section(r) + noise_section(r.noise) + ratio_section(r.ratio) +
-         frequency_section(r.frequency) + cheapest_section(r.cheapest) + square_section(r.square);
+         frequency_section(r.frequency) + cheapest_section(r.cheapest) + square_section(r.square) +
+         push_section(r.push);
 }
 
 }  // namespace frugal::experiment

@@ -181,6 +181,11 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
     }
   }
   s.wall_time_s = loop.elapsed_s() - recording_s;
+  if (sim.q().allFinite() && sim.v().allFinite()) {
+    const Errors& end = measures.evaluate(sim.q(), sim.v(), square.at(sim.time()).pose, com_target);
+    s.final_com_error_m = end.com_m;
+    s.final_com_speed_mps = measures.com_velocity().norm();
+  }
 
   s.duration_s = s.control_periods / f;  // simulated time actually run (shorter when it fell)
   s.control_frequency_hz = f;

@@ -1,6 +1,7 @@
 #pragma once
 // frugal::experiment — the scenario (left hand tracking a vertical square) in closed loop with the
 // simulation, its accuracy measures (paper Table I) and effort measures.
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -45,6 +46,10 @@ struct RunSummary {
   int control_periods = 0;
   // Added: wall time of the loop itself (controller, physics, measures; not setup, not file writing) [s].
   double wall_time_s = 0;
+  // The state the run ends in (after its last period): CoM error against the CoM target [m] and CoM
+  // speed [m/s]; whether a pushed robot came back to rest (study_push.hpp). NaN when not finite.
+  double final_com_error_m = std::numeric_limits<double>::quiet_NaN();
+  double final_com_speed_mps = std::numeric_limits<double>::quiet_NaN();
 };
 nlohmann::json to_json(const RunSummary& s);     // the summary.json layout of the README
 RunSummary summary_from_json(const nlohmann::json& j);

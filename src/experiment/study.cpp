@@ -6,7 +6,7 @@ namespace frugal::experiment {
 
 namespace {
 constexpr StudyKind kKinds[] = {StudyKind::Noise,    StudyKind::Ratio,  StudyKind::Frequency, StudyKind::Cheapest,
-                                StudyKind::Headline, StudyKind::Square, StudyKind::All};
+                                StudyKind::Headline, StudyKind::Square, StudyKind::Push,      StudyKind::All};
 }  // namespace
 
 std::string to_string(StudyKind kind) {
@@ -17,6 +17,7 @@ std::string to_string(StudyKind kind) {
     case StudyKind::Cheapest: return "cheapest";
     case StudyKind::Headline: return "headline";
     case StudyKind::Square: return "square";
+    case StudyKind::Push: return "push";
     case StudyKind::All: return "all";
   }
   return "?";
@@ -42,6 +43,7 @@ nlohmann::json run_study(StudyKind kind, const StudyOptions& o) {
     case StudyKind::Cheapest: return to_json(run_cheapest_search(o));
     case StudyKind::Headline: return to_json(run_headline(o));
     case StudyKind::Square: return to_json(run_square_study(o));
+    case StudyKind::Push: return to_json(run_push_study(o));
     case StudyKind::All: return to_json(run_all_studies(o));
   }
   throw std::invalid_argument("run_study: unknown kind");

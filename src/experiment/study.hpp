@@ -7,6 +7,8 @@
 //   cheapest   (study_cheapest.hpp)           the cheapest configuration meeting Table I, from parallel runs
 //   headline   (study_headline.hpp)           its effort against the reference, re-measured sequentially
 //   square     (study_square.hpp, Fig. 6)     the hand's path, reference against the cheapest case
+//   push       (study_push.hpp)               the largest push on the torso survived, per direction,
+//              reference and cheapest case, beside the capture-point bound of the support polygon
 //   all        (study_all.hpp, report.hpp)    everything, DIR/summary.json and DIR/report.md
 // Each returns its typed result (with to_json) and writes DIR/<study>/{*.csv, *.dat, *.gp, *.png,
 // summary.json}; finished runs stay in DIR/<study>/runs/<key>.json, so an interrupted study resumes
@@ -16,15 +18,16 @@
 
 #include "experiment/study_all.hpp"
 #include "experiment/study_options.hpp"
+#include "experiment/study_push.hpp"
 #include "experiment/study_rules.hpp"
 
 namespace frugal::experiment {
 
-enum class StudyKind { Noise, Ratio, Frequency, Cheapest, Headline, Square, All };
+enum class StudyKind { Noise, Ratio, Frequency, Cheapest, Headline, Square, Push, All };
 // Throws std::invalid_argument listing the valid names.
 StudyKind parse_study_kind(const std::string& name);
 std::string to_string(StudyKind kind);
-// "noise, ratio, frequency, cheapest, headline, square, all"
+// "noise, ratio, frequency, cheapest, headline, square, push, all"
 std::string study_kind_names(const char* separator = ", ");
 
 // Dispatches on the kind; returns the study's summary (its summary.json content).

@@ -29,6 +29,7 @@ AllResult run_all_studies(const StudyOptions& o) {
   r.headline = run_headline(o, candidates);
   const TimedConfig* cheapest = r.headline.cheapest();
   r.square = run_square_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
+  r.push = run_push_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
   r.wall_time_s = wall.elapsed_s();
   r.finished = std::time(nullptr);
   r.machine = machine_info();
@@ -68,7 +69,11 @@ json to_json(const AllResult& r) {
           {"studies",
            {{"noise", largest},
             {"ratio", {{"r", r.ratio.choice.r}, {"update_frequency_hz", to_json(r.ratio).at("update_frequency_hz")}}},
-            {"square", "square/square.png"}}}};
+            {"square", "square/square.png"},
+            {"push",
+             {{"smallest_margin_ratio", nan_to_null(r.push.smallest_margin_ratio())},
+              {"cheapest_keeps_most_of_the_margin", r.push.cheapest_keeps_most_of_the_margin()},
+              {"summary", "push/summary.json"}}}}}};
 }
 
 }  // namespace frugal::experiment

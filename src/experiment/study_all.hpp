@@ -1,6 +1,6 @@
 #pragma once
 // `frugal study all`: every study in turn — noise, ratio, frequency, the cheapest search, the
-// sequential headline of its candidates, the square of the headline's cheapest case — then
+// sequential headline of its candidates, the square and the pushes of the headline's cheapest case — then
 // DIR/summary.json and DIR/report.md.
 #include <ctime>
 #include <nlohmann/json.hpp>
@@ -10,6 +10,7 @@
 #include "experiment/study_frequency.hpp"
 #include "experiment/study_headline.hpp"
 #include "experiment/study_noise.hpp"
+#include "experiment/study_push.hpp"
 #include "experiment/study_ratio.hpp"
 #include "experiment/study_square.hpp"
 
@@ -23,6 +24,7 @@ struct AllResult {
   CheapestResult cheapest;
   HeadlineResult headline;
   SquareResult square;
+  PushResult push;
   double wall_time_s = 0;
   std::time_t finished = 0;
   MachineInfo machine;

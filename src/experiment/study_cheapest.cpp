@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 
+#include "experiment/io.hpp"
 #include "experiment/study_rules.hpp"
 
 namespace frugal::experiment {
 
+namespace fs = std::filesystem;
 using namespace detail;
 using nlohmann::json;
 
@@ -151,6 +154,30 @@ CheapestResult run_cheapest_search(const StudyOptions& o, const FrequencyResult&
 }
 
 CheapestResult run_cheapest_search(const StudyOptions& o) { return run_cheapest_search(o, run_frequency_study(o)); }
+
+std::optional<RunConfig> find_cheapest_config(const StudyOptions& o, std::string& source) {
+  // A file that is missing, unreadable, without the configuration or from a run with another --quick
+  // falls through to the next source.
+  const auto config_in = [&](const std::string& path, const char* pointer, const char* quick) -> std::optional<RunConfig> {
+    if (!fs::is_regular_file(path)) return std::nullopt;
+    try {
+      const json j = json::parse(read_file(path));
+      const json::json_pointer at(pointer), quick_at(quick);
+      if (!j.contains(at) || j.at(at).is_null()) return std::nullopt;
+      if (j.contains(quick_at) && j.at(quick_at).get<bool>() != o.quick) return std::nullopt;
+      RunConfig c = run_config_from_json(j.at(at));
+      source = path;
+      return c;
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+  };
+  if (auto c = config_in(o.out_dir + "/summary.json", "/cheapest_config", "/options/quick")) return c;
+  if (auto c = config_in(study_dir(o, "cheapest") + "/summary.json", "/best/config", "/quick")) return c;
+  const CheapestResult c = run_cheapest_search(o);
+  source = c.best() ? "cheapest search (effort from parallel runs)" : "none";
+  return c.best() ? std::optional<RunConfig>(c.best()->config) : std::nullopt;
+}
 
 json to_json(const CheapestResult& r) {
   json feasible = json::array(), extra = json::array(), sweeps = json::array(), top = json::array();

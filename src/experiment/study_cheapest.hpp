@@ -5,6 +5,8 @@
 // Effort here comes from parallel runs; the headline re-measures the best candidates sequentially.
 // Writes DIR/cheapest/{candidates.csv, summary.json}.
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "experiment/study_frequency.hpp"
@@ -36,5 +38,11 @@ void write_cheapest(const StudyOptions& o, const CheapestResult& r);
 CheapestResult run_cheapest_search(const StudyOptions& o, const FrequencyResult& frequency);
 // Runs (or composes from its store) the frequency study first.
 CheapestResult run_cheapest_search(const StudyOptions& o);
+
+// The cheapest configuration for a study that needs one and was given none, and where it came from
+// (source): DIR/summary.json's (`study all`, the headline's sequential pick), else DIR/cheapest/
+// summary.json's best (a file written with another --quick is skipped), else the cheapest search's
+// best (run or composed from its store). nullopt (source "none") when no configuration met Table I.
+std::optional<RunConfig> find_cheapest_config(const StudyOptions& o, std::string& source);
 
 }  // namespace frugal::experiment

@@ -5,10 +5,23 @@
 // typed results, tables, figures and DIR/<study>/summary.json; so an interrupted study resumes and a
 // finished one is composed again without running anything.
 #include <string>
+#include <vector>
 
 #include "experiment/parallel.hpp"
 
 namespace frugal::experiment {
+
+// The push study's (study_push.hpp): horizontal pushes on the torso, in the world frame.
+struct PushStudyOptions {
+  double start_s = 1.0;         // when the push starts in the scenario [s]
+  double duration_s = 0.2;      // push duration T [s]: constant force F, impulse J = F·T
+  double recovery_s = 3.0;      // simulated time after the push in which a survived run did not fall [s]
+  double resolution = 0.02;     // the bisection stops when its bracket is narrower than this × its lower end
+  std::vector<std::string> directions = {"+x", "-x", "+y", "-y"};   // forward, backward, left, right
+  std::vector<double> check_fractions = {0.5, 0.75, 0.9};           // monotonicity checks at these × the limit
+  // --quick: a 10 % bracket, one check, 1.5 s of recovery.
+  static PushStudyOptions quick_defaults();
+};
 
 struct StudyOptions {
   std::string out_dir;          // DIR; studies write DIR/<study>/
@@ -21,6 +34,7 @@ struct StudyOptions {
   int timing_repetitions = 5;   // headline: sequential, interleaved re-measurements of each configuration
   int max_update_ratio = 40;    // upper end of the r sweeps
   bool render_snapshot = true;  // square: also a robot snapshot with the square (sim::render_png, EGL)
+  PushStudyOptions push;        // push study
   RunFunction run;              // empty: run_simulation (the CLI never sets it; tests inject fakes)
 };
 // Throws std::invalid_argument with a clear message (empty out_dir, jobs < 1, seeds < 1, ...).

@@ -60,24 +60,6 @@ std::vector<Eigen::Vector3d> subsample(const std::vector<Eigen::Vector3d>& v, st
   return out;
 }
 
-// The cheapest configuration when none was given, and where it came from.
-std::optional<RunConfig> find_cheapest(const StudyOptions& o, std::string& source) {
-  const std::string top = o.out_dir + "/summary.json";
-  if (fs::is_regular_file(top)) {
-    try {
-      const json s = json::parse(read_file(top));
-      if (s.contains("cheapest_config") && !s["cheapest_config"].is_null()) {
-        source = top;
-        return run_config_from_json(s["cheapest_config"]);
-      }
-    } catch (const std::exception&) {
-    }
-  }
-  const CheapestResult c = run_cheapest_search(o);
-  source = c.best() ? "cheapest search (effort from parallel runs)" : "none";
-  return c.best() ? std::optional<RunConfig>(c.best()->config) : std::nullopt;
-}
-
 Figure square_figure(const std::optional<RunConfig>& cheapest) {
   const std::string cheap_label = cheapest ? "cheapest (" + describe(*cheapest, ", warm") + ")" : "";
   Panel yz;
@@ -137,7 +119,7 @@ SquareResult run_square_study(const StudyOptions& o, std::optional<RunConfig> ch
   const std::string dir = study_dir(o, "square");
   SquareResult r;
   r.cheapest_source = "given";
-  if (!cheapest) cheapest = find_cheapest(o, r.cheapest_source);
+  if (!cheapest) cheapest = find_cheapest_config(o, r.cheapest_source);
   // Own store, no sharing: these runs must leave their trajectory files here.
   const RunStore store((fs::path(dir) / "runs").string());
   std::vector<RunJob> jobs{RunJob{reference_config(o), "", dir + "/reference", true}};

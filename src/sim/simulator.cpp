@@ -201,4 +201,12 @@ std::vector<Eigen::Vector3d> Simulator::contact_points() const {
   return out;
 }
 
+Eigen::Vector3d Simulator::body_com(const std::string& body) const {
+  const SimImpl& s = *impl_;
+  const int id = body.empty() ? s.torso_body : mj_name2id(s.m, mjOBJ_BODY, body.c_str());
+  if (id < 0) invalid("body_com: no body named \"" + body + "\"");
+  mj_kinematics(s.m, s.d);  // as contact_points(): positions of the measured q
+  return Eigen::Map<const Eigen::Vector3d>(s.d->xipos + 3 * id);
+}
+
 }  // namespace frugal::sim

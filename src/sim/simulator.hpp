@@ -57,6 +57,9 @@ class Simulator {
   bool fallen() const;
   // World positions of the sole-corner sites, in description order (left 4, right 4).
   std::vector<Eigen::Vector3d> contact_points() const;
+  // World position of a body's center of mass, where a Push on it acts (empty: the torso_body) [m].
+  // Throws std::invalid_argument for an unknown body.
+  Eigen::Vector3d body_com(const std::string& body = "") const;
   const SimImpl& impl() const { return *impl_; }
   SimImpl& impl() { return *impl_; }   // MuJoCo objects, for src/sim, its tests and benchmarks
 
