@@ -348,6 +348,9 @@ json to_json(const RunSummary& s) {
   j["wall_time_s"] = s.wall_time_s;
   j["final_com_error_m"] = s.final_com_error_m;   // NaN is written as null
   j["final_com_speed_mps"] = s.final_com_speed_mps;
+  j["constraints"] = {{"qp_active_inequality_periods", s.qp_active_inequality_periods},
+                      {"active_inequalities_max", s.active_inequalities_max},
+                      {"qp_iterations_max", s.qp_iterations_max}};
   return j;
 }
 
@@ -388,6 +391,16 @@ RunSummary summary_from_json(const json& j) {
   for (auto [key, field] : {std::pair{"final_com_error_m", &RunSummary::final_com_error_m},
                             std::pair{"final_com_speed_mps", &RunSummary::final_com_speed_mps}})
     if (auto it = j.find(key); it != j.end()) s.*field = number_or_nan(*it, key);
+  if (auto it = j.find("constraints"); it != j.end()) {
+    for (auto [key, field] : {std::pair{"qp_active_inequality_periods", &RunSummary::qp_active_inequality_periods},
+                              std::pair{"active_inequalities_max", &RunSummary::active_inequalities_max},
+                              std::pair{"qp_iterations_max", &RunSummary::qp_iterations_max}}) {
+      const json& v = at(*it, key, "constraints");
+      if (!v.is_number_integer())
+        throw std::runtime_error(std::string("summary key 'constraints.") + key + "': expected an integer");
+      s.*field = v.get<int>();
+    }
+  }
   return s;
 }
 

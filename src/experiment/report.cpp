@@ -179,6 +179,46 @@ std::string push_notes(const PushCase& c, const std::vector<PushDirection>& dire
   return s;
 }
 
+// "12 % (96/800)": a run's share of QPs with an active inequality; "–" when not recorded.
+std::string share_cell(const RunSummary& s) {
+  const double x = active_inequality_share(s);
+  if (std::isnan(x)) return "–";
+  return fmt::format("{:.0f} % ({}/{})", 100 * x, s.qp_active_inequality_periods, s.control_periods);
+}
+
+// Where the constraints bind: without a push, at the limit, and just above it, per case and direction.
+std::string push_constraints_table(const PushResult& p) {
+  std::string s = fmt::format(
+      "Where the constraints bind (issue 19: unpushed, no inequality of the QP is ever active). Per run: the share of "
+      "control periods whose QP had an inequality in its active set (friction, torque, joint-limit or force bounds), "
+      "the most active inequalities in one QP, the most active-set changes in one solve (adds and drops, the "
+      "equalities included when a solve starts cold), and the QP failures; over each run's {:g} s.\n\n",
+      run_duration_s(p.options));
+  s += "| configuration | direction | unpushed: active-inequality QPs | at the limit: active-inequality QPs | max active "
+       "inequalities | max changes in a solve | QP failures | just above: outcome | active-inequality QPs | QP "
+       "failures |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const PushCase& c : p.cases) {
+    if (!c.searched()) continue;
+    for (std::size_t d = 0; d < c.limits.size(); ++d) {
+      const PushLimit& l = c.limits[d];
+      std::string at = "– | – | – | –", above = "– | – | –";
+      if (l.at_limit) {
+        const RunSummary& r = l.at_limit->run;
+        at = fmt::format("{} | {} | {} | {}", share_cell(r), r.active_inequalities_max, r.qp_iterations_max,
+                         r.qp_failures);
+      }
+      if (l.above_limit) {
+        const RunSummary& r = l.above_limit->run;
+        const std::string outcome = r.fell ? fmt::format("fell at {:.2f} s", r.fall_time_s) : "not back at rest";
+        above = fmt::format("{:.4g} N, {} | {} | {}", l.above_limit->config.push->force_world_N.norm(), outcome,
+                            share_cell(r), r.qp_failures);
+      }
+      s += fmt::format("| {} | {} | {} | {} | {} |\n", c.role, l.direction.label, share_cell(c.unpushed.run), at, above);
+    }
+  }
+  return s + "\n";
+}
+
 std::string push_section(const PushResult& p) {
   const PushStudyOptions& o = p.options;
   const StandingGeometry& g = p.geometry;
@@ -234,6 +274,7 @@ std::string push_section(const PushResult& p) {
                      100 * m, p.cheapest_keeps_most_of_the_margin() ? "most of its margin" : "NOT most of its margin",
                      100 * PushResult::kMostOfTheMargin);
   }
+  s += push_constraints_table(p);
   s += "![CoM and capture point at the limits](push/com.png)\n\n";
   return s + "Data: `push/limits.csv` (per configuration and direction), `push/trials.csv` (every run).\n\n";
 }

@@ -114,6 +114,7 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
   double qp_us = 0, controller_us = 0, recording_s = 0;
   long iterations = 0;
   RunSummary s;
+  s.qp_active_inequality_periods = s.active_inequalities_max = s.qp_iterations_max = 0;
   qp::Problem problem;
 
   const qp::Stopwatch loop;
@@ -148,6 +149,14 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
     controller_us += out.controller_us;
     iterations += out.qp_iterations;
     s.qp_failures += out.qp_failed ? 1 : 0;
+    s.qp_iterations_max = std::max(s.qp_iterations_max, out.qp_iterations);
+    if (!out.qp_failed) {
+      int inequalities = 0;
+      for (const qp::ActiveConstraint& a : controller.solver().active_set())
+        inequalities += a.side != qp::ActiveConstraint::Side::Equal;
+      s.qp_active_inequality_periods += inequalities > 0;
+      s.active_inequalities_max = std::max(s.active_inequalities_max, inequalities);
+    }
 
     if (!config.record_qp_dir.empty()) {  // not part of the loop's wall time
       const qp::Stopwatch recording;

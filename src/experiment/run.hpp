@@ -50,6 +50,13 @@ struct RunSummary {
   // speed [m/s]; whether a pushed robot came back to rest (study_push.hpp). NaN when not finite.
   double final_com_error_m = std::numeric_limits<double>::quiet_NaN();
   double final_com_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  // Where the constraints bind: periods whose solved QP (not failed) has an inequality in its active set
+  // (a bound or a row at its lower or upper side, not an equality), and the most active inequalities in
+  // one QP, the largest active-set changes (adds + drops) of one solve. -1: not recorded (a summary
+  // written before these fields existed).
+  int qp_active_inequality_periods = -1;
+  int active_inequalities_max = -1;
+  int qp_iterations_max = -1;
 };
 nlohmann::json to_json(const RunSummary& s);     // the summary.json layout of the README
 RunSummary summary_from_json(const nlohmann::json& j);

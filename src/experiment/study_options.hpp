@@ -13,6 +13,10 @@ namespace frugal::experiment {
 
 // The push study's (study_push.hpp): horizontal pushes on the torso, in the world frame.
 struct PushStudyOptions {
+  // The scenario the pushed robot runs: "square" (standing on both feet, the hand on its square) is the
+  // one there is. A walking scenario plugs in here: its runs, its support polygon at start_s (for the
+  // capture-point bound) and a start_s inside a single-support phase (study_push.hpp).
+  std::string scenario = "square";
   double start_s = 1.0;         // when the push starts in the scenario [s]
   double duration_s = 0.2;      // push duration T [s]: constant force F, impulse J = F·T
   double recovery_s = 3.0;      // simulated time after the push in which a survived run did not fall [s]

@@ -27,8 +27,6 @@ constexpr double kFallbackInitialForce_N = 100;
 // The bracket search doubles (or halves) at most this many times from its initial force.
 constexpr int kMaxDoublings = 5;
 
-double run_duration_s(const PushStudyOptions& p) { return p.start_s + p.duration_s + p.recovery_s; }
-
 ForceSearchSettings search_settings(const PushStudyOptions& p, const PushBound& b) {
   ForceSearchSettings s;
   const double f = b.impulse_Ns / p.duration_s;
@@ -70,9 +68,21 @@ std::string com_dat(const std::string& trajectory_csv, const StandingGeometry& g
   return tab.dat();
 }
 
+// The JSON of a run's constraint activity and QP failures (a share NaN/null when not recorded).
+json constraint_json(const RunSummary& s) {
+  return {{"control_periods", s.control_periods},
+          {"qp_failures", s.qp_failures},
+          {"qp_active_inequality_periods", s.qp_active_inequality_periods},
+          {"active_inequality_share", nan_to_null(active_inequality_share(s))},
+          {"active_inequalities_max", s.active_inequalities_max},
+          {"qp_iterations_max", s.qp_iterations_max}};
+}
+
 std::string describe_case(const PushCase& c) { return c.role + " (" + describe(c.config, ", warm") + ")"; }
 
 }  // namespace
+
+double run_duration_s(const PushStudyOptions& p) { return p.start_s + p.duration_s + p.recovery_s; }
 
 PushStudyOptions PushStudyOptions::quick_defaults() {
   PushStudyOptions p;
@@ -98,7 +108,16 @@ const PushDirection& push_direction(const std::string& name) {
   throw std::invalid_argument("push study: unknown direction '" + name + "' (expected one of: " + valid + ")");
 }
 
+const std::vector<std::string>& push_scenarios() {
+  static const std::vector<std::string> s = {"square"};
+  return s;
+}
+
 void validate(const PushStudyOptions& p) {
+  if (std::find(push_scenarios().begin(), push_scenarios().end(), p.scenario) == push_scenarios().end())
+    throw std::invalid_argument(fmt::format("push study: unknown scenario '{}' (expected one of: {}; pushes of the "
+                                            "walking robot need the walk scenario)",
+                                            p.scenario, fmt::join(push_scenarios(), ", ")));
   const auto positive = [](const char* flag, double x, const char* unit) {
     if (!(std::isfinite(x) && x > 0))
       throw std::invalid_argument(fmt::format("push study: {} must be > 0 {}, got {}", flag, unit, x));
@@ -123,6 +142,12 @@ void validate(const PushStudyOptions& p) {
 
 bool back_at_rest(const RunSummary& s, double omega0_per_s) {
   return s.final_com_error_m + s.final_com_speed_mps / omega0_per_s <= kRecoveredOffset_m;  // NaN: false
+}
+
+double active_inequality_share(const RunSummary& s) {
+  return s.qp_active_inequality_periods >= 0 && s.control_periods > 0
+             ? static_cast<double>(s.qp_active_inequality_periods) / s.control_periods
+             : kNaN;
 }
 
 bool push_survived(const RunSummary& s, double omega0_per_s) { return !s.fell && back_at_rest(s, omega0_per_s); }
@@ -280,11 +305,15 @@ void write_push(const StudyOptions& o, const PushResult& r) {
 
   const double omega0 = r.geometry.pendulum().omega0();
   Table trials(with_run_columns({"role", "direction", "trial", "force_N", "impulse_Ns", "survived", "back_at_rest",
-                                 "final_com_error_m", "final_com_speed_mps"}));
+                                 "final_com_error_m", "final_com_speed_mps", "control_periods",
+                                 "qp_active_inequality_periods", "active_inequality_share", "active_inequalities_max",
+                                 "qp_iterations_max"}));
   Table limits({"role", "direction", "edge_distance_m", "bound_impulsive_Ns", "bound_Ns", "bound_at_push_height_Ns",
                 "initial_N", "lower_N", "upper_N", "limit_N", "limit_impulse_Ns", "limit_over_bound", "non_monotone",
                 "limit_qp_failures", "limit_without_qp_failure_N", "survived_runs_with_qp_failures", "trials",
-                "cheapest_over_reference"});
+                "cheapest_over_reference", "unpushed_active_inequality_share", "limit_active_inequality_share",
+                "limit_active_inequalities_max", "limit_qp_iterations_max", "above_N", "above_fell",
+                "above_qp_failures", "above_active_inequality_share"});
   const std::vector<double> ratios = r.margin_ratios();
   for (const auto& pc : r.cases)
     for (std::size_t d = 0; d < pc.limits.size(); ++d) {
@@ -295,7 +324,9 @@ void write_push(const StudyOptions& o, const PushResult& r) {
         with_failures += t.survived && t.qp_failures > 0;
         const RunSummary& s = l.runs[i].run;
         trials.row().add(pc.role).add(l.direction.name).add(static_cast<int>(i + 1)).add(t.force_N).add(t.force_N * T)
-            .add(t.survived).add(back_at_rest(s, omega0)).add(s.final_com_error_m).add(s.final_com_speed_mps);
+            .add(t.survived).add(back_at_rest(s, omega0)).add(s.final_com_error_m).add(s.final_com_speed_mps)
+            .add(s.control_periods).add(s.qp_active_inequality_periods).add(active_inequality_share(s))
+            .add(s.active_inequalities_max).add(s.qp_iterations_max);
         add_run_cells(trials, l.runs[i]);
       }
       const PushBound& b = r.bounds[d];
@@ -309,6 +340,18 @@ void write_push(const StudyOptions& o, const PushResult& r) {
       limits.add(l.search.limit_without_qp_failure_N()).add(with_failures).add(static_cast<int>(l.runs.size()));
       if (pc.role == "cheapest") limits.add(ratios[d]);
       else limits.add_empty();
+      limits.add(active_inequality_share(pc.unpushed.run));
+      if (const RunRecord* a = run_of(l, at)) {
+        limits.add(active_inequality_share(a->run)).add(a->run.active_inequalities_max).add(a->run.qp_iterations_max);
+      } else {
+        limits.add_empty().add_empty().add_empty();
+      }
+      if (const RunRecord* a = run_of(l, l.search.above_limit())) {
+        limits.add(l.search.above_limit()->force_N).add(a->run.fell).add(a->run.qp_failures)
+            .add(active_inequality_share(a->run));
+      } else {
+        limits.add_empty().add_empty().add_empty().add_empty();
+      }
     }
   write_text(dir + "/trials.csv", trials.csv());
   write_text(dir + "/limits.csv", limits.csv());
@@ -443,9 +486,15 @@ json to_json(const PushResult& r) {
                           {"final_com_error_m", nan_to_null(s.final_com_error_m)},
                           {"final_com_speed_mps", nan_to_null(s.final_com_speed_mps)},
                           {"qp_failures", t.qp_failures},
-                          {"qp_iterations_mean", s.qp_iterations_mean}});
+                          {"qp_iterations_mean", s.qp_iterations_mean},
+                          {"constraints", constraint_json(s)}});
       }
-      const auto run_or_null = [](const std::optional<RunRecord>& x) { return x ? to_json(*x) : json(nullptr); };
+      const auto run_or_null = [](const std::optional<RunRecord>& x) {
+        if (!x) return json(nullptr);
+        json j = to_json(*x);
+        j["constraints"] = constraint_json(x->run);
+        return j;
+      };
       limits.push_back({{"direction", l.direction.name},
                         {"initial_N", l.search.settings().initial_N},
                         {"bracketed", l.search.bracketed()},
@@ -463,6 +512,7 @@ json to_json(const PushResult& r) {
     cases.push_back({{"role", pc.role},
                      {"config", to_json(pc.config)},
                      {"unpushed", to_json(pc.unpushed)},
+                     {"unpushed_constraints", constraint_json(pc.unpushed.run)},
                      {"searched", pc.searched()},
                      {"limits", limits}});
   }
@@ -473,7 +523,8 @@ json to_json(const PushResult& r) {
                                     kRecoveredOffset_m)},
           {"quick", r.quick},
           {"push",
-           {{"start_s", r.options.start_s},
+           {{"scenario", r.options.scenario},
+            {"start_s", r.options.start_s},
             {"duration_s", r.options.duration_s},
             {"recovery_s", r.options.recovery_s},
             {"run_duration_s", run_duration_s(r.options)},

@@ -11,6 +11,11 @@
 // runs at each limit and just above it are run again for their trajectories (the CoM figure).
 // Writes DIR/push/{trials.csv, limits.csv, limits.dat, limits.gp, limits.png, com_*.dat, com.gp,
 // com.png, <role>/<direction>_{limit,above}/ (simulate outputs), summary.json}. Method: docs/pushes.md.
+// Scenarios (PushStudyOptions::scenario): only the standing square runs today. A walking scenario
+// plugs in by giving (1) its RunConfig (the search only adds the push and the duration), (2) the
+// support polygon and CoM at the push's start for the bound (measure_standing_geometry is the
+// square's: both feet at the nominal state), (3) a start_s inside single support; the force search,
+// the store, the criterion and the report are the scenario's as they are.
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -31,7 +36,11 @@ struct PushDirection {
 const std::vector<PushDirection>& push_directions();
 // Throws std::invalid_argument listing the valid names.
 const PushDirection& push_direction(const std::string& name);
-// Throws std::invalid_argument naming the bad field (times, resolution, directions, check fractions).
+// A push run's simulated duration: start + T + recovery [s].
+double run_duration_s(const PushStudyOptions& p);
+// The scenarios a push study runs: {"square"}.
+const std::vector<std::string>& push_scenarios();
+// Throws std::invalid_argument naming the bad field (scenario, times, resolution, directions, check fractions).
 void validate(const PushStudyOptions& p);
 
 // A push run is survived when the robot did not fall in it and is back at rest at its end: the capture
@@ -42,6 +51,8 @@ void validate(const PushStudyOptions& p);
 inline constexpr double kRecoveredOffset_m = 2 * kComThreshold_m;
 bool back_at_rest(const RunSummary& s, double omega0_per_s);
 bool push_survived(const RunSummary& s, double omega0_per_s);
+// Share of a run's control periods whose QP had an inequality in its active set; NaN when not recorded.
+double active_inequality_share(const RunSummary& s);
 
 // The capture-point bound of one direction (capture_point.hpp), for the study's push duration.
 struct PushBound {
