@@ -3,7 +3,9 @@
 // that the study drivers (sweeps, rules, resume, files, report) are tested in milliseconds:
 //   hand errors grow with the distance of log2 k from a per-frequency optimum, with 200/f, and beyond
 //   a per-frequency knee r > f/9 in the update ratio; noise adds to every error; a gain far above
-//   the optimum or a noise ≥ 1 makes the robot fall; QP effort = solves + factorizations per second.
+//   the optimum or a noise ≥ 1 makes the robot fall; QP effort = solves + factorizations per second;
+//   a push falls when its impulse exceeds push_limit_Ns (larger sideways, smaller below 200 Hz), and
+//   the QPs of a pushed run have active inequalities, those of an unpushed one none.
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -20,6 +22,14 @@ struct FakeLoop {
 
   static double k_opt(double f) { return 18000.0 * 1.2 * (f / 200) * (f / 200); }
   static int r_knee(double f) { return std::max(1, static_cast<int>(std::lround(f / 9))); }
+
+  // The largest impulse [N s] a fake run survives: 20 N s forward or backward, 30 N s sideways, 0.8× that
+  // below 200 Hz.
+  static double push_limit_Ns(const experiment::RunConfig& c) {
+    const Eigen::Vector3d& f = c.push->force_world_N;
+    const double sideways = f.norm() > 0 ? std::abs(f.y()) / f.norm() : 0;
+    return (20 + 10 * sideways) * (c.controller.control_frequency_hz < 200 ? 0.8 : 1.0);
+  }
 
   experiment::RunSummary operator()(const experiment::RunConfig& c, const std::string& out_dir) {
     ++calls;
@@ -42,7 +52,21 @@ struct FakeLoop {
     s.com_m = {1e-4 + k.noise * 1e-3 * jitter, 2e-4 + k.noise * 3e-3 * jitter};
     s.posture_m = {5e-4 + k.noise * 1e-3 * jitter, 1e-3 + k.noise * 2e-3 * jitter};
     s.fell = k.noise >= 1 || dk > 2.2;
+    s.qp_active_inequality_periods = s.active_inequalities_max = 0;
+    s.qp_iterations_max = 18;
+    if (c.push) {
+      const double J = c.push->force_world_N.norm() * c.push->duration_s;
+      s.fell = s.fell || J > push_limit_Ns(c);
+      s.qp_active_inequality_periods = static_cast<int>(std::lround(J * k.control_frequency_hz / 100));
+      s.active_inequalities_max = 4;
+      s.qp_iterations_max = 30;
+      s.qp_failures = J > 0.9 * push_limit_Ns(c) ? 1 : 0;
+    }
     s.fall_time_s = s.fell ? 0.5 * c.duration_s : -1;
+    if (!s.fell) {  // back at rest
+      s.final_com_error_m = 1e-4;
+      s.final_com_speed_mps = 0;
+    }
     const double solve_ms = 0.02, factor_ms = 0.3;
     s.qp_solve_ms_per_s = f * solve_ms * (k.warm_start ? 0.5 : 1.0) + f / k.update_ratio * factor_ms;
     s.controller_ms_per_s = s.qp_solve_ms_per_s + f * 0.05;
