@@ -1,6 +1,7 @@
 // `frugal study all --quick` end to end, through the CLI and on the real closed loop (short runs, few
 // points): every study's files, the structure of the summaries, the reference meeting Table I, the
-// headline's figures agreeing with its repetitions, and a study composed again from its store.
+// headline's figures agreeing with its repetitions, the pushes in one direction, and a study composed
+// again from its store.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -137,6 +138,39 @@ void check_headline_medians(const StudyAllRun& r) {
   EXPECT_EQ(read_json(r.dir / "square/summary.json").at("cheapest").at("hand_gain"), ch.at("hand_gain"));
 }
 
+// The push study on the real loop, in one direction (+y, the robot's left): the reference's limit is
+// found, bracketed, within a coarse factor of the capture-point bound at the torso's height, its run at
+// the limit stayed up and the one above did not; without a push no inequality is active.
+void check_push(const StudyAllRun& r) {
+  SCOPED_TRACE("check_push");
+  EXPECT_TRUE(is_png(r.dir / "push/limits.png"));
+  EXPECT_TRUE(is_png(r.dir / "push/com.png"));
+  const json s = read_json(r.dir / "push/summary.json");
+  EXPECT_EQ(s.at("study"), "push");
+  ASSERT_EQ(s.at("directions").size(), 1u);
+  const json& dir = s.at("directions")[0];
+  EXPECT_EQ(dir.at("name"), "+y");
+  const double bound = dir.at("bound_at_push_height_Ns").get<double>();
+  EXPECT_GT(bound, 5);
+  ASSERT_GE(s.at("cases").size(), 1u);
+  const json& ref = s.at("cases")[0];
+  EXPECT_EQ(ref.at("role"), "reference");
+  ASSERT_TRUE(ref.at("searched").get<bool>());
+  EXPECT_DOUBLE_EQ(ref.at("unpushed_constraints").at("active_inequality_share").get<double>(), 0);
+  const json& l = ref.at("limits")[0];
+  EXPECT_TRUE(l.at("bracketed").get<bool>());
+  const double limit = l.at("limit_impulse_Ns").get<double>();
+  EXPECT_GT(limit, 0.5 * bound);
+  EXPECT_LT(limit, 1.5 * bound);
+  EXPECT_FALSE(l.at("at_limit").at("fell").get<bool>());
+  EXPECT_GT(l.at("at_limit").at("constraints").at("active_inequality_share").get<double>(), 0);
+  EXPECT_FALSE(l.at("above_limit").is_null());
+  if (s.at("cases").size() > 1) EXPECT_TRUE(s.at("directions")[0].at("cheapest_over_reference").is_number());
+  const std::string report = read_file((r.dir / "report.md").string());
+  for (const char* part : {"## Pushes on the standing robot", "push/limits.png", "Where the constraints bind"})
+    EXPECT_NE(report.find(part), std::string::npos) << part;
+}
+
 void check_composed_again_from_the_store(const StudyAllRun& r) {
   SCOPED_TRACE("check_composed_again_from_the_store");
   const json before = read_json(r.dir / "noise/summary.json");
@@ -159,11 +193,15 @@ void check_composed_again_from_the_store(const StudyAllRun& r) {
 TEST(StudyAll, QuickRunOnTheClosedLoop) {
   StudyAllRun r{fs::temp_directory_path() / ("frugal_test_study_all_" + std::to_string(::getpid())), ""};
   fs::remove_all(r.dir);
-  ASSERT_EQ(run_frugal("study all --quick --jobs 2 --no-progress --out '" + r.dir.string() + "' 2>&1", r.out), 0) << r.out;
+  ASSERT_EQ(run_frugal("study all --quick --jobs 2 --no-progress --push-directions +y --out '" + r.dir.string() + "' 2>&1",
+                       r.out),
+            0)
+      << r.out;
   check_files(r);
   check_summary_structure(r);
   check_reference_meets_table1(r);
   check_headline_medians(r);
+  check_push(r);
   check_composed_again_from_the_store(r);
   fs::remove_all(r.dir);
 }
