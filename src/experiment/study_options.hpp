@@ -19,11 +19,12 @@ struct PushStudyOptions {
   std::string scenario = "square";
   double start_s = 1.0;         // when the push starts in the scenario [s]
   double duration_s = 0.2;      // push duration T [s]: constant force F, impulse J = F·T
-  double recovery_s = 3.0;      // simulated time after the push in which a survived run did not fall [s]
+  double recovery_s = 3.0;      // after the push: a survived run did not fall and is back at rest at its end [s]
   double resolution = 0.02;     // the bisection stops when its bracket is narrower than this × its lower end
   std::vector<std::string> directions = {"+x", "-x", "+y", "-y"};   // forward, backward, left, right
   std::vector<double> check_fractions = {0.5, 0.75, 0.9};           // monotonicity checks at these × the limit
-  // --quick: a 10 % bracket, one check, 1.5 s of recovery.
+  // --quick: a 10 % bracket, one check, 2.5 s of recovery (a robot pushed near its limit is still
+  // moving back 1.5 s after the push).
   static PushStudyOptions quick_defaults();
 };
 

@@ -87,7 +87,7 @@ double run_duration_s(const PushStudyOptions& p) { return p.start_s + p.duration
 PushStudyOptions PushStudyOptions::quick_defaults() {
   PushStudyOptions p;
   p.resolution = 0.1;
-  p.recovery_s = 1.5;
+  p.recovery_s = 2.5;
   p.check_fractions = {0.75};
   return p;
 }
@@ -309,7 +309,8 @@ void write_push(const StudyOptions& o, const PushResult& r) {
                                  "qp_active_inequality_periods", "active_inequality_share", "active_inequalities_max",
                                  "qp_iterations_max"}));
   Table limits({"role", "direction", "edge_distance_m", "bound_impulsive_Ns", "bound_Ns", "bound_at_push_height_Ns",
-                "initial_N", "lower_N", "upper_N", "limit_N", "limit_impulse_Ns", "limit_over_bound", "non_monotone",
+                "initial_N", "lower_N", "upper_N", "limit_N", "limit_impulse_Ns", "limit_over_bound",
+                "limit_over_bound_at_push_height", "non_monotone",
                 "limit_qp_failures", "limit_without_qp_failure_N", "survived_runs_with_qp_failures", "trials",
                 "cheapest_over_reference", "unpushed_active_inequality_share", "limit_active_inequality_share",
                 "limit_active_inequalities_max", "limit_qp_iterations_max", "above_N", "above_fell",
@@ -334,7 +335,8 @@ void write_push(const StudyOptions& o, const PushResult& r) {
       limits.row().add(pc.role).add(l.direction.name).add(b.edge_distance_m).add(b.impulsive_Ns).add(b.impulse_Ns)
           .add(b.impulse_at_push_height_Ns).add(l.search.settings().initial_N).add(l.search.lower_N())
           .add(l.search.upper_N()).add(l.search.limit_N()).add(l.limit_impulse_Ns())
-          .add(l.limit_impulse_Ns() / b.impulse_Ns).add(l.search.non_monotone());
+          .add(l.limit_impulse_Ns() / b.impulse_Ns).add(l.limit_impulse_Ns() / b.impulse_at_push_height_Ns)
+          .add(l.search.non_monotone());
       if (at) limits.add(at->qp_failures);
       else limits.add_empty();
       limits.add(l.search.limit_without_qp_failure_N()).add(with_failures).add(static_cast<int>(l.runs.size()));
@@ -503,6 +505,8 @@ json to_json(const PushResult& r) {
                         {"limit_N", l.search.limit_N()},
                         {"limit_impulse_Ns", nan_to_null(l.limit_impulse_Ns())},
                         {"limit_over_bound", nan_to_null(l.limit_impulse_Ns() / r.bounds[d].impulse_Ns)},
+                        {"limit_over_bound_at_push_height",
+                         nan_to_null(l.limit_impulse_Ns() / r.bounds[d].impulse_at_push_height_Ns)},
                         {"non_monotone", l.search.non_monotone()},
                         {"limit_without_qp_failure_N", l.search.limit_without_qp_failure_N()},
                         {"at_limit", run_or_null(l.at_limit)},
