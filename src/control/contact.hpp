@@ -7,6 +7,8 @@
 //        point forces to the wrench at the frame origin p_o, [Σ f_i; Σ (p_i − p_o) × f_i]. A point is
 //        rigidly attached to the frame, so its point Jacobian is J_lin − [p_i − p_o]× J_ang, hence
 //        Σ J_iᵀ f_i = Jᵀ A f: no point Jacobian is formed.
+// Both in the QP's coordinates (joint_coordinates.hpp): J T and Tᵀ Jᵀ A with mimic joints (the
+// model's own without).
 //
 // Activity is a run-time switch that changes vectors only (so that frozen G and C survive it): an
 // inactive contact's forces are bounded to zero and its acceleration and friction rows are relaxed
@@ -15,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "control/joint_coordinates.hpp"
 #include "control/layout.hpp"
 #include "model/model.hpp"
 
@@ -31,7 +34,8 @@ std::vector<ContactSpec> foot_contacts(const model::Model& model);
 
 class Contact {
  public:
-  Contact(const model::Model& model, ContactSpec spec);
+  // coordinates: those of the QP (nullptr: the model's, for a robot without mimic joints); kept by pointer.
+  Contact(const model::Model& model, ContactSpec spec, const JointCoordinates* coordinates = nullptr);
 
   const std::string& name() const { return spec_.name; }
   model::FrameId frame() const { return spec_.frame; }
@@ -46,16 +50,19 @@ class Contact {
 
   // Matrix part: J and J_cᵀ at the state in data.
   void update_jacobians(const model::Model& model, model::Data& data);
-  const model::Matrix6X& frame_jacobian() const { return J_; }
-  const Eigen::MatrixXd& force_jacobian_transpose() const { return JcT_; }
+  const model::Matrix6X& frame_jacobian() const { return J_; }              // 6 × the QP's accelerations
+  const Eigen::MatrixXd& force_jacobian_transpose() const { return JcT_; }  // reduced nv × 3p
 
  private:
   ContactSpec spec_;
+  const JointCoordinates* coordinates_;
   Slot forces_;
   bool active_ = true;
   model::Matrix6X J_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> A_;
   Eigen::MatrixXd JcT_;
+  model::Matrix6X J_model_;      // in the model's coordinates, when they differ from the QP's
+  Eigen::MatrixXd JcT_model_;
 };
 
 // A (6×3p) of the points at positions p_i about the origin p_o (see above). No allocation when A

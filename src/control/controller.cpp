@@ -40,6 +40,8 @@ struct ControllerImpl {
   ControllerConfig config;
   double dt;  // control period [s]
   model::Data data;
+  // The QP's joint coordinates (mimic joints eliminated or constrained; the identity without them).
+  JointCoordinates coordinates;
 
   // The lists the QP is built from, in the QP's order (layout.hpp).
   std::vector<Contact> contacts;
@@ -48,6 +50,7 @@ struct ControllerImpl {
   PostureTask posture;
   ForceRegularization forces;
   FloatingBaseDynamics dynamics;
+  MimicCoupling mimic;
   std::vector<ContactAcceleration> contact_acceleration;  // [k] holds contacts[k]
   std::vector<FrictionPyramids> friction;                 // [k] bounds contacts[k]'s forces
   JointAccelerationLimits joint_limits;
@@ -57,9 +60,14 @@ struct ControllerImpl {
   // The QP and the objective's terms it is stacked from. R and the weights are frozen with C
   // between refreshes; the targets follow the state.
   QpProblem qp;
-  Eigen::MatrixXd R, WR;            // dense task rows (dense_rows × nv), W R
+  Eigen::MatrixXd R, WR;            // dense task rows (dense_rows × the QP's accelerations), W R
+  Eigen::MatrixXd R_model;          // the same in the model's v, when mimic joints are eliminated
   Eigen::VectorXd W, s, Ws;         // their weights, targets, W ∘ s
   Eigen::VectorXd w_diag, s_diag;   // diagonal terms over x: weights, targets
+  // The equations of motion in the QP's coordinates, Tᵀ M T_qp and Tᵀ h (joint_coordinates.hpp),
+  // when they differ from the model's M and h.
+  Eigen::MatrixXd M_reduced, M_rows;  // M_rows: Tᵀ M (reduced_nv × nv of the model), eliminate only
+  Eigen::VectorXd h_reduced;
 
   qp::Solver solver;
   std::vector<qp::ActiveConstraint> warm;
@@ -69,6 +77,7 @@ struct ControllerImpl {
   ServoIntegrator servo;
   Eigen::VectorXd x_good;             // n: the last good solution
   Eigen::VectorXd tau_good;           // nj: the last good feed-forward torque
+  Eigen::VectorXd tau_rows;           // the torque rows' τ (joints with a torque)
   std::mt19937_64 rng;
   StepOutput out;
 
@@ -77,15 +86,17 @@ struct ControllerImpl {
         config(validated(c, m)),
         dt(1.0 / c.control_frequency_hz),
         data(m),
+        coordinates(m, c.mimic_joints),
         frame_tasks(make_frame_tasks(m, c)),
         com(c.com),
-        posture(m, c.posture),
+        posture(m, coordinates, c.posture),
         forces(m, c.force_regularization),
-        joint_limits(c.joint_limits, dt),
-        torque_limits(m, c.torque_limits),
+        mimic(coordinates),
+        joint_limits(m, coordinates, c.joint_limits, dt),
+        torque_limits(m, coordinates, c.torque_limits, c.joint_limits.damper_security_rad),
         servo(m, c.servo, dt) {
     for (ContactSpec& spec : specs) {
-      contacts.emplace_back(m, std::move(spec));
+      contacts.emplace_back(m, std::move(spec), &coordinates);
       contact_acceleration.emplace_back(c.contact_acceleration);
       friction.emplace_back(c.friction);
     }
@@ -94,18 +105,25 @@ struct ControllerImpl {
     qp.resize(n, rows);
     R = Eigen::MatrixXd::Zero(layout.dense_rows, layout.nv);
     WR = R;
+    if (coordinates.eliminated()) R_model = Eigen::MatrixXd::Zero(layout.dense_rows, model.nv());
+    if (!coordinates.identity()) {
+      M_reduced = Eigen::MatrixXd::Zero(coordinates.reduced_nv(), layout.nv);
+      h_reduced = Eigen::VectorXd::Zero(coordinates.reduced_nv());
+    }
+    if (coordinates.eliminated()) M_rows = Eigen::MatrixXd::Zero(coordinates.reduced_nv(), model.nv());
     W = s = Ws = Eigen::VectorXd::Zero(layout.dense_rows);
     w_diag = s_diag = Eigen::VectorXd::Zero(n);
     solver.setup(n, rows, c.qp);
     warm.reserve(static_cast<std::size_t>(n + rows));
     x_good = Eigen::VectorXd::Zero(n);
-    tau_good = Eigen::VectorXd::Zero(layout.nj);
+    tau_good = Eigen::VectorXd::Zero(model.nj());
+    tau_rows = Eigen::VectorXd::Zero(torque_limits.rows().size);
   }
 
   // The layout, from the lists: each task and constraint gets its slot, in the order of layout.hpp.
   void place() {
-    layout.nv = model.nv();
-    layout.nj = model.nj();
+    layout.nv = coordinates.nv();
+    layout.nj = coordinates.nj();
     layout.accelerations = {0, layout.nv};
     layout.joint_accelerations = {Layout::kBaseDofs, layout.nj};
     int x = layout.nv;
@@ -122,9 +140,10 @@ struct ControllerImpl {
     int row = 0;
     const auto take = [&row](int size) { const Slot slot{row, size}; row += size; return slot; };
     dynamics.place(take(FloatingBaseDynamics::kRows));
+    mimic.place(take(mimic.row_count()));
     for (ContactAcceleration& ca : contact_acceleration) ca.place(take(ContactAcceleration::kRows));
     for (std::size_t k = 0; k < friction.size(); ++k) friction[k].place(take(FrictionPyramids::row_count(contacts[k])));
-    torque_limits.place(take(layout.nj));
+    torque_limits.place(take(static_cast<int>(torque_limits.joints().size())));
     layout.m = row;
 
     int dense = 0;
@@ -160,7 +179,7 @@ struct ControllerImpl {
     rng.seed(config.seed);
     out = StepOutput{};
     servo.reset(q, v, out.servo);
-    out.qdd = Eigen::VectorXd::Zero(layout.nv);
+    out.qdd = Eigen::VectorXd::Zero(model.nv());
     out.x = x_good;
   }
 
@@ -170,13 +189,26 @@ struct ControllerImpl {
   }
   static auto rows(Eigen::MatrixXd& M, Slot slot) { return M.middleRows(slot.offset, slot.size); }
 
+  // The equations of motion in the QP's coordinates: the model's M and h, or Tᵀ M T_qp and Tᵀ h.
+  const Eigen::MatrixXd& M_qp() const { return coordinates.identity() ? data.M : M_reduced; }
+  const Eigen::VectorXd& h_qp() const { return coordinates.identity() ? data.h : h_reduced; }
+
   // Matrix part of every task and constraint, at the state in data: R, its weights, G and C.
   // Frozen until the next refresh.
   void assemble_matrices() {
     const int nv = layout.nv;
-    for (const FrameTask& t : frame_tasks) t.update_rows(model, data, rows(R, t.rows()), segment(W, t.rows()));
-    com.update_rows(data, rows(R, com.rows()), segment(W, com.rows()));
+    Eigen::MatrixXd& R_tasks = coordinates.eliminated() ? R_model : R;  // the tasks write the model's v
+    for (const FrameTask& t : frame_tasks) t.update_rows(model, data, rows(R_tasks, t.rows()), segment(W, t.rows()));
+    com.update_rows(data, rows(R_tasks, com.rows()), segment(W, com.rows()));
+    if (coordinates.eliminated()) coordinates.to_variables(R_model, R);
     for (Contact& c : contacts) c.update_jacobians(model, data);
+    if (coordinates.eliminated()) {
+      // Tᵀ M T: the rows into the columns' storage first (M_reduced is reduced_nv × nv, square here).
+      coordinates.to_reduced_rows(data.M, M_rows);
+      coordinates.to_variables(M_rows, M_reduced);
+    } else if (!coordinates.identity()) {
+      coordinates.to_reduced_rows(data.M, M_reduced);
+    }
 
     // G = RᵀWR on v̇ plus the diagonal terms (the forces' block has nothing else).
     WR.noalias() = W.asDiagonal() * R;
@@ -187,12 +219,13 @@ struct ControllerImpl {
     for (Slot slot : {posture.variables(), forces.variables()})
       qp.G.diagonal().segment(slot.offset, slot.size) += segment(w_diag, slot);
 
-    dynamics.update_rows(data, contacts, rows(qp.C, dynamics.rows()));
+    dynamics.update_rows(M_qp(), contacts, rows(qp.C, dynamics.rows()));
+    mimic.update_rows(rows(qp.C, mimic.rows()));
     for (std::size_t k = 0; k < contacts.size(); ++k) {
       contact_acceleration[k].update_rows(contacts[k], rows(qp.C, contact_acceleration[k].rows()));
       friction[k].update_rows(contacts[k], rows(qp.C, friction[k].rows()));
     }
-    torque_limits.update_rows(data, contacts, rows(qp.C, torque_limits.rows()));
+    torque_limits.update_rows(M_qp(), contacts, rows(qp.C, torque_limits.rows()));
   }
 
   // Vector part of every task and constraint: a, l, u, xl, xu from the current state and targets,
@@ -210,14 +243,16 @@ struct ControllerImpl {
     for (Slot slot : {posture.variables(), forces.variables()})
       segment(qp.a, slot) -= segment(w_diag, slot).cwiseProduct(segment(s_diag, slot));
 
-    dynamics.update_bounds(data, segment(qp.l, dynamics.rows()), segment(qp.u, dynamics.rows()));
+    if (!coordinates.identity()) coordinates.to_reduced_vector(data.h, h_reduced);
+    dynamics.update_bounds(h_qp(), segment(qp.l, dynamics.rows()), segment(qp.u, dynamics.rows()));
+    mimic.update_bounds(segment(qp.l, mimic.rows()), segment(qp.u, mimic.rows()));
     for (std::size_t k = 0; k < contacts.size(); ++k) {
       const Slot acc = contact_acceleration[k].rows(), fr = friction[k].rows(), f = contacts[k].forces();
       contact_acceleration[k].update_bounds(model, data, contacts[k], segment(qp.l, acc), segment(qp.u, acc));
       friction[k].update_bounds(contacts[k], segment(qp.l, fr), segment(qp.u, fr), segment(qp.xl, f), segment(qp.xu, f));
     }
-    torque_limits.update_bounds(data, segment(qp.l, torque_limits.rows()), segment(qp.u, torque_limits.rows()));
-    joint_limits.update_bounds(model, q, v, segment(qp.xl, joint_limits.variables()), segment(qp.xu, joint_limits.variables()));
+    torque_limits.update_bounds(h_qp(), q, segment(qp.l, torque_limits.rows()), segment(qp.u, torque_limits.rows()));
+    joint_limits.update_bounds(q, v, segment(qp.xl, joint_limits.variables()), segment(qp.xu, joint_limits.variables()));
   }
 
   const StepOutput& step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v) {
@@ -225,6 +260,7 @@ struct ControllerImpl {
     check_state(q, v);
     const int nv = layout.nv, nj = layout.nj;
     model::compute_terms(model, data, q, v);
+    const std::vector<int>& variable_joints = coordinates.variable_joints();
 
     const bool refresh = force_refresh || out.period % config.update_ratio == 0;
     if (refresh) assemble_matrices();
@@ -253,22 +289,31 @@ struct ControllerImpl {
       ++out.qp_failures;
       have_warm = false;
       out.x.head(nv).setZero();
-      for (int j = 0; j < nj; ++j) out.x[layout.joint_accelerations.offset + j] = -servo.start_velocity(j, v) / dt;
+      for (int j = 0; j < nj; ++j)
+        out.x[layout.joint_accelerations.offset + j] = -servo.start_velocity(variable_joints[static_cast<std::size_t>(j)], v) / dt;
       segment(out.x, layout.forces) = segment(x_good, layout.forces);
     }
     if (config.noise > 0) {
       std::uniform_real_distribution<double> noise(-config.noise, config.noise);
       for (int i = 0; i < out.x.size(); ++i) out.x[i] += noise(rng);
     }
-    out.qdd = out.x.head(nv);
+    coordinates.to_model(out.x.head(nv), out.qdd);
 
-    // Feed-forward torque from eq. (12), with the same (possibly frozen) rows the QP bounded.
+    // Feed-forward torque from eq. (12), with the same (possibly frozen) rows the QP bounded; none
+    // for mimic followers (they have no motor).
     if (config.servo.feedforward_torque) {
-      torque_limits.joint_torques(rows(qp.C, torque_limits.rows()), out.x, data, out.servo.tau_ff);
+      if (coordinates.identity()) {
+        torque_limits.joint_torques(rows(qp.C, torque_limits.rows()), out.x, h_qp(), out.servo.tau_ff);
+      } else {
+        torque_limits.joint_torques(rows(qp.C, torque_limits.rows()), out.x, h_qp(), tau_rows);
+        out.servo.tau_ff.setZero();
+        const std::vector<int>& joints = torque_limits.joints();
+        for (std::size_t i = 0; i < joints.size(); ++i) out.servo.tau_ff[joints[i]] = tau_rows[static_cast<Eigen::Index>(i)];
+      }
       if (out.qp_failed) out.servo.tau_ff = tau_good;
       else tau_good = out.servo.tau_ff;
     }
-    servo.integrate(q, v, segment(out.qdd, layout.joint_accelerations), out.servo);
+    servo.integrate(q, v, out.qdd.tail(model.nj()), out.servo);
     ++out.period;
     out.qp_solve_us = microseconds(ts, te);
     out.controller_us = microseconds(t0, Clock::now());
@@ -325,6 +370,8 @@ const FrictionPyramids& WholeBodyController::friction_pyramids(int k) const {
 }
 const ForceRegularization& WholeBodyController::force_regularization() const { return impl_->forces; }
 const FloatingBaseDynamics& WholeBodyController::dynamics() const { return impl_->dynamics; }
+const MimicCoupling& WholeBodyController::mimic_coupling() const { return impl_->mimic; }
+const JointCoordinates& WholeBodyController::coordinates() const { return impl_->coordinates; }
 const JointAccelerationLimits& WholeBodyController::joint_limits() const { return impl_->joint_limits; }
 const TorqueLimits& WholeBodyController::torque_limits() const { return impl_->torque_limits; }
 const ControllerConfig& WholeBodyController::config() const { return impl_->config; }

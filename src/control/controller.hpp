@@ -23,9 +23,11 @@
 #include "control/constraints/floating_base_dynamics.hpp"
 #include "control/constraints/friction_pyramids.hpp"
 #include "control/constraints/joint_acceleration_limits.hpp"
+#include "control/constraints/mimic_coupling.hpp"
 #include "control/constraints/torque_limits.hpp"
 #include "control/contact.hpp"
 #include "control/controller_config.hpp"
+#include "control/joint_coordinates.hpp"
 #include "control/layout.hpp"
 #include "control/tasks/com_task.hpp"
 #include "control/tasks/force_regularization.hpp"
@@ -39,14 +41,14 @@ namespace frugal::control {
 
 struct StepOutput {
   model::ServoReference servo;  // what the joint servos follow over the coming period
-  Eigen::VectorXd qdd;          // nv: the (possibly noisy) v̇ that was integrated
+  Eigen::VectorXd qdd;          // the model's nv: the (possibly noisy) v̇ that was integrated
   qp::Status status = qp::Status::Optimal;
   bool qp_failed = false;       // status != Optimal: the fallback was used (docs/controller.md)
   bool refactorized = false;    // this period refreshed G, C and the factorization
   int qp_iterations = 0;
   double qp_solve_us = 0;       // time inside the solver: factorization (when refreshed) + solve
   double controller_us = 0;     // the whole period: model terms, assembly, solve, integration
-  Eigen::VectorXd x;            // the QP solution actually used, [v̇; f_c] (noisy; the fallback after a failure)
+  Eigen::VectorXd x;            // the QP solution actually used, [v̇ (the QP's coordinates); f_c] (noisy; the fallback after a failure)
   int qp_failures = 0;          // failed periods since reset()
   long period = 0;              // control period index since reset()
 };
@@ -86,6 +88,8 @@ class WholeBodyController {
   const FrictionPyramids& friction_pyramids(int k) const;
   const ForceRegularization& force_regularization() const;
   const FloatingBaseDynamics& dynamics() const;
+  const MimicCoupling& mimic_coupling() const;
+  const JointCoordinates& coordinates() const;
   const JointAccelerationLimits& joint_limits() const;
   const TorqueLimits& torque_limits() const;
   const ControllerConfig& config() const;

@@ -11,6 +11,7 @@
 #include "control/constraints/friction_pyramids.hpp"
 #include "control/constraints/joint_acceleration_limits.hpp"
 #include "control/constraints/torque_limits.hpp"
+#include "control/joint_coordinates.hpp"
 #include "control/servo_integrator.hpp"
 #include "control/tasks/com_task.hpp"
 #include "control/tasks/force_regularization.hpp"
@@ -35,6 +36,10 @@ struct ControllerConfig {
   FrictionConfig friction;
   JointLimitsConfig joint_limits;
   TorqueLimitsConfig torque_limits;
+  // Mimic joints (followers of a driver): eliminated from the QP's coordinates, or kept as variables
+  // with one equality row each (joint_coordinates.hpp; the measured choice in docs/controller.md).
+  // Nothing changes for a robot without them.
+  MimicMethod mimic_joints = MimicMethod::Eliminate;
   // Update ratio r: G and C (and their factorization) refreshed every r-th control period; the
   // vectors every period.
   int update_ratio = 1;

@@ -87,6 +87,13 @@ class Reader {
       else throw bad(key, "\"held\" or \"servo_rate\"", *v);
     }
   }
+  void operator()(const char* key, control::MimicMethod& out) {
+    if (const json* v = find(key)) {
+      if (v->is_string() && v->get<std::string>() == "eliminate") out = control::MimicMethod::Eliminate;
+      else if (v->is_string() && v->get<std::string>() == "constrain") out = control::MimicMethod::Constrain;
+      else throw bad(key, "\"eliminate\" or \"constrain\"", *v);
+    }
+  }
   void operator()(const char* key, control::ServoConfig::Anchor& out) {
     if (const json* v = find(key)) {
       if (v->is_string() && v->get<std::string>() == "reference") out = control::ServoConfig::Anchor::Reference;
@@ -155,6 +162,7 @@ class Writer {
   void operator()(const char* key, const model::ServoReference::Sampling& r) {
     j_[key] = r == model::ServoReference::Sampling::Held ? "held" : "servo_rate";
   }
+  void operator()(const char* key, const control::MimicMethod& m) { j_[key] = control::to_string(m); }
   void operator()(const char* key, const control::ServoConfig::Anchor& a) {
     j_[key] = a == control::ServoConfig::Anchor::Reference ? "reference" : "measured";
   }
@@ -230,6 +238,7 @@ void controller_fields(V& v, C& c) {
     w("damper_xi", s.damper_xi);
   });
   v.object("torque_limits", c.torque_limits, [](auto& w, auto& s) { w("scale", s.scale); });
+  v("mimic_joints", c.mimic_joints);
   v("update_ratio", c.update_ratio);
   v("warm_start", c.warm_start);
   v.object("qp", c.qp, [](auto& w, auto& s) { qp_fields(w, s); });

@@ -12,9 +12,14 @@ Measures::Measures(const model::Model& model, const Eigen::Ref<const Eigen::Vect
     throw std::invalid_argument("Measures: desired configuration has size " + std::to_string(q_desired.size()) +
                                 ", expected nq = " + std::to_string(model.nq()));
   if (!q_desired.allFinite()) throw std::invalid_argument("Measures: desired configuration is not finite");
+  // The left arm: its group, and the mimic followers of its joints (a gripper's coupled fingers move
+  // with the hand whether or not the group lists them).
   const std::vector<int> left_arm = model.group("left_arm");
-  for (int j = 0; j < model.nj(); ++j)
-    if (std::find(left_arm.begin(), left_arm.end(), j) == left_arm.end()) posture_joints_.push_back(j);
+  const auto in_arm = [&](int j) { return std::find(left_arm.begin(), left_arm.end(), j) != left_arm.end(); };
+  for (int j = 0; j < model.nj(); ++j) {
+    const model::Joint& joint = model.joints()[j];
+    if (!in_arm(j) && !(joint.kind == model::JointKind::mimic && in_arm(joint.driver))) posture_joints_.push_back(j);
+  }
   if (posture_joints_.empty()) throw std::invalid_argument("Measures: every joint is in the left arm");
   const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(model.nv());
   model::compute_terms(model, data_, q_desired, v0);

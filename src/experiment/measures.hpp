@@ -22,8 +22,8 @@ struct Errors {
 class Measures {
  public:
   // q_desired (nq): the desired configuration q̂* whose joint centres x_j* the posture measure uses.
-  // The joints of the description's "left_arm" group are excluded. Throws std::invalid_argument on
-  // a wrong size or when no joint remains.
+  // The joints of the description's "left_arm" group and the mimic followers of its joints are
+  // excluded. Throws std::invalid_argument on a wrong size or when no joint remains.
   Measures(const model::Model& model, const Eigen::Ref<const Eigen::VectorXd>& q_desired);
 
   // All four errors at the measured state (q, v) against the hand reference pose and CoM target.
@@ -41,7 +41,7 @@ class Measures {
  private:
   const model::Model* model_;
   model::Data data_;
-  std::vector<int> posture_joints_;   // the set H: actuated joints outside the left arm
+  std::vector<int> posture_joints_;   // the set H: joints outside the left arm
   model::Matrix3X desired_joints_;    // x_j* for all nj joints (3×nj)
   model::Matrix3X joints_;            // x_j at the measured state
   model::Pose hand_;

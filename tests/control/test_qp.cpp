@@ -12,6 +12,7 @@
 namespace frugal::control {
 namespace {
 
+using testing::expect_kkt;
 using testing::humanoid;
 using testing::perturbed_state;
 
@@ -39,16 +40,6 @@ Independent evaluate_dynamics(const model::Model& model, const WholeBodyControll
   return {r.head(6), r.tail(model.nj())};
 }
 
-void expect_kkt(const WholeBodyController& c) {
-  const qp::Solver& solver = c.solver();
-  const qp::KKTResiduals kkt =
-      qp::kkt_residuals(c.G(), c.a(), c.C(), c.l(), c.u(), c.xl(), c.xu(), solver.x(), solver.active_set());
-  const double scale = 1 + c.a().cwiseAbs().maxCoeff();
-  EXPECT_LT(kkt.stationarity, 1e-7 * scale);
-  EXPECT_LT(kkt.primal, 1e-6);
-  EXPECT_LT(kkt.complementarity, 1e-6 * scale);
-  EXPECT_LT(kkt.dual_sign, 1e-7 * scale);
-}
 
 // The physics of a solution: base dynamics, torques within limits and equal to the torque rows,
 // friction pyramids, Newton on the CoM, joint acceleration bounds.

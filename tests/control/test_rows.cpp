@@ -64,6 +64,7 @@ Eigen::VectorXd pose_error_at(const model::Model& model, model::Data& data, mode
 class RowsTest : public ::testing::Test {
  protected:
   const model::Model& model = humanoid();
+  const JointCoordinates coordinates{model, MimicMethod::Eliminate};  // T = I: no mimic joint
   testing::State state = perturbed_state(model, 7);
   Eigen::VectorXd vdot;
   model::Data data{model};
@@ -237,20 +238,20 @@ TEST_F(RowsTest, ContactForceRowsMatchPointJacobians) {
   FloatingBaseDynamics dynamics;
   Eigen::MatrixXd Cd = Eigen::MatrixXd::Zero(6, x);
   Eigen::VectorXd ld(6), ud(6);
-  dynamics.update_rows(data, contacts, Cd);
-  dynamics.update_bounds(data, ld, ud);
+  dynamics.update_rows(data.M, contacts, Cd);
+  dynamics.update_bounds(data.h, ld, ud);
   EXPECT_EQ(ld, ud);
   EXPECT_LT((Cd * sol - ld - residual.head<6>()).norm(), 1e-9 * (1 + residual.norm()));
 
   TorqueLimitsConfig tc;
   tc.scale = 0.5;
-  TorqueLimits torques(model, tc);
+  TorqueLimits torques(model, coordinates, tc, 0.01);
   const int nj = model.nj();
   Eigen::MatrixXd Ct = Eigen::MatrixXd::Zero(nj, x);
   Eigen::VectorXd lt(nj), ut(nj), tau(nj);
-  torques.update_rows(data, contacts, Ct);
-  torques.update_bounds(data, lt, ut);
-  torques.joint_torques(Ct, sol, data, tau);
+  torques.update_rows(data.M, contacts, Ct);
+  torques.update_bounds(data.h, state.q, lt, ut);
+  torques.joint_torques(Ct, sol, data.h, tau);
   EXPECT_LT((tau - residual.tail(nj)).norm(), 1e-9 * (1 + residual.norm()));
   for (int j = 0; j < nj; ++j) {
     EXPECT_EQ(torques.limits()[j], 0.5 * model.joints()[j].torque_limit);
@@ -306,7 +307,7 @@ TEST_F(RowsTest, PostureTargetsAndGroupWeights) {
   config.gain = 60;
   config.weight = 4000;
   config.group_weights = {{"left_arm", 2}, {"head", 30}};
-  PostureTask task(model, config);
+  PostureTask task(model, coordinates, config);
   for (int j : model.group("left_arm")) EXPECT_EQ(task.weights()[j], 2);
   for (int j : model.group("head")) EXPECT_EQ(task.weights()[j], 30);
   EXPECT_EQ(task.weights()[model.joint_index("l_knee")], 4000);
@@ -321,7 +322,7 @@ TEST_F(RowsTest, PostureTargetsAndGroupWeights) {
   }
   // A joint in two groups with different weights, and a group the robot lacks, are refused.
   config.group_weights = {{"left_arm", 2}, {"left_hand", 3}, {"tail", 1}};
-  EXPECT_THROW(PostureTask(model, config), std::invalid_argument);
+  EXPECT_THROW(PostureTask(model, coordinates, config), std::invalid_argument);
 }
 
 TEST_F(RowsTest, ForceRegularizationTargets) {
@@ -374,9 +375,9 @@ TEST(JointLimits, VelocityDamperBounds) {
 }
 
 TEST_F(RowsTest, JointAccelerationLimitsFollowTheState) {
-  JointAccelerationLimits limits(JointLimitsConfig{}, 0.005);
+  JointAccelerationLimits limits(model, coordinates, JointLimitsConfig{}, 0.005);
   Eigen::VectorXd lo(model.nj()), hi(model.nj());
-  limits.update_bounds(model, state.q, state.v, lo, hi);
+  limits.update_bounds(state.q, state.v, lo, hi);
   for (int j = 0; j < model.nj(); ++j) {
     const auto& joint = model.joints()[j];
     const AccelerationBounds b = joint_acceleration_bounds(joint, state.q[joint.q_index], state.v[joint.v_index], 0.005, {});

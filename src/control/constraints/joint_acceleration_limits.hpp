@@ -6,8 +6,17 @@
 //   influence distance d_i, the velocity toward that limit is bounded by ξ (d − d_s)/(d_i − d_s)
 //   (negative inside the security distance d_s: the joint is pushed back out);
 //   acceleration bounds: (q̇_lo − q̇)/dt ≤ v̇ ≤ (q̇_hi − q̇)/dt.
+// The joints are the QP's joint variables (JointCoordinates::variable_joints()). With mimic joints
+// eliminated, each follower's own bounds (from its own limits and measured state) bound its driver
+// through v̇_f = m v̇_d: the same feasible set as with the followers kept as variables. A passive
+// joint cannot be steered: no damper, no velocity bound, except while it rests on a position limit
+// (within d_s of it), where it may not move further into the limit over the period (the limit's
+// reaction is in TorqueLimits).
 // Variable bounds only (no rows of C), all vector part: they follow the measured state every period.
+#include <vector>
+
 #include "control/config_problem.hpp"
+#include "control/joint_coordinates.hpp"
 #include "control/layout.hpp"
 #include "model/model.hpp"
 
@@ -30,24 +39,44 @@ struct AccelerationBounds {
 AccelerationBounds joint_acceleration_bounds(const model::Joint& joint, double q, double q_dot, double dt,
                                              const JointLimitsConfig& damper);
 
+// Whether a joint at q rests on its lower or upper position limit (within rest_rad of it).
+struct LimitRest {
+  bool lower = false, upper = false;
+};
+LimitRest limit_rest(const model::Joint& joint, double q, double rest_rad);
+
+// A passive joint's bounds: free, except that it does not move further into a limit it rests on.
+AccelerationBounds passive_joint_bounds(const model::Joint& joint, double q, double q_dot, double dt, double rest_rad);
+
 class JointAccelerationLimits {
  public:
-  JointAccelerationLimits(const JointLimitsConfig& config, double dt) : config_(config), dt_(dt) {}
+  JointAccelerationLimits(const model::Model& model, const JointCoordinates& coordinates, const JointLimitsConfig& config,
+                          double dt);
 
   const JointLimitsConfig& config() const { return config_; }
   // Its variables: the joint accelerations (assigned by the controller).
   Slot variables() const { return variables_; }
   void place(Slot variables) { variables_ = variables; }
+  const std::vector<int>& joints() const { return joints_; }  // model.joints() index of each variable
 
-  // Vector part: the bounds of the joint accelerations (nj each) at the measured state (q: nq, v: nv).
-  void update_bounds(const model::Model& model, const Eigen::Ref<const Eigen::VectorXd>& q,
-                     const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> lower,
-                     Eigen::Ref<Eigen::VectorXd> upper) const;
+  // Vector part: the bounds of the joint accelerations (one per variable) at the measured state (q: nq, v: nv).
+  void update_bounds(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v,
+                     Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const;
 
  private:
+  AccelerationBounds bounds(const model::Joint& joint, const Eigen::Ref<const Eigen::VectorXd>& q,
+                            const Eigen::Ref<const Eigen::VectorXd>& v) const;
+
+  const model::Model* model_;
   JointLimitsConfig config_;
   double dt_;
   Slot variables_;
+  std::vector<int> joints_;
+  struct Follower {
+    int joint, variable;  // the follower, its driver's joint variable
+    double multiplier;
+  };
+  std::vector<Follower> followers_;  // eliminated followers only
 };
 
 }  // namespace frugal::control

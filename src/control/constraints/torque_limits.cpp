@@ -1,33 +1,53 @@
 #include "control/constraints/torque_limits.hpp"
 
+#include <limits>
+
+#include "control/constraints/joint_acceleration_limits.hpp"
+
 namespace frugal::control {
 
 void check(const TorqueLimitsConfig& c, ConfigChecker checker) { checker.positive("scale", c.scale, ""); }
 
-TorqueLimits::TorqueLimits(const model::Model& model, const TorqueLimitsConfig& config) : config_(config) {
-  limit_.resize(model.nj());
-  for (int j = 0; j < model.nj(); ++j) limit_[j] = config.scale * model.joints()[j].torque_limit;
+TorqueLimits::TorqueLimits(const model::Model& model, const JointCoordinates& coordinates, const TorqueLimitsConfig& config,
+                           double limit_rest_rad)
+    : model_(&model), config_(config), limit_rest_rad_(limit_rest_rad), joints_(coordinates.torque_joints()) {
+  const int rows = static_cast<int>(joints_.size());
+  limit_.resize(rows);
+  passive_.resize(joints_.size());
+  for (int i = 0; i < rows; ++i) {
+    const model::Joint& joint = model.joints()[joints_[i]];
+    passive_[i] = joint.kind == model::JointKind::passive;
+    limit_[i] = passive_[i] ? 0.0 : config.scale * joint.torque_limit;
+  }
 }
 
-void TorqueLimits::update_rows(const model::Data& data, const std::vector<Contact>& contacts,
+void TorqueLimits::update_rows(const Eigen::Ref<const Eigen::MatrixXd>& M, const std::vector<Contact>& contacts,
                                Eigen::Ref<Eigen::MatrixXd> rows) const {
-  const auto nj = limit_.size(), nv = data.M.cols();
-  rows.leftCols(nv) = data.M.bottomRows(nj);
+  const auto n = limit_.size();
+  rows.leftCols(M.cols()) = M.bottomRows(n);
   for (const Contact& c : contacts)
-    rows.middleCols(c.forces().offset, c.forces().size) = -c.force_jacobian_transpose().bottomRows(nj);
+    rows.middleCols(c.forces().offset, c.forces().size) = -c.force_jacobian_transpose().bottomRows(n);
 }
 
-void TorqueLimits::update_bounds(const model::Data& data, Eigen::Ref<Eigen::VectorXd> lower,
-                                 Eigen::Ref<Eigen::VectorXd> upper) const {
-  const auto nj = limit_.size();
-  lower = -limit_ - data.h.tail(nj);
-  upper = limit_ - data.h.tail(nj);
+void TorqueLimits::update_bounds(const Eigen::Ref<const Eigen::VectorXd>& h, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const {
+  const auto n = limit_.size();
+  lower = -limit_ - h.tail(n);
+  upper = limit_ - h.tail(n);
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!passive_[static_cast<std::size_t>(i)]) continue;
+    const model::Joint& joint = model_->joints()[joints_[static_cast<std::size_t>(i)]];
+    const LimitRest rest = limit_rest(joint, q[joint.q_index], limit_rest_rad_);
+    if (rest.upper) lower[i] = -inf;  // the upper limit pushes down: τ ≤ 0
+    if (rest.lower) upper[i] = inf;   // the lower limit pushes up: τ ≥ 0
+  }
 }
 
 void TorqueLimits::joint_torques(const Eigen::Ref<const Eigen::MatrixXd>& rows, const Eigen::VectorXd& x,
-                                 const model::Data& data, Eigen::Ref<Eigen::VectorXd> tau) const {
+                                 const Eigen::Ref<const Eigen::VectorXd>& h, Eigen::Ref<Eigen::VectorXd> tau) const {
   tau.noalias() = rows * x;
-  tau += data.h.tail(limit_.size());
+  tau += h.tail(limit_.size());
 }
 
 }  // namespace frugal::control

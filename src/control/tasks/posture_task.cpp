@@ -41,14 +41,24 @@ void check(const PostureTaskConfig& c, const model::Model& model, ConfigChecker 
   }
 }
 
-PostureTask::PostureTask(const model::Model& model, const PostureTaskConfig& config)
-    : config_(config), gains_(critically_damped(config.gain)), target_(model.nominal_q()) {
+PostureTask::PostureTask(const model::Model& model, const JointCoordinates& coordinates, const PostureTaskConfig& config)
+    : config_(config), gains_(critically_damped(config.gain)), target_(model.nominal_q()), joints_(coordinates.variable_joints()) {
   std::vector<ConfigProblem> problems;
   check(config, model, ConfigChecker(problems, "posture"));
   if (!problems.empty()) throw std::invalid_argument("frugal::control: " + describe(problems));
-  weights_ = Eigen::VectorXd::Constant(model.nj(), config.weight);
+  joint_weights_ = Eigen::VectorXd::Constant(model.nj(), config.weight);
   for (const auto& [group, w] : config.group_weights)
-    for (int j : model.group(group)) weights_[j] = w;
+    for (int j : model.group(group)) joint_weights_[j] = w;
+  weights_.resize(static_cast<Eigen::Index>(joints_.size()));
+  for (std::size_t i = 0; i < joints_.size(); ++i) weights_[static_cast<Eigen::Index>(i)] = joint_weights_[joints_[i]];
+  has_followers_.assign(joints_.size(), 0);
+  if (coordinates.eliminated())
+    for (const JointCoordinates::Follower& f : coordinates.followers()) {
+      const int i = f.driver_variable - Layout::kBaseDofs;
+      followers_.push_back({f.joint, i, f.multiplier});
+      weights_[i] += joint_weights_[f.joint] * f.multiplier * f.multiplier;
+      has_followers_[static_cast<std::size_t>(i)] = 1;
+    }
 }
 
 void PostureTask::set_target(const Eigen::Ref<const Eigen::VectorXd>& q_target) {
@@ -61,10 +71,20 @@ void PostureTask::set_target(const Eigen::Ref<const Eigen::VectorXd>& q_target) 
 void PostureTask::update_targets(const model::Model& model, const Eigen::Ref<const Eigen::VectorXd>& q,
                                  const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> s) const {
   const auto& joints = model.joints();
-  for (int j = 0; j < static_cast<int>(joints.size()); ++j) {
-    const int iq = joints[j].q_index, iv = joints[j].v_index;
-    s[j] = -gains_.k * (q[iq] - target_[iq]) - gains_.d * v[iv];
-  }
+  const auto joint_target = [&](const model::Joint& joint) {
+    return -gains_.k * (q[joint.q_index] - target_[joint.q_index]) - gains_.d * v[joint.v_index];
+  };
+  for (int i = 0; i < static_cast<int>(joints_.size()); ++i) s[i] = joint_target(joints[joints_[static_cast<std::size_t>(i)]]);
+  if (followers_.empty()) return;
+  // The folded targets: (w_d s_d + Σ w_f m s_f) / (w_d + Σ w_f m²).
+  for (int i = 0; i < static_cast<int>(joints_.size()); ++i)
+    if (has_followers_[static_cast<std::size_t>(i)]) s[i] *= joint_weights_[joints_[static_cast<std::size_t>(i)]];
+  for (const Follower& f : followers_) s[f.variable] += joint_weights_[f.joint] * f.multiplier * joint_target(joints[f.joint]);
+  for (int i = 0; i < static_cast<int>(joints_.size()); ++i)
+    if (has_followers_[static_cast<std::size_t>(i)]) {
+      if (weights_[i] > 0) s[i] /= weights_[i];
+      else s[i] = joint_target(joints[joints_[static_cast<std::size_t>(i)]]);
+    }
 }
 
 }  // namespace frugal::control
