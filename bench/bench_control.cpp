@@ -5,9 +5,13 @@
 //   ControllerPeriod/r22       update ratio 22: the mean over a refresh and 21 frozen periods
 //   ControllerPeriod/frozen    frozen periods only (vectors from the state, solve with the kept factorization)
 //   ControllerPeriod/r1_warm   r = 1 with the QP warm started from the previous active set
+//   KidPeriod/eliminate        the kid (URDF, 6 mimic gripper followers, 2 passive toes) at r = 1,
+//                              followers eliminated from the QP (n = 60, m = 80)
+//   KidPeriod/constrain        the same with the followers kept and one equality row each (n = 66, m = 86)
 #include <benchmark/benchmark.h>
 
 #include <random>
+#include <string>
 
 #include "control/controller.hpp"
 #include "model/model.hpp"
@@ -40,11 +44,7 @@ Setup make_setup(const model::Model& model) {
   return s;
 }
 
-void ControllerPeriod(benchmark::State& state, int update_ratio, bool warm_start) {
-  static const model::Model model = model::Model::load();
-  control::ControllerConfig config;
-  config.update_ratio = update_ratio;
-  config.warm_start = warm_start;
+void run_periods(benchmark::State& state, const model::Model& model, const control::ControllerConfig& config) {
   control::WholeBodyController controller(model, config);
   const Setup s = make_setup(model);
   controller.reset(model.nominal_q(), Eigen::VectorXd::Zero(model.nv()));
@@ -64,12 +64,31 @@ void ControllerPeriod(benchmark::State& state, int update_ratio, bool warm_start
   state.counters["qp_solve_us"] = qp_us / periods;
   state.counters["qp_iterations"] = iterations / periods;
   state.counters["qp_failures"] = static_cast<double>(failures);
+  state.counters["n"] = controller.layout().n;
+  state.counters["m"] = controller.layout().m;
+}
+
+void ControllerPeriod(benchmark::State& state, int update_ratio, bool warm_start) {
+  static const model::Model model = model::Model::load();
+  control::ControllerConfig config;
+  config.update_ratio = update_ratio;
+  config.warm_start = warm_start;
+  run_periods(state, model, config);
+}
+
+void KidPeriod(benchmark::State& state, control::MimicMethod method) {
+  static const model::Model model = model::Model::load(std::string(FRUGAL_MODELS_DIR) + "/kid/robot.json");
+  control::ControllerConfig config;
+  config.mimic_joints = method;
+  run_periods(state, model, config);
 }
 
 BENCHMARK_CAPTURE(ControllerPeriod, r1, 1, false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(ControllerPeriod, r22, 22, false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(ControllerPeriod, frozen, 1 << 30, false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(ControllerPeriod, r1_warm, 1, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(KidPeriod, eliminate, control::MimicMethod::Eliminate)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(KidPeriod, constrain, control::MimicMethod::Constrain)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
