@@ -14,6 +14,21 @@
 #include "experiment/run.hpp"
 
 namespace frugal::cli {
+
+experiment::RunConfig read_run_config(const std::string& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(experiment::read_file(path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw std::runtime_error(fmt::format("{}: not valid JSON: {}", path, e.what()));
+  }
+  try {
+    return experiment::run_config_from_json(j);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(fmt::format("{}: {}", path, e.what()));
+  }
+}
+
 namespace {
 
 struct SimulateArgs {
@@ -34,19 +49,7 @@ struct SimulateArgs {
 
 experiment::RunConfig make_config(const SimulateArgs& a) {
   experiment::RunConfig c;
-  if (!a.config_file.empty()) {
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(experiment::read_file(a.config_file));
-    } catch (const nlohmann::json::parse_error& e) {
-      throw std::runtime_error(fmt::format("{}: not valid JSON: {}", a.config_file, e.what()));
-    }
-    try {
-      c = experiment::run_config_from_json(j);
-    } catch (const std::runtime_error& e) {
-      throw std::runtime_error(fmt::format("{}: {}", a.config_file, e.what()));
-    }
-  }
+  if (!a.config_file.empty()) c = read_run_config(a.config_file);
   if (*a.o_robot) c.robot = a.robot;
   if (*a.o_frequency) c.controller.control_frequency_hz = a.frequency;
   if (*a.o_gain) c.controller.hand.gain = a.gain;

@@ -20,6 +20,7 @@ struct StudyArgs {
   double duration_s = 0;       // when not given: 8 s (2 s with --quick)
   bool duration_given = false;
   std::string robot;
+  std::string config_file;
   int repetitions = 5;
   bool no_progress = false;
   bool no_snapshot = false;
@@ -73,6 +74,10 @@ void add_study_command(CLI::App& app, Action& action) {
       },
       "simulated seconds per run (default 8; 2 with --quick)");
   cmd->add_option("--robot", args->robot, "robot description file (default: the shipped humanoid)");
+  cmd->add_option("--config", args->config_file,
+                  "JSON run configuration every run starts from (controller weights, square); the study sets "
+                  "frequency, hand gain, update ratio, warm start, noise, seed, duration and robot")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--repetitions", args->repetitions, "headline: sequential timing repetitions per configuration (default 5)");
   cmd->add_flag("--no-progress", args->no_progress, "no progress output on stderr");
   cmd->add_flag("--no-snapshot", args->no_snapshot, "square: skip the rendered robot snapshot");
@@ -85,7 +90,8 @@ void add_study_command(CLI::App& app, Action& action) {
       o.quick = args->quick;
       o.seeds = args->seeds;
       o.duration_s = args->duration_given ? args->duration_s : (args->quick ? 2.0 : 8.0);
-      o.robot = args->robot;
+      if (!args->config_file.empty()) o.base = read_run_config(args->config_file);
+      o.robot = args->robot.empty() ? o.base.robot : args->robot;
       o.timing_repetitions = args->repetitions;
       o.progress = !args->no_progress;
       o.render_snapshot = !args->no_snapshot;

@@ -2,6 +2,9 @@
 // Each subcommand family registers itself on the CLI; main.cpp only wires them together.
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+
+#include "experiment/run.hpp"
 
 namespace frugal::cli {
 // A registered subcommand's action runs after parsing; exceptions become "frugal: error: …" and exit 2.
@@ -10,4 +13,6 @@ void add_qp_commands(CLI::App& app, Action& action);        // frugal qp solve|r
 void add_render_command(CLI::App& app, Action& action);     // frugal render            (cmd_render.cpp)
 void add_simulate_command(CLI::App& app, Action& action);   // frugal simulate          (cmd_simulate.cpp)
 void add_study_command(CLI::App& app, Action& action);      // frugal study             (cmd_study.cpp)
+// A --config file (the run configuration JSON of docs/controller.md); errors name the file and the key.
+experiment::RunConfig read_run_config(const std::string& path);  // cmd_simulate.cpp
 }  // namespace frugal::cli

@@ -93,9 +93,11 @@ RunFunction runner(const StudyOptions& o) {
 }
 
 RunConfig make_config(const StudyOptions& o, double f_hz, double k, int r, bool warm, double noise, std::uint64_t seed) {
-  RunConfig c;
+  RunConfig c = o.base;
   c.robot = o.robot;
   c.duration_s = o.duration_s;
+  c.push.reset();
+  c.record_qp_dir.clear();
   c.controller.control_frequency_hz = f_hz;
   c.controller.hand.gain = k;
   c.controller.update_ratio = r;

@@ -17,6 +17,10 @@ struct StudyOptions {
   int seeds = 5;                // noise study: seeds per noise level (≥ 1)
   double duration_s = 8.0;      // simulated seconds per run (two laps of the square)
   std::string robot;            // robot description; empty: the default humanoid
+  // What every run starts from (study --config): its controller weights and gains, square, physics.
+  // Each study then sets the frequency, hand gain, update ratio, warm start, noise, seed, duration and
+  // robot itself; the default is the paper's controller (Table II).
+  RunConfig base;
   bool progress = true;         // progress bar / lines on stderr
   int timing_repetitions = 5;   // headline: sequential, interleaved re-measurements of each configuration
   int max_update_ratio = 40;    // upper end of the r sweeps
