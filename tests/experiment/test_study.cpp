@@ -541,3 +541,35 @@ TEST(Study, SquareAloneFindsItsCheapestCase) {
   const auto pts = read_csv(dir + "/square/cheapest/trajectory.csv");
   EXPECT_FALSE(pts.empty());
 }
+
+// study --config: every run starts from the base configuration (weights, square) and the study sets
+// only what it sweeps and the run's frame; a push or QP recording of the file is not carried over.
+TEST(StudyOptions, EveryRunStartsFromTheBaseConfiguration) {
+  StudyOptions o;
+  o.out_dir = "unused";
+  o.quick = true;
+  o.duration_s = 3;
+  o.robot = "some/robot.json";
+  o.base.controller.com.weight_xy = 30000;
+  o.base.controller.posture.group_weights["legs"] = 300;
+  o.base.controller.control_frequency_hz = 50;  // the study's own choice wins
+  o.base.square.side_m = 0.1;
+  o.base.push = frugal::sim::Push{};
+  o.base.record_qp_dir = "qps";
+  o.base.robot = "other.json";
+  const std::vector<RunConfig> configs = ratio_configs(o);
+  ASSERT_GT(configs.size(), 1u);
+  for (const RunConfig& c : configs) {
+    EXPECT_EQ(c.controller.com.weight_xy, 30000);
+    EXPECT_EQ(c.controller.posture.group_weights.at("legs"), 300);
+    EXPECT_EQ(c.controller.control_frequency_hz, 200);
+    EXPECT_EQ(c.square.side_m, 0.1);
+    EXPECT_FALSE(c.push.has_value());
+    EXPECT_TRUE(c.record_qp_dir.empty());
+    EXPECT_EQ(c.robot, "some/robot.json");
+    EXPECT_EQ(c.duration_s, 3);
+  }
+  StudyOptions plain = o;
+  plain.base = RunConfig{};
+  EXPECT_NE(run_key(configs[0]), run_key(ratio_configs(plain)[0]));  // the store tells them apart
+}
