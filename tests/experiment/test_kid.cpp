@@ -60,24 +60,20 @@ TEST(KidClosedLoop, StandsAndTracksWithThePapersWeights) {
   expect_stands_and_tracks(c, s, series);
 }
 
-TEST(KidClosedLoop, BalanceMarginMeetsTableIWithMargin) {
+// configs/balance_margin.json on each robot: every Table I line below 80 % of its threshold.
+class BalanceMargin : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(BalanceMargin, MeetsTableIWithMargin) {
   RunConfig c = balance_margin();
-  c.robot = kKid;
+  c.robot = std::string(FRUGAL_SOURCE_DIR) + "/models/" + GetParam() + "/robot.json";
   std::vector<TrajectorySample> series;
   const RunSummary s = run_simulation(c, "", &series);
-  print("kid, balance margin", s);
+  print(GetParam(), s);
   expect_stands_and_tracks(c, s, series);
   expect_margin(s, 0.8);
 }
 
-TEST(HumanoidClosedLoop, BalanceMarginMeetsTableIWithMargin) {
-  const RunConfig c = balance_margin();
-  std::vector<TrajectorySample> series;
-  const RunSummary s = run_simulation(c, "", &series);
-  print("humanoid, balance margin", s);
-  expect_stands_and_tracks(c, s, series);
-  expect_margin(s, 0.8);
-}
+INSTANTIATE_TEST_SUITE_P(Robots, BalanceMargin, ::testing::Values("humanoid", "kid"));
 
 // Followers eliminated or kept with equality rows: one problem in two coordinate systems, so the
 // closed loops agree (to the solver's accuracy, amplified a little by 2 s of simulation).
