@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <unistd.h>
 
 #include "model/robot_description.hpp"
 
@@ -38,7 +39,8 @@ nlohmann::ordered_json minimal() {
 }
 
 fs::path temp_dir() {
-  const fs::path dir = fs::temp_directory_path() / "frugal_test_robot_description";
+  // One directory per process: ctest runs each test case as its own process, in parallel.
+  const fs::path dir = fs::temp_directory_path() / ("frugal_test_robot_description_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "tiny.xml") << "<mujoco/>";
   return dir;

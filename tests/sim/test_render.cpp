@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
 #include "model/robot_description.hpp"
@@ -47,7 +48,7 @@ int count_green(const Image& img) {
 TEST(Render, WritesPictureWithOverlay) {
   const auto robot = frugal::model::load_robot_description(frugal::model::default_robot_path());
   const Eigen::VectorXd q = frugal::sim::Simulator(robot).nominal_q();
-  const auto dir = std::filesystem::temp_directory_path() / "frugal_test_render";
+  const auto dir = std::filesystem::temp_directory_path() / ("frugal_test_render_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
 
   frugal::sim::RenderOptions options;
