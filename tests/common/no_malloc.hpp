@@ -2,15 +2,32 @@
 // Proof of "no heap allocation": counts every operator new in the process (std::vector, std::string, …)
 // and lets a test forbid Eigen allocations as well. Include in exactly one test file per test binary
 // via FRUGAL_DEFINE_ALLOCATION_COUNTER.
+//
+// Under a sanitizer (ASan, TSan, MSan) the sanitizer owns malloc and operator new: replacing them
+// here would bypass its allocator (ASan then crashes in its own start-up, before main). There the
+// counters are fed by the sanitizer's allocation hook instead, which sees every allocation of the
+// process (malloc, calloc, realloc, operator new), so the same tests count the same thing.
 #include <Eigen/Core>
 #include <atomic>
 #include <cstddef>
 #include <cstdlib>
 #include <new>
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define FRUGAL_SANITIZER_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define FRUGAL_SANITIZER_ALLOCATOR 1
+#endif
+#endif
+#ifdef FRUGAL_SANITIZER_ALLOCATOR
+#include <sanitizer/allocator_interface.h>
+#endif
+
 namespace frugal::testing {
 inline std::atomic<long> g_allocations{0};  // operator new calls
-inline std::atomic<long> g_mallocs{0};      // malloc/calloc/realloc calls (FRUGAL_DEFINE_MALLOC_COUNTER)
+inline std::atomic<long> g_mallocs{0};      // malloc/calloc/realloc calls (FRUGAL_DEFINE_MALLOC_COUNTER;
+                                            // under a sanitizer: every allocation, operator new included)
 // RAII: inside the scope Eigen asserts on allocation (Debug builds only: eigen_assert is compiled
 // out under NDEBUG) and every operator new, and with FRUGAL_DEFINE_MALLOC_COUNTER every malloc
 // (Eigen allocates with std::malloc), is counted.
@@ -21,7 +38,30 @@ struct NoMallocScope {
   long allocations() const { return total() - start; }
   static long total() { return g_allocations.load() + g_mallocs.load(); }
 };
+
+#ifdef FRUGAL_SANITIZER_ALLOCATOR
+inline void count_sanitizer_allocation(const volatile void*, std::size_t) {
+  g_mallocs.fetch_add(1, std::memory_order_relaxed);
+}
+inline void ignore_sanitizer_free(const volatile void*) {}
+inline bool install_sanitizer_hook() {
+  return __sanitizer_install_malloc_and_free_hooks(count_sanitizer_allocation, ignore_sanitizer_free) != 0;
+}
+#endif
 }  // namespace frugal::testing
+
+#ifdef FRUGAL_SANITIZER_ALLOCATOR
+
+// Installed by a static initializer: allocations before it (the runtime's own start-up) are not
+// counted, which no test needs.
+#define FRUGAL_DEFINE_ALLOCATION_COUNTER                                                        \
+  namespace {                                                                                    \
+  [[maybe_unused]] const bool frugal_sanitizer_hook_installed = frugal::testing::install_sanitizer_hook(); \
+  }
+// The hook above already counts malloc, calloc and realloc.
+#define FRUGAL_DEFINE_MALLOC_COUNTER static_assert(true, "counted by the sanitizer's allocation hook");
+
+#else
 
 #define FRUGAL_DEFINE_ALLOCATION_COUNTER                                                       \
   void* operator new(std::size_t n) {                                                           \
@@ -53,3 +93,5 @@ struct NoMallocScope {
     return __libc_realloc(p, n);                                                                  \
   }                                                                                               \
   }
+
+#endif
