@@ -13,11 +13,11 @@
 
 #include <cmath>
 #include <limits>
-#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
 #include "model/conventions.hpp"
+#include "model/mujoco_load.hpp"
 #include "model/mujoco_impl.hpp"
 
 namespace frugal::model {
@@ -109,8 +109,6 @@ void check_quaternion(const Eigen::Ref<const Eigen::VectorXd>& q, const char* wh
                                     " (expected a unit quaternion (w, x, y, z))"));
 }
 
-std::mutex g_load_mutex;  // mj_loadXML is not thread-safe in 2.2.2
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -126,11 +124,8 @@ Model Model::load(const std::string& robot_description_path) {
   const RobotDescription& desc = impl->description;
   const std::string where = cat("robot '", desc.name, "' (", desc.path, ", MJCF ", desc.mjcf_path, ")");
 
-  char error[1024] = "";
-  {
-    std::lock_guard<std::mutex> lock(g_load_mutex);
-    impl->m = mj_loadXML(desc.mjcf_path.c_str(), nullptr, error, sizeof error);
-  }
+  std::string error;
+  impl->m = load_mjcf_locked(desc.mjcf_path, error);
   if (!impl->m) throw std::runtime_error(cat("frugal::model: cannot load MJCF of ", where, ": ", error));
   mjModel* m = impl->m;
   // The controller's model only does kinematics and smooth dynamics; contacts and actuators belong

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "model/mujoco_load.hpp"
 #include "sim/sim_impl.hpp"
 
 namespace frugal::sim {
@@ -30,8 +31,8 @@ constexpr double kMaxServoStepRatio = 1.0;
 }  // namespace
 
 mjModel* load_mjcf(const model::RobotDescription& robot) {
-  char error[1024] = "";
-  mjModel* m = mj_loadXML(robot.mjcf_path.c_str(), nullptr, error, sizeof error);
+  std::string error;
+  mjModel* m = model::load_mjcf_locked(robot.mjcf_path, error);
   if (!m) throw std::runtime_error("cannot load MJCF " + robot.mjcf_path + ": " + error);
   return m;
 }
