@@ -105,7 +105,10 @@ void print_summary(const experiment::RunConfig& c, const experiment::RunSummary&
              c.push ? fmt::format(", push {:g} N for {:g} s at t = {:g} s", c.push->force_world_N.norm(),
                                   c.push->duration_s, c.push->start_s)
                     : "");
-  if (s.fell)
+  if (s.diverged)
+    fmt::print("  DIVERGED at t = {:.3f} s (after {} control periods): {}; counted as a fall\n", s.fall_time_s,
+               s.control_periods, s.divergence);
+  else if (s.fell)
     fmt::print("  FELL at t = {:.3f} s (after {} control periods)\n", s.fall_time_s, s.control_periods);
   else
     fmt::print("  stood for the whole run ({} control periods)\n", s.control_periods);

@@ -270,6 +270,8 @@ json to_json(const RunSummary& s) {
   json j;
   j["fell"] = s.fell;
   j["fall_time_s"] = s.fell ? json(s.fall_time_s) : json(nullptr);
+  j["diverged"] = s.diverged;
+  j["divergence"] = s.diverged ? json(s.divergence) : json(nullptr);
   j["duration_s"] = s.duration_s;
   j["control_frequency_hz"] = s.control_frequency_hz;
   j["hand_gain"] = s.hand_gain;
@@ -309,6 +311,13 @@ RunSummary summary_from_json(const json& j) {
   s.fell = bool_at("fell");
   const json& ft = at(j, "fall_time_s", "");
   s.fall_time_s = ft.is_null() ? -1.0 : number_or_nan(ft, "fall_time_s");
+  if (auto it = j.find("diverged"); it != j.end()) {  // absent from summaries written before it existed
+    if (!it->is_boolean()) throw std::runtime_error("summary key 'diverged': expected true or false");
+    s.diverged = it->get<bool>();
+    const json& why = at(j, "divergence", "");
+    if (s.diverged && !why.is_string()) throw std::runtime_error("summary key 'divergence': expected a string");
+    if (s.diverged) s.divergence = why.get<std::string>();
+  }
   s.duration_s = number_or_nan(at(j, "duration_s", ""), "duration_s");
   s.control_frequency_hz = number_or_nan(at(j, "control_frequency_hz", ""), "control_frequency_hz");
   s.hand_gain = number_or_nan(at(j, "hand_gain", ""), "hand_gain");

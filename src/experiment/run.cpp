@@ -172,20 +172,30 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
     // Each physics step's servo torque is computed from the state at its start, so the references it
     // reads are those at s = i·h into the period (held ones: set once).
     if (config.controller.feedforward_torque) sim.set_feedforward(out.tau_ff);
-    for (int i = 0; i < steps_per_period; ++i) {
+    bool stop = false;
+    for (int i = 0; i < steps_per_period && !stop; ++i) {
       if (i == 0 || servo_rate) {
         controller.servo_references(i * physics_dt, q_servo, v_servo);
         sim.set_references(q_servo, v_servo);
       }
       sim.step();
+      // A state that blew up (MuJoCo's warnings: it then resets the state silently) counts as a fall
+      // too: it must never be averaged in as a result. The time is the controller's clock.
+      stop = sim.fallen() || sim.diverged() || !sim.q().allFinite() || !sim.v().allFinite();
+      if (stop) {
+        s.fell = true;
+        s.fall_time_s = t + (i + 1) * physics_dt;
+        if (sim.diverged()) {
+          s.diverged = true;
+          s.divergence = sim.divergence();
+        } else if (!sim.q().allFinite() || !sim.v().allFinite()) {
+          s.diverged = true;
+          s.divergence = "the simulated state is not finite";
+        }
+      }
     }
     ++s.control_periods;
-    // A state that blew up counts as a fall too: it must never be averaged in as a result.
-    if (sim.fallen() || !sim.q().allFinite() || !sim.v().allFinite()) {
-      s.fell = true;
-      s.fall_time_s = sim.time();
-      break;
-    }
+    if (stop) break;
   }
   s.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count() - recording_s;
 

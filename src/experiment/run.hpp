@@ -37,8 +37,12 @@ inline constexpr double kPostureThreshold_m = 1e-2;
 
 struct Stat { double mean = 0, max = 0; };
 struct RunSummary {
-  bool fell = false;
-  double fall_time_s = -1;
+  bool fell = false;           // fell, or the simulation diverged (see diverged)
+  double fall_time_s = -1;     // controller clock [s] at the physics step where it happened; -1 when standing
+  // The simulation became invalid (MuJoCo's warnings after a step: a NaN/Inf/huge state that MuJoCo
+  // resets silently, or a full contact buffer); counted as a fall, with MuJoCo's reason.
+  bool diverged = false;
+  std::string divergence;
   double duration_s = 0;
   double control_frequency_hz = 0, hand_gain = 0, noise = 0;
   int update_ratio = 1;

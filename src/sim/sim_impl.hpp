@@ -28,6 +28,10 @@ struct SimImpl {
   std::vector<int> contact_sites;        // sole corners, left 4 then right 4
   double fall_height = 0.5;
   bool fallen = false;
+  double time = 0;                       // own clock: s since reset(), the pushes' time base
+  int divergence_warning = -1;           // the mjtWarning that made the state invalid (-1: none)
+  int divergence_info = 0;               // its mjWarningStat::lastinfo (a DOF, a buffer size)
+  double divergence_time = -1;
 
   SimImpl() = default;
   SimImpl(const SimImpl&) = delete;

@@ -24,6 +24,11 @@ int id_or_throw(const mjModel* m, mjtObj type, const std::string& name, const ch
   return id;
 }
 
+// Warnings after which a step's state is not physics: MuJoCo resets a bad qpos/qvel/qacc/ctrl to
+// qpos0 and carries on; a full buffer drops contacts or constraints.
+constexpr int kInvalidatingWarnings[] = {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC,
+                                         mjWARN_BADCTRL, mjWARN_CONTACTFULL, mjWARN_CNSTRFULL};
+
 // Upper bound of the explicit servo's stiffness per unit inertia that the semi-implicit Euler
 // step integrates stably (both products must stay well below 2).
 constexpr double kMaxServoStepRatio = 1.0;
@@ -170,7 +175,12 @@ void Simulator::reset(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   s.tau_ff.setZero();
   s.tau.setZero();
   s.fallen = false;
+  s.time = 0;
+  s.divergence_warning = -1;
+  s.divergence_info = 0;
+  s.divergence_time = -1;
   mj_forward(s.m, s.d);
+  for (mjWarningStat& w : s.d->warning) w = mjWarningStat{};  // what the state itself raised is not a step's
 }
 
 void Simulator::reset_to_nominal() { reset(impl_->nominal_q, Eigen::VectorXd::Zero(nv())); }
@@ -223,13 +233,24 @@ void Simulator::step() {
   }
   for (size_t i = 0; i < s.pushes.size(); ++i) {
     const Push& p = s.pushes[i];
-    if (d->time >= p.start_s && d->time < p.start_s + p.duration_s) {
+    if (s.time >= p.start_s && s.time < p.start_s + p.duration_s) {
       double* f = d->xfrc_applied + 6 * s.push_body[i];
       for (int k = 0; k < 3; ++k) f[k] += p.force_world_N[k];
     }
   }
   mj_step(m, d);
+  s.time += m->opt.timestep;  // the same sum as mjData.time, but never reset behind our back
   to_frugal(s.layout, d->qpos, d->qvel, s.q, s.v);
+
+  // MuJoCo's verdict on the step: after these warnings the state is not the robot's any more.
+  if (s.divergence_warning < 0)
+    for (const int w : kInvalidatingWarnings)
+      if (d->warning[w].number > 0) {
+        s.divergence_warning = w;
+        s.divergence_info = d->warning[w].lastinfo;
+        s.divergence_time = s.time;
+        break;
+      }
 
   // Fallen: the base below the fall height, or the floor touching anything but a foot.
   if (s.q[2] < s.fall_height) s.fallen = true;  // the free joint's position is the base body's origin
@@ -239,13 +260,29 @@ void Simulator::step() {
   }
 }
 
-double Simulator::time() const { return impl_->d->time; }
+double Simulator::time() const { return impl_->time; }
 double Simulator::timestep() const { return impl_->m->opt.timestep; }
 const Eigen::VectorXd& Simulator::q() const { return impl_->q; }
 const Eigen::VectorXd& Simulator::v() const { return impl_->v; }
 const Eigen::VectorXd& Simulator::applied_torque() const { return impl_->tau; }
 const Eigen::VectorXd& Simulator::nominal_q() const { return impl_->nominal_q; }
 bool Simulator::fallen() const { return impl_->fallen; }
+bool Simulator::diverged() const { return impl_->divergence_warning >= 0; }
+double Simulator::divergence_time() const { return impl_->divergence_time; }
+
+std::string Simulator::divergence() const {
+  const std::string info = std::to_string(impl_->divergence_info);
+  const std::string reset = " (MuJoCo reset the state)";
+  switch (impl_->divergence_warning) {
+    case mjWARN_BADQPOS: return "Nan, Inf or huge value in QPOS at DOF " + info + reset;
+    case mjWARN_BADQVEL: return "Nan, Inf or huge value in QVEL at DOF " + info + reset;
+    case mjWARN_BADQACC: return "Nan, Inf or huge value in QACC at DOF " + info + reset;
+    case mjWARN_BADCTRL: return "Nan, Inf or huge value in CTRL at actuator " + info + reset;
+    case mjWARN_CONTACTFULL: return "contact buffer full (nconmax " + info + "): contacts were dropped";
+    case mjWARN_CNSTRFULL: return "constraint buffer full (njmax " + info + "): constraints were dropped";
+    default: return "";
+  }
+}
 
 std::vector<Eigen::Vector3d> Simulator::contact_points() const {
   // mj_step leaves positions of the state before its integration: recompute them for the measured q.

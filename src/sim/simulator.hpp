@@ -44,7 +44,7 @@ class Simulator {
   void add_push(const Push& push);   // kept across reset(); pushes are scheduled in simulated time
   void clear_pushes();
   void step();                 // one physics step; no heap allocation
-  double time() const;         // s
+  double time() const;         // s since reset(), counted by the simulator (a MuJoCo reset does not set it back)
   double timestep() const;     // s
   const Eigen::VectorXd& q() const;   // measured configuration (nq)
   const Eigen::VectorXd& v() const;   // measured velocity (nv)
@@ -52,6 +52,16 @@ class Simulator {
   const Eigen::VectorXd& nominal_q() const;       // what reset_to_nominal() starts from (nq)
   // True once the base fell below the description's fall height or a body other than a foot touched the floor.
   bool fallen() const;
+  // True once a step raised one of MuJoCo's warnings after which the state is no longer physics
+  // (mjData.warning, read after every step): a NaN, Inf or huge value in qpos, qvel, qacc or ctrl
+  // (MuJoCo then silently resets the state to the model's qpos0 and its clock to 0), or a full
+  // contact or constraint buffer (contacts were dropped). Cleared by reset().
+  bool diverged() const;
+  // When diverged(): the simulated time at the end of the step that raised it [s], on this
+  // simulator's own clock (time(), which a MuJoCo reset does not set back), and MuJoCo's warning,
+  // e.g. "Nan, Inf or huge value in QACC at DOF 2". Otherwise −1 and "".
+  double divergence_time() const;
+  std::string divergence() const;
   // World positions of the sole-corner sites, in description order (left 4, right 4).
   std::vector<Eigen::Vector3d> contact_points() const;
   const SimImpl& impl() const { return *impl_; }
