@@ -1,6 +1,7 @@
 #include "experiment/io.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -61,6 +62,64 @@ void write_file_atomic(const std::string& path, std::string_view content) {
     ::unlink(tmp.c_str());
     throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + std::strerror(err));
   }
+}
+
+namespace {
+
+// ".NAME.tmp.PID.N" → PID (> 0), or 0 when the name is not a write_file_atomic temporary.
+long temporary_pid(const std::string& name) {
+  if (name.size() < 2 || name[0] != '.') return 0;
+  const auto n_dot = name.rfind('.');
+  if (n_dot == std::string::npos || n_dot + 1 == name.size()) return 0;
+  const auto pid_dot = name.rfind('.', n_dot - 1);
+  if (pid_dot == std::string::npos || pid_dot + 1 == n_dot) return 0;
+  const std::string tmp = ".tmp";
+  if (pid_dot < tmp.size() + 1 || name.compare(pid_dot - tmp.size(), tmp.size(), tmp) != 0) return 0;
+  auto digits = [&](std::size_t from, std::size_t to) {
+    if (from >= to || to - from > 18) return false;
+    for (std::size_t i = from; i < to; ++i)
+      if (name[i] < '0' || name[i] > '9') return false;
+    return true;
+  };
+  if (!digits(pid_dot + 1, n_dot) || !digits(n_dot + 1, name.size())) return 0;
+  return std::stol(name.substr(pid_dot + 1, n_dot - pid_dot - 1));
+}
+
+bool process_exists(long pid) { return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM; }
+
+}  // namespace
+
+int remove_stale_temporaries(const std::string& dir, int depth) {
+  std::error_code ec;
+  fs::directory_iterator it(dir, ec), end;
+  if (ec) return 0;
+  int removed = 0;
+  for (; it != end; it.increment(ec)) {
+    if (ec) break;
+    const fs::directory_entry& e = *it;
+    if (e.is_symlink(ec)) continue;
+    if (e.is_directory(ec)) {
+      if (depth > 0) removed += remove_stale_temporaries(e.path().string(), depth - 1);
+      continue;
+    }
+    const long pid = temporary_pid(e.path().filename().string());
+    if (pid <= 0 || pid == ::getpid() || process_exists(pid) || !e.is_regular_file(ec)) continue;
+    if (fs::remove(e.path(), ec)) ++removed;
+  }
+  return removed;
+}
+
+void prepare_output_directory(const std::string& dir) {
+  if (dir.empty()) throw std::runtime_error("output directory: empty path");
+  try {
+    ensure_directory(dir);
+    const std::string probe = (fs::path(dir) / (".frugal-write-probe." + std::to_string(::getpid()))).string();
+    write_file_atomic(probe, "probe\n");
+    if (::unlink(probe.c_str()) != 0) throw std::runtime_error("cannot remove '" + probe + "': " + std::strerror(errno));
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("output directory '" + dir + "' is not usable: " + e.what());
+  }
+  remove_stale_temporaries(dir, 2);
 }
 
 std::string read_file(const std::string& path) {

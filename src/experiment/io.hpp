@@ -14,6 +14,17 @@ void write_file_atomic(const std::string& path, std::string_view content);
 // Creates the directory (and its parents) if missing; throws std::runtime_error naming it on failure.
 void ensure_directory(const std::string& dir);
 
+// Removes the temporaries of write_file_atomic (".NAME.tmp.PID.N") that a killed process left in dir
+// and its subdirectories down to `depth` levels: only files of exactly that pattern whose PID is
+// neither this process nor a running one (a temporary of a live writer is never touched). Returns
+// how many were removed; a missing dir is not an error.
+int remove_stale_temporaries(const std::string& dir, int depth = 0);
+
+// Makes dir ready for results before any work is done: creates it, proves that a file can be
+// written, renamed and removed there, and removes stale temporaries (depth 2: DIR/<study>/runs).
+// Throws std::runtime_error naming the directory and the reason when it is not usable.
+void prepare_output_directory(const std::string& dir);
+
 // Whole content of a text file; throws std::runtime_error naming the path when it cannot be read.
 std::string read_file(const std::string& path);
 

@@ -83,7 +83,10 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
                           std::vector<TrajectorySample>* trajectory) {
   using Clock = std::chrono::steady_clock;
   validate(config);
-  if (!out_dir.empty()) ensure_directory(out_dir);
+  if (!out_dir.empty()) {
+    ensure_directory(out_dir);
+    remove_stale_temporaries(out_dir);  // of a killed earlier run into the same directory
+  }
   if (!config.record_qp_dir.empty()) ensure_directory(config.record_qp_dir);
 
   const model::Model model = model::Model::load(config.robot.empty() ? model::default_robot_path() : config.robot);

@@ -334,6 +334,8 @@ json run_all_studies(const StudyOptions& o) {
 }
 
 json run_study(StudyKind kind, const StudyOptions& options) {
+  validate(options);
+  prepare_output_directory(options.out_dir);  // an unusable DIR fails here, before any run
   switch (kind) {
     case StudyKind::Noise: return run_noise_study(options);
     case StudyKind::Ratio: return run_ratio_study(options);
