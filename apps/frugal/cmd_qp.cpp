@@ -43,13 +43,22 @@ const CLI::Validator kPositive(
     },
     "POSITIVE");
 
+// A tolerance: a number in (0, 1).
+const CLI::Validator kTolerance(
+    [](std::string& s) -> std::string {
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      return end != s.c_str() && *end == '\0' && v > 0 && v < 1 ? "" : "must be a number in (0, 1), got '" + s + "'";
+    },
+    "in (0, 1)");
+
 void add_solver_options(CLI::App* cmd, SolverArgs& a) {
   cmd->add_flag("--json", a.json, "Print one JSON object on stdout instead of a summary");
   cmd->add_option("--max-iterations", a.max_iterations, "Active-set changes allowed per solve")
       ->check(kPositive)
       ->capture_default_str();
-  cmd->add_option("--tolerance", a.tolerance, "Feasibility tolerance (row-norm scaled)")
-      ->check(kPositive)
+  cmd->add_option("--tolerance", a.tolerance, "Feasibility tolerance (row-norm scaled), in (0, 1)")
+      ->check(kTolerance)
       ->capture_default_str();
   cmd->add_flag("--proximal", a.proximal, "Proximal outer iterations, for positive semidefinite G");
 }
@@ -73,9 +82,15 @@ double objective(const qp::Problem& p, const Eigen::VectorXd& x) { return 0.5 * 
 int run_solve(const std::string& file, const SolverArgs& args) {
   const qp::Problem p = qp::read_qp_file(file);
   qp::Solver solver;
-  solver.setup(p.n(), p.m(), args.settings());
-  const bool convex = solver.factorize(p.G, p.C);
-  const Status status = convex ? solver.solve(p.a, p.l, p.u, p.xl, p.xu) : Status::NonConvex;
+  bool convex = false;
+  Status status = Status::NonConvex;
+  try {  // the solver rejects what the file's syntax allows (l > u, ...): say which file
+    solver.setup(p.n(), p.m(), args.settings());
+    convex = solver.factorize(p.G, p.C);
+    if (convex) status = solver.solve(p.a, p.l, p.u, p.xl, p.xu);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(file + ": " + e.what());
+  }
   const qp::Info& info = solver.info();
   const bool have_x = convex;  // without a factorization there is no iterate to report
   const double f = have_x ? objective(p, solver.x()) : std::nan("");

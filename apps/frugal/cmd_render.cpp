@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -87,6 +88,19 @@ Eigen::VectorXd read_state(const std::string& path, const model::Model& model) {
   return q;
 }
 
+// A number in [lo, hi] (NaN and infinities are not): CLI::PositiveNumber lets NaN through.
+CLI::Validator finite_in(double lo, double hi, const std::string& unit, bool lo_open = false) {
+  const std::string range = fmt::format("{}{}, {}] {}", lo_open ? "(" : "[", lo, hi, unit);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool ok = end != text.c_str() && *end == '\0' && (lo_open ? v > lo : v >= lo) && v <= hi;
+        return ok ? "" : "'" + text + "' must be a number in " + range;
+      },
+      "in " + range);
+}
+
 }  // namespace
 
 void add_render_command(CLI::App& app, Action& action) {
@@ -97,11 +111,22 @@ void add_render_command(CLI::App& app, Action& action) {
   cmd->add_option("--robot", args->robot, "robot description file (default: the shipped humanoid)");
   cmd->add_option("--width", args->width, "image width [px]")->capture_default_str()->check(CLI::Range(16, 8192));
   cmd->add_option("--height", args->height, "image height [px]")->capture_default_str()->check(CLI::Range(16, 8192));
-  cmd->add_option("--azimuth", args->azimuth, "camera azimuth [deg]")->capture_default_str();
-  cmd->add_option("--elevation", args->elevation, "camera elevation [deg]")->capture_default_str();
-  cmd->add_option("--distance", args->distance, "camera distance [m]")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--lookat", args->lookat, "camera target x y z [m, world]")->expected(3)->capture_default_str();
-  cmd->add_option("--square", args->square_side, "side of the hand's square [m]; 0: none")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--azimuth", args->azimuth, "camera azimuth [deg]")
+      ->capture_default_str()
+      ->check(finite_in(-360, 360, "deg"));
+  cmd->add_option("--elevation", args->elevation, "camera elevation [deg]")
+      ->capture_default_str()
+      ->check(finite_in(-90, 90, "deg"));
+  cmd->add_option("--distance", args->distance, "camera distance [m]")
+      ->capture_default_str()
+      ->check(finite_in(0, 100, "m", true));
+  cmd->add_option("--lookat", args->lookat, "camera target x y z [m, world]")
+      ->expected(3)
+      ->capture_default_str()
+      ->check(finite_in(-100, 100, "m"));
+  cmd->add_option("--square", args->square_side, "side of the hand's square [m]; 0: none")
+      ->capture_default_str()
+      ->check(finite_in(0, 1, "m"));
   cmd->callback([args, &action] {
     action = [args] {
       const std::string robot_path = args->robot.empty() ? model::default_robot_path() : args->robot;

@@ -3,7 +3,11 @@
 // prints a short human summary.
 #include <fmt/core.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -20,7 +24,7 @@ struct SimulateArgs {
   std::string config_file, robot, out_dir, record_qp_dir;
   double frequency = 0, gain = 0, noise = 0, duration = 0, side = 0, lap = 0;
   int update_ratio = 0;
-  std::uint64_t seed = 0;
+  std::string seed;  // parsed by parse_seed
   bool warm_start = false, sharp = false, feedforward = false, no_feedforward = false;
   double push_force = 0, push_start = 1.0, push_duration = 0.1;
   std::vector<double> push_direction{0, 1, 0};
@@ -32,27 +36,34 @@ struct SimulateArgs {
       *o_sampling;
 };
 
+// The raw text of a given option, as typed.
+std::string typed(const CLI::Option* o) {
+  std::string out;
+  for (const std::string& r : o->results()) out += (out.empty() ? "" : ",") + r;
+  return out;
+}
+
+// --seed: any integer in [0, 2⁶⁴ − 1], exactly (CLI11 would wrap "-1" and saturate larger values).
+std::uint64_t parse_seed(const std::string& text) {
+  std::uint64_t seed = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, seed);
+  if (text.empty() || ec != std::errc() || ptr != end)
+    throw std::invalid_argument(fmt::format("--seed {}: the noise seed must be an integer in [0, {}]", text,
+                                            std::numeric_limits<std::uint64_t>::max()));
+  return seed;
+}
+
 experiment::RunConfig make_config(const SimulateArgs& a) {
   experiment::RunConfig c;
-  if (!a.config_file.empty()) {
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(experiment::read_file(a.config_file));
-    } catch (const nlohmann::json::parse_error& e) {
-      throw std::runtime_error(fmt::format("{}: not valid JSON: {}", a.config_file, e.what()));
-    }
-    try {
-      c = experiment::run_config_from_json(j);
-    } catch (const std::runtime_error& e) {
-      throw std::runtime_error(fmt::format("{}: {}", a.config_file, e.what()));
-    }
-  }
+  // The file on its own first: its problems are reported with its name, even where a flag overrides.
+  if (!a.config_file.empty()) c = experiment::read_run_config(a.config_file);
   if (*a.o_robot) c.robot = a.robot;
   if (*a.o_frequency) c.controller.control_frequency_hz = a.frequency;
   if (*a.o_gain) c.controller.hand_gain = a.gain;
   if (*a.o_ratio) c.controller.update_ratio = a.update_ratio;
   if (*a.o_noise) c.controller.noise = a.noise;
-  if (*a.o_seed) c.controller.seed = a.seed;
+  if (*a.o_seed) c.controller.seed = parse_seed(a.seed);
   if (a.warm_start) c.controller.warm_start = true;
   if (a.feedforward && a.no_feedforward) throw std::invalid_argument("--feedforward and --no-feedforward contradict");
   if (a.feedforward) c.controller.feedforward_torque = true;
@@ -81,15 +92,41 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
     Eigen::Vector3d dir = p.force_world_N.norm() > 0 ? p.force_world_N.normalized() : Eigen::Vector3d::UnitY();
     if (*a.o_push_direction || p.force_world_N.norm() == 0) {
       dir = Eigen::Vector3d(a.push_direction[0], a.push_direction[1], a.push_direction[2]);
-      if (!(dir.norm() > 0) || !dir.allFinite()) throw std::invalid_argument("--push-direction must be a non-zero vector");
+      if (!(dir.norm() > 0) || !dir.allFinite())
+        throw std::invalid_argument(fmt::format("--push-direction {}: must be a finite, non-zero vector x,y,z",
+                                                typed(a.o_push_direction)));
       dir.normalize();
     }
     const double magnitude = *a.o_push_force ? a.push_force : p.force_world_N.norm();
-    if (!std::isfinite(magnitude) || magnitude < 0) throw std::invalid_argument("--push-force must be ≥ 0 N");
+    if (!(magnitude >= 0 && magnitude <= 1e9))
+      throw std::invalid_argument(
+          fmt::format("--push-force {}: the push force must be in [0, 1e9] N", typed(a.o_push_force)));
     p.force_world_N = magnitude * dir;
     c.push = p;
   }
-  experiment::validate(c);
+
+  // Ranges of the merged configuration; a problem in a value a flag set is reported by that flag.
+  const std::vector<std::pair<const char*, const CLI::Option*>> flags = {
+      {"controller.control_frequency_hz", a.o_frequency}, {"controller.hand_gain", a.o_gain},
+      {"controller.update_ratio", a.o_ratio}, {"controller.noise", a.o_noise}, {"duration_s", a.o_duration},
+      {"square.side_m", a.o_side}, {"square.lap_s", a.o_lap}, {"push.start_s", a.o_push_start},
+      {"push.duration_s", a.o_push_duration}, {"push.force_world_N", a.o_push_force}};
+  std::vector<std::string> lines;
+  std::vector<experiment::ConfigProblem> others;
+  for (const experiment::ConfigProblem& p : experiment::config_problems(c)) {
+    const auto flag = std::find_if(flags.begin(), flags.end(), [&](const auto& f) { return p.field == f.first; });
+    if (flag != flags.end() && *flag->second)
+      lines.push_back(fmt::format("{} {}: {}", flag->second->get_name(), typed(flag->second), p.message));
+    else
+      others.push_back(p);
+  }
+  if (!others.empty()) lines.push_back(experiment::describe(others, a.config_file.empty() ? "" : a.config_file));
+  if (lines.size() == 1) throw std::invalid_argument(lines.front());
+  if (!lines.empty()) {
+    std::string text = fmt::format("{} problems:", lines.size());
+    for (const std::string& l : lines) text += "\n  " + l;
+    throw std::invalid_argument(text);
+  }
   return c;
 }
 
@@ -136,14 +173,19 @@ void add_simulate_command(CLI::App& app, Action& action) {
   auto args = std::make_shared<SimulateArgs>();
   SimulateArgs& a = *args;
   CLI::App* cmd = app.add_subcommand("simulate", "Run the closed loop: the left hand tracks a vertical square");
-  cmd->add_option("--config", a.config_file, "JSON run configuration (flags override it)")->check(CLI::ExistingFile);
+  cmd->add_option("--config", a.config_file,
+                  "JSON run configuration (flags override it; fields and ranges: docs/configuration.md)")
+      ->check(CLI::ExistingFile);
   a.o_robot = cmd->add_option("--robot", a.robot, "Robot description file (default: the shipped humanoid)");
   a.o_frequency = cmd->add_option("--frequency", a.frequency, "Control frequency f [Hz], in (0, 1000] (default 200)");
-  a.o_gain = cmd->add_option("--gain", a.gain, "Hand task gain k [1/s²] (default 18000)");
-  a.o_ratio = cmd->add_option("--update-ratio", a.update_ratio, "QP matrices refreshed every r-th period (default 1)");
-  a.o_noise = cmd->add_option("--noise", a.noise, "Uniform noise amplitude I on the QP solution (default 0)");
-  a.o_seed = cmd->add_option("--seed", a.seed, "Seed of the noise (default 0)");
-  a.o_duration = cmd->add_option("--duration", a.duration, "Simulated duration [s] (default 8)");
+  a.o_gain = cmd->add_option("--gain", a.gain, "Hand task gain k [1/s²], in (0, 1e7] (default 18000)");
+  a.o_ratio = cmd->add_option("--update-ratio", a.update_ratio,
+                              "QP matrices refreshed every r-th period, r in [1, 1000000] (default 1)");
+  a.o_noise =
+      cmd->add_option("--noise", a.noise, "Uniform noise amplitude I on the QP solution, in [0, 1000] (default 0)");
+  a.o_seed = cmd->add_option("--seed", a.seed, "Seed of the noise, an integer in [0, 2^64 - 1] (default 0)");
+  a.o_duration = cmd->add_option("--duration", a.duration,
+                                 "Simulated duration [s], in (0, 3600] and at most 1e7 physics steps (default 8)");
   cmd->add_flag("--warm-start", a.warm_start, "Warm start each QP from the previous active set");
   cmd->add_flag("--feedforward", a.feedforward, "Send the feed-forward torque of equation (12) to the servos");
   cmd->add_flag("--no-feedforward", a.no_feedforward, "Servo references only, no feed-forward torque");
@@ -151,15 +193,16 @@ void add_simulate_command(CLI::App& app, Action& action) {
                                   "Servo references between control periods: servo_rate (the integrated "
                                   "polynomial at every physics step, default) or held (zero-order hold at mid-period)")
                      ->check(CLI::IsMember({"servo_rate", "held"}));
-  a.o_push_force = cmd->add_option("--push-force", a.push_force, "Push on the torso [N]");
-  a.o_push_start = cmd->add_option("--push-start", a.push_start, "Push start [s] (default 1)");
-  a.o_push_duration = cmd->add_option("--push-duration", a.push_duration, "Push duration [s] (default 0.1)");
+  a.o_push_force = cmd->add_option("--push-force", a.push_force, "Push on the torso [N], in [0, 1e9]");
+  a.o_push_start = cmd->add_option("--push-start", a.push_start, "Push start [s], in [0, 3600] (default 1)");
+  a.o_push_duration =
+      cmd->add_option("--push-duration", a.push_duration, "Push duration [s], in [0, 3600] (default 0.1)");
   a.o_push_direction = cmd->add_option("--push-direction", a.push_direction, "Push direction, world x y z (default 0 1 0)")
                            ->expected(3)
                            ->delimiter(',');
   a.o_push_body = cmd->add_option("--push-body", a.push_body, "Body pushed (default: the description's torso)");
-  a.o_side = cmd->add_option("--side", a.side, "Square side [m] (default 0.15)");
-  a.o_lap = cmd->add_option("--lap", a.lap, "Time for one lap [s] (default 4)");
+  a.o_side = cmd->add_option("--side", a.side, "Square side [m], in (0, 1] (default 0.15)");
+  a.o_lap = cmd->add_option("--lap", a.lap, "Time for one lap [s], in [0.1, 3600] (default 4)");
   cmd->add_flag("--sharp", a.sharp, "Sharp corners: constant speed along each side");
   a.o_record = cmd->add_option("--record-qp", a.record_qp_dir, "Write each period's QP as DIR/NNNNNN.qp");
   cmd->add_option("--out", a.out_dir, "Output directory (trajectory.csv, summary.json)")->required();

@@ -1,12 +1,16 @@
 // JSON forms of RunConfig (the --config file, also echoed as "config" in summary.json) and of
 // RunSummary (summary.json). One field list per struct serves both directions, so a field added to
 // a config struct needs one line here to be readable and written.
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
 #include <stdexcept>
 #include <string>
 
+#include "experiment/io.hpp"
 #include "experiment/run.hpp"
 
 namespace frugal::experiment {
@@ -17,16 +21,28 @@ namespace {
 
 std::string type_name(const json& j) { return j.type_name(); }
 
-// Reads the fields of one JSON object into a struct; every key must be consumed (finish()).
+// A value as the file spelled it, cut short when long.
+std::string shown(const json& j) {
+  std::string s = j.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+// Reads the fields of one JSON object into a struct; every key must be consumed (finish()). A key of
+// the wrong type or unknown is recorded as a problem and reading goes on, so that one pass reports
+// every problem of a file; the field keeps its default.
 class Reader {
  public:
-  Reader(const json& j, std::string path) : j_(j), path_(std::move(path)) {
-    if (!j.is_object())
-      throw std::runtime_error("config " + where() + ": expected an object, got " + type_name(j));
+  Reader(const json& j, std::string path, std::vector<ConfigProblem>& problems)
+      : j_(j), path_(std::move(path)), problems_(problems) {
+    if (!j.is_object()) {
+      problems_.push_back({path_, shown(j), "expected an object, got " + type_name(j)});
+      ok_ = false;
+    }
   }
   void operator()(const char* key, double& out) {
     if (const json* v = find(key)) {
-      if (!v->is_number()) throw bad(key, "a number", *v);
+      if (!v->is_number()) return bad(key, "a number", *v);
       out = v->get<double>();
     }
   }
@@ -34,7 +50,7 @@ class Reader {
     if (const json* v = find(key)) {
       if (!v->is_number() || v->get<double>() != std::floor(v->get<double>()) ||
           std::abs(v->get<double>()) > std::numeric_limits<int>::max())
-        throw bad(key, "an integer", *v);
+        return bad(key, "an integer", *v);
       out = static_cast<int>(v->get<double>());
     }
   }
@@ -42,28 +58,27 @@ class Reader {
     if (const json* v = find(key)) {
       if (v->is_number_unsigned()) out = v->get<std::uint64_t>();
       else if (v->is_number_integer() && v->get<std::int64_t>() >= 0) out = static_cast<std::uint64_t>(v->get<std::int64_t>());
-      else throw bad(key, "a non-negative integer", *v);
+      else bad(key, "an integer in [0, 18446744073709551615]", *v);
     }
   }
   void operator()(const char* key, bool& out) {
     if (const json* v = find(key)) {
-      if (!v->is_boolean()) throw bad(key, "true or false", *v);
+      if (!v->is_boolean()) return bad(key, "true or false", *v);
       out = v->get<bool>();
     }
   }
   void operator()(const char* key, std::string& out) {
     if (const json* v = find(key)) {
-      if (!v->is_string()) throw bad(key, "a string", *v);
+      if (!v->is_string()) return bad(key, "a string", *v);
       out = v->get<std::string>();
     }
   }
   void operator()(const char* key, Eigen::Vector3d& out) {
     if (const json* v = find(key)) {
-      if (!v->is_array() || v->size() != 3) throw bad(key, "an array of 3 numbers", *v);
-      for (int i = 0; i < 3; ++i) {
-        if (!(*v)[static_cast<std::size_t>(i)].is_number()) throw bad(key, "an array of 3 numbers", *v);
-        out[i] = (*v)[static_cast<std::size_t>(i)].get<double>();
-      }
+      if (!v->is_array() || v->size() != 3) return bad(key, "an array of 3 numbers", *v);
+      for (int i = 0; i < 3; ++i)
+        if (!(*v)[static_cast<std::size_t>(i)].is_number()) return bad(key, "an array of 3 numbers", *v);
+      for (int i = 0; i < 3; ++i) out[i] = (*v)[static_cast<std::size_t>(i)].get<double>();
     }
   }
   void operator()(const char* key, control::ControllerConfig::ReferenceSampling& out) {
@@ -71,50 +86,54 @@ class Reader {
       using RS = control::ControllerConfig::ReferenceSampling;
       if (v->is_string() && v->get<std::string>() == "held") out = RS::Held;
       else if (v->is_string() && v->get<std::string>() == "servo_rate") out = RS::ServoRate;
-      else throw bad(key, "\"held\" or \"servo_rate\"", *v);
+      else bad(key, "\"held\" or \"servo_rate\"", *v);
     }
   }
   void operator()(const char* key, control::ControllerConfig::Anchor& out) {
     if (const json* v = find(key)) {
       if (v->is_string() && v->get<std::string>() == "reference") out = control::ControllerConfig::Anchor::Reference;
       else if (v->is_string() && v->get<std::string>() == "measured") out = control::ControllerConfig::Anchor::Measured;
-      else throw bad(key, "\"reference\" or \"measured\"", *v);
+      else bad(key, "\"reference\" or \"measured\"", *v);
     }
   }
   // A nested object read with its own field list.
   template <class T, class F>
   void object(const char* key, T& out, F&& fields) {
     if (const json* v = find(key)) {
-      Reader r(*v, child(key));
+      Reader r(*v, child(key), problems_);
+      if (!r.ok_) return;
       fields(r, out);
       r.finish();
     }
   }
   const json* find(const char* key) {
     known_.insert(key);
+    if (!ok_) return nullptr;
     auto it = j_.find(key);
     return it == j_.end() ? nullptr : &*it;
   }
   void finish() const {
+    if (!ok_) return;
     for (auto it = j_.begin(); it != j_.end(); ++it) {
       if (known_.count(it.key())) continue;
       std::string keys;
       for (const auto& k : known_) keys += (keys.empty() ? "" : ", ") + k;
-      throw std::runtime_error("config: unknown key '" + child(it.key()) + "' (known keys" +
-                               (path_.empty() ? "" : " of '" + path_ + "'") + ": " + keys + ")");
+      const std::string of = path_.empty() ? "" : " of '" + path_ + "'";
+      problems_.push_back({child(it.key()), shown(it.value()), "unknown key (known keys" + of + ": " + keys + ")"});
     }
   }
   std::string child(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  bool ok() const { return ok_; }
 
  private:
-  std::string where() const { return path_.empty() ? "(top level)" : "'" + path_ + "'"; }
-  std::runtime_error bad(const char* key, const char* expected, const json& v) const {
-    return std::runtime_error("config key '" + child(key) + "': expected " + expected + ", got " + type_name(v) +
-                              " " + v.dump());
+  void bad(const char* key, const char* expected, const json& v) const {
+    problems_.push_back({child(key), shown(v), std::string("expected ") + expected + ", got " + type_name(v)});
   }
   const json& j_;
   std::string path_;
+  std::vector<ConfigProblem>& problems_;
   std::set<std::string> known_;
+  bool ok_ = true;
 };
 
 // Writes the same field lists into a JSON object.
@@ -232,9 +251,53 @@ Stat stat_from(const json& errors, const char* key) {
 
 }  // namespace
 
+std::string describe(const std::vector<ConfigProblem>& problems, const std::string& source) {
+  auto line = [](const ConfigProblem& p) {
+    return (p.field.empty() ? std::string("(top level)") : "'" + p.field + "'") + " = " + p.value + ": " + p.message;
+  };
+  const std::string prefix = source.empty() ? "config " : source + ": ";
+  if (problems.size() == 1) return prefix + line(problems.front());
+  std::string out = prefix + std::to_string(problems.size()) + " problems:";
+  for (const ConfigProblem& p : problems) out += "\n  " + line(p);
+  return out;
+}
+
+RunConfig read_run_config(const std::string& path) {
+  const std::string text = read_file(path);
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(fmt::format("{}: not valid JSON: {}", path, e.what()));
+  } catch (const json::out_of_range& e) {
+    // 406: a number beyond the range of a double. nlohmann names the token but not where it is.
+    const std::string what = e.what();
+    const auto q0 = what.find('\''), q1 = what.rfind('\'');
+    const std::string token = q0 != std::string::npos && q1 > q0 ? what.substr(q0 + 1, q1 - q0 - 1) : "";
+    const auto at = token.empty() ? std::string::npos : text.find(token);
+    const std::string line =
+        at == std::string::npos ? "" : ":" + std::to_string(1 + std::count(text.begin(), text.begin() + at, '\n'));
+    throw std::runtime_error(fmt::format("{}{}: number {} is outside the range of a double (magnitude up to {:g})", path,
+                                         line, token.empty() ? "?" : token, std::numeric_limits<double>::max()));
+  }
+  std::vector<ConfigProblem> problems;
+  const RunConfig c = run_config_from_json(j, problems);
+  for (ConfigProblem& p : config_problems(c)) problems.push_back(std::move(p));
+  if (!problems.empty()) throw std::runtime_error(describe(problems, path));
+  return c;
+}
+
 RunConfig run_config_from_json(const json& j) {
+  std::vector<ConfigProblem> problems;
+  RunConfig c = run_config_from_json(j, problems);
+  if (!problems.empty()) throw std::runtime_error(describe(problems));
+  return c;
+}
+
+RunConfig run_config_from_json(const json& j, std::vector<ConfigProblem>& problems) {
   RunConfig c;
-  Reader r(j, "");
+  Reader r(j, "", problems);
+  if (!r.ok()) return c;
   r("robot", c.robot);
   r.object("controller", c.controller, [](auto& v, auto& s) { controller_fields(v, s); });
   r.object("sim", c.sim, [](auto& v, auto& s) { sim_fields(v, s); });
@@ -242,10 +305,12 @@ RunConfig run_config_from_json(const json& j) {
   r("duration_s", c.duration_s);
   if (const json* p = r.find("push"); p && !p->is_null()) {
     sim::Push push;
-    Reader pr(*p, "push");
-    push_fields(pr, push);
-    pr.finish();
-    c.push = push;
+    Reader pr(*p, "push", problems);
+    if (pr.ok()) {
+      push_fields(pr, push);
+      pr.finish();
+      c.push = push;
+    }
   }
   r("record_qp_dir", c.record_qp_dir);
   r.finish();
@@ -323,7 +388,10 @@ RunSummary summary_from_json(const json& j) {
   s.hand_gain = number_or_nan(at(j, "hand_gain", ""), "hand_gain");
   s.update_ratio = static_cast<int>(int_at("update_ratio"));
   s.noise = number_or_nan(at(j, "noise", ""), "noise");
-  s.seed = static_cast<std::uint64_t>(int_at("seed"));
+  const json& seed = at(j, "seed", "");  // up to 2⁶⁴ − 1: not through a signed integer
+  if (!seed.is_number_unsigned() && !(seed.is_number_integer() && seed.get<long long>() >= 0))
+    throw std::runtime_error("summary key 'seed': expected a non-negative integer");
+  s.seed = seed.get<std::uint64_t>();
   const json& e = at(j, "errors", "");
   s.hand_position_m = stat_from(e, "hand_position_m");
   s.hand_orientation_rad = stat_from(e, "hand_orientation_rad");

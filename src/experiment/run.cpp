@@ -26,31 +26,120 @@ void require(bool ok, const std::string& message) {
   if (!ok) throw std::invalid_argument(message);
 }
 
+// Range checks that record a ConfigProblem per value outside its interval (NaN never is inside).
+class Checker {
+ public:
+  explicit Checker(std::vector<ConfigProblem>& out) : out_(out) {}
+  enum End { Closed, Open };
+  // what must be in [lo, hi] (or open ends) unit.
+  void real(const std::string& field, double x, const char* what, double lo, double hi, const char* unit,
+            End lo_end = Closed, End hi_end = Closed) {
+    const bool ok = (lo_end == Closed ? x >= lo : x > lo) && (hi_end == Closed ? x <= hi : x < hi);
+    if (!ok)
+      add(field, fmt::format("{}", x),
+          fmt::format("{} must be in {}{}, {}{}{}{}", what, lo_end == Closed ? "[" : "(", lo, hi,
+                      hi_end == Closed ? "]" : ")", *unit ? " " : "", unit));
+  }
+  void integer(const std::string& field, long long x, const char* what, long long lo, long long hi) {
+    if (x < lo || x > hi) add(field, std::to_string(x), fmt::format("{} must be an integer in [{}, {}]", what, lo, hi));
+  }
+  void add(const std::string& field, std::string value, std::string message) {
+    out_.push_back({field, std::move(value), std::move(message)});
+  }
+
+ private:
+  std::vector<ConfigProblem>& out_;
+};
+
+std::string vector_text(const Eigen::Vector3d& v) { return fmt::format("[{}, {}, {}]", v.x(), v.y(), v.z()); }
+
+// The solver's settings as a configuration file may set them (controller.qp.*).
+void qp_problems(Checker& c, const qp::Settings& q, const std::string& at) {
+  using E = Checker::End;
+  c.integer(at + "max_iterations", q.max_iterations, "the QP's iteration cap", 1, 10'000'000);
+  c.real(at + "feasibility_tol", q.feasibility_tol, "the QP's feasibility tolerance", 0, 1, "", E::Open, E::Open);
+  c.real(at + "zero_row_tol", q.zero_row_tol, "the QP's zero-row tolerance", 0, 1, "", E::Closed, E::Open);
+  c.real(at + "dependency_tol", q.dependency_tol, "the QP's dependency tolerance", 0, 1, "", E::Open, E::Open);
+  c.real(at + "dependent_residual_tol", q.dependent_residual_tol, "the QP's dependent-residual tolerance", 0, 1, "",
+         E::Closed, E::Open);
+  c.real(at + "stationarity_check_tol", q.stationarity_check_tol, "the QP's stationarity check tolerance", 0, 1, "",
+         E::Open, E::Closed);
+  c.real(at + "proximal_epsilon", q.proximal_epsilon, "the QP's proximal epsilon", 0, 1e3, "", E::Open);
+  c.integer(at + "proximal_max_outer", q.proximal_max_outer, "the QP's proximal outer-iteration cap", 1, 1'000'000);
+  c.real(at + "proximal_tol", q.proximal_tol, "the QP's proximal step tolerance", 0, 1, "", E::Open, E::Open);
+  c.real(at + "proximal_stationarity_tol", q.proximal_stationarity_tol, "the QP's proximal stationarity tolerance", 0,
+         1, "", E::Open, E::Open);
+}
+
+// The controller's fields (controller.*). Ranges keep every term of the QP finite and meaningful.
+void controller_problems(Checker& c, const control::ControllerConfig& k, const std::string& at) {
+  using E = Checker::End;
+  c.real(at + "control_frequency_hz", k.control_frequency_hz, "control frequency", 0, 1000, "Hz", E::Open);
+  c.real(at + "hand_gain", k.hand_gain, "hand gain", 0, 1e7, "1/s²", E::Open);
+  c.real(at + "hand_position_weight", k.hand_position_weight, "hand position weight", 0, 1e8, "");
+  c.real(at + "hand_orientation_weight", k.hand_orientation_weight, "hand orientation weight", 0, 1e8, "");
+  c.real(at + "com_gain", k.com_gain, "CoM gain", 0, 1e7, "1/s²");
+  c.real(at + "com_weight_xy", k.com_weight_xy, "CoM weight (x, y)", 0, 1e8, "");
+  c.real(at + "com_weight_z", k.com_weight_z, "CoM weight (z)", 0, 1e8, "");
+  c.real(at + "posture_gain", k.posture_gain, "posture gain", 0, 1e7, "1/s²");
+  c.real(at + "posture_weight_left_arm", k.posture_weight_left_arm, "posture weight (left arm)", 0, 1e8, "");
+  c.real(at + "posture_weight_other", k.posture_weight_other, "posture weight (other joints)", 0, 1e8, "");
+  c.real(at + "force_weight", k.force_weight, "contact force weight", 0, 1e8, "", E::Open);
+  c.real(at + "foot_gain", k.foot_gain, "foot gain", 0, 1e7, "1/s²");
+  c.real(at + "friction_coefficient", k.friction_coefficient, "friction coefficient", 0, 10, "", E::Open);
+  c.real(at + "torque_limit_scale", k.torque_limit_scale, "torque limit scale", 0, 10, "", E::Open);
+  c.real(at + "damper_influence_rad", k.damper_influence_rad, "damper influence distance", 0, M_PI, "rad", E::Open);
+  c.real(at + "damper_security_rad", k.damper_security_rad, "damper security margin", 0,
+         std::isfinite(k.damper_influence_rad) ? k.damper_influence_rad : 0, "rad (below the influence distance)",
+         E::Closed, E::Open);
+  c.real(at + "damper_xi", k.damper_xi, "damper coefficient", 0, 1e3, "", E::Open);
+  c.integer(at + "update_ratio", k.update_ratio, "update ratio", 1, 1'000'000);
+  qp_problems(c, k.qp, at + "qp.");
+  c.real(at + "noise", k.noise, "noise amplitude", 0, 1e3, "");
+  c.real(at + "reference_lead", k.reference_lead, "reference lead", 0, 1, "periods");
+}
+
 }  // namespace
 
-void validate(const RunConfig& c) {
-  const control::ControllerConfig& k = c.controller;
-  require(std::isfinite(k.control_frequency_hz) && k.control_frequency_hz > 0 && k.control_frequency_hz <= 1000,
-          fmt::format("control frequency must be in (0, 1000] Hz, got {}", k.control_frequency_hz));
-  require(std::isfinite(k.hand_gain) && k.hand_gain > 0, fmt::format("hand gain must be > 0, got {}", k.hand_gain));
-  require(k.update_ratio >= 1, fmt::format("update ratio must be ≥ 1, got {}", k.update_ratio));
-  require(std::isfinite(k.noise) && k.noise >= 0, fmt::format("noise amplitude must be ≥ 0, got {}", k.noise));
-  require(std::isfinite(c.duration_s) && c.duration_s > 0, fmt::format("duration must be > 0 s, got {}", c.duration_s));
-  require(std::isfinite(c.square.side_m) && c.square.side_m > 0,
-          fmt::format("square side must be > 0 m, got {}", c.square.side_m));
-  require(std::isfinite(c.square.lap_s) && c.square.lap_s > 0,
-          fmt::format("square lap time must be > 0 s, got {}", c.square.lap_s));
-  require(std::isfinite(c.sim.timestep_s) && c.sim.timestep_s > 0,
-          fmt::format("physics timestep must be > 0 s, got {}", c.sim.timestep_s));
-  require(std::lround(c.duration_s * k.control_frequency_hz) >= 1,
-          fmt::format("duration {} s is shorter than one control period at {} Hz", c.duration_s, k.control_frequency_hz));
-  if (c.push) {
-    require(c.push->force_world_N.allFinite(), "push force must be finite");
-    require(std::isfinite(c.push->start_s) && c.push->start_s >= 0,
-            fmt::format("push start must be ≥ 0 s, got {}", c.push->start_s));
-    require(std::isfinite(c.push->duration_s) && c.push->duration_s >= 0,
-            fmt::format("push duration must be ≥ 0 s, got {}", c.push->duration_s));
+std::vector<ConfigProblem> config_problems(const RunConfig& c) {
+  using E = Checker::End;
+  std::vector<ConfigProblem> out;
+  Checker check(out);
+  controller_problems(check, c.controller, "controller.");
+  check.real("sim.timestep_s", c.sim.timestep_s, "physics time step", 1e-5, 1e-2, "s");
+  check.real("sim.friction", c.sim.friction, "simulated friction", 0, 10, "", E::Open);
+  check.real("square.side_m", c.square.side_m, "square side", 0, 1, "m", E::Open);
+  check.real("square.lap_s", c.square.lap_s, "square lap time", 0.1, kMaxDuration_s, "s");
+  const std::size_t before_duration = out.size();
+  check.real("duration_s", c.duration_s, "simulated duration", 0, kMaxDuration_s, "s", E::Open);
+  const double f = c.controller.control_frequency_hz, dt = c.sim.timestep_s;
+  const bool rates_ok = f > 0 && f <= 1000 && dt >= 1e-5 && dt <= 1e-2;
+  if (out.size() == before_duration && rates_ok) {
+    const long periods = std::lround(c.duration_s * f);
+    const long steps = periods * physics_steps_per_period(f, dt);
+    if (periods < 1)
+      check.add("duration_s", fmt::format("{}", c.duration_s),
+                fmt::format("simulated duration is shorter than one control period at {} Hz ({} s)", f, 1 / f));
+    else if (steps > kMaxPhysicsSteps)
+      check.add("duration_s", fmt::format("{}", c.duration_s),
+                fmt::format("simulated duration at a physics step of {} s and {} Hz is {} physics steps, more "
+                            "than the limit of {} (shorten the run or lengthen sim.timestep_s)",
+                            dt, f, steps, kMaxPhysicsSteps));
   }
+  if (c.push) {
+    const sim::Push& p = *c.push;
+    const double norm = p.force_world_N.norm();
+    if (!p.force_world_N.allFinite() || !(norm <= 1e9))
+      check.add("push.force_world_N", vector_text(p.force_world_N), "push force must be finite, of norm ≤ 1e9 N");
+    check.real("push.start_s", p.start_s, "push start", 0, kMaxDuration_s, "s");
+    check.real("push.duration_s", p.duration_s, "push duration", 0, kMaxDuration_s, "s");
+  }
+  return out;
+}
+
+void validate(const RunConfig& c) {
+  const std::vector<ConfigProblem> problems = config_problems(c);
+  if (!problems.empty()) throw std::invalid_argument(describe(problems));
 }
 
 int physics_steps_per_period(double control_frequency_hz, double nominal_timestep_s) {

@@ -26,8 +26,32 @@ struct RunConfig {
   std::optional<sim::Push> push;
   std::string record_qp_dir;   // when set, each period's QP is written there as NNNNNN.qp
 };
-RunConfig run_config_from_json(const nlohmann::json& j);   // throws std::runtime_error naming the bad key
+// One problem of a configuration: where (the key's path in the JSON form, e.g.
+// "controller.qp.max_iterations"; "" for the whole document), the value as given, and what is wrong,
+// with the valid range.
+struct ConfigProblem {
+  std::string field;
+  std::string value;
+  std::string message;
+};
+// "SOURCE: 'FIELD' = VALUE: MESSAGE" (SOURCE: a file name; "config" when empty), one line per
+// problem after a count when there are several.
+std::string describe(const std::vector<ConfigProblem>& problems, const std::string& source = "");
+
+// Throws std::runtime_error listing every key of the wrong type or unknown (see describe); ranges are
+// validate()'s. The overload appends the problems instead and returns what it could read.
+RunConfig run_config_from_json(const nlohmann::json& j);
+RunConfig run_config_from_json(const nlohmann::json& j, std::vector<ConfigProblem>& problems);
+// Reads a --config file: JSON (a number beyond ±1.8e308 is an error naming its line), every key known,
+// every value of its type and within its range (config_problems). Throws std::runtime_error that
+// starts with the file name and lists every problem of the file at once.
+RunConfig read_run_config(const std::string& path);
 nlohmann::json to_json(const RunConfig& c);
+
+// Limits of a run (docs/configuration.md): simulated duration, and physics steps in one run
+// (duration × steps per second), which bounds its cost whatever the time step.
+inline constexpr double kMaxDuration_s = 3600;
+inline constexpr long kMaxPhysicsSteps = 10'000'000;
 
 // Table I thresholds.
 inline constexpr double kHandPositionThreshold_m = 1e-3;
@@ -64,9 +88,10 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir = 
 
 // ---- additions to the interface above -----------------------------------------------------------
 
-// Throws std::invalid_argument with a clear message for a configuration run_simulation cannot run:
-// frequency not in (0, 1000] Hz, hand gain ≤ 0, update ratio < 1, noise < 0, duration ≤ 0,
-// square side or lap ≤ 0, physics timestep ≤ 0, a push with negative duration or start.
+// Every value of the configuration outside its documented range (docs/configuration.md), in field
+// order, each with the range; empty when run_simulation can run it.
+std::vector<ConfigProblem> config_problems(const RunConfig& config);
+// Throws std::invalid_argument listing config_problems() when there are any.
 void validate(const RunConfig& config);
 
 // Physics steps per control period, N = max(1, round(1 / (f · dt_nominal))), and the physics

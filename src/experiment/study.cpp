@@ -45,12 +45,16 @@ std::string to_string(StudyKind kind) {
 
 void validate(const StudyOptions& o) {
   if (o.out_dir.empty()) throw std::invalid_argument("study: --out DIR is required");
-  if (o.jobs < 1) throw std::invalid_argument(fmt::format("study: --jobs must be >= 1, got {}", o.jobs));
-  if (o.seeds < 1) throw std::invalid_argument(fmt::format("study: --seeds must be >= 1, got {}", o.seeds));
-  if (!(std::isfinite(o.duration_s) && o.duration_s > 0))
-    throw std::invalid_argument(fmt::format("study: --duration must be > 0 s, got {}", o.duration_s));
-  if (o.timing_repetitions < 1)
-    throw std::invalid_argument(fmt::format("study: timing repetitions must be >= 1, got {}", o.timing_repetitions));
+  if (o.jobs < 1 || o.jobs > 1024)
+    throw std::invalid_argument(fmt::format("study: --jobs {}: must be an integer in [1, 1024]", o.jobs));
+  if (o.seeds < 1 || o.seeds > 1000)
+    throw std::invalid_argument(fmt::format("study: --seeds {}: must be an integer in [1, 1000]", o.seeds));
+  if (!(o.duration_s > 0 && o.duration_s <= kMaxDuration_s))
+    throw std::invalid_argument(
+        fmt::format("study: --duration {}: simulated duration must be in (0, {}] s", o.duration_s, kMaxDuration_s));
+  if (o.timing_repetitions < 1 || o.timing_repetitions > 1000)
+    throw std::invalid_argument(
+        fmt::format("study: --repetitions {}: must be an integer in [1, 1000]", o.timing_repetitions));
   if (o.max_update_ratio < 1)
     throw std::invalid_argument(fmt::format("study: the largest update ratio must be >= 1, got {}", o.max_update_ratio));
 }

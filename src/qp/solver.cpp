@@ -31,6 +31,7 @@
 #include "qp/panel.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -51,6 +52,13 @@ double micros_since(Clock::time_point t0) {
 }
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("frugal::qp::Solver: " + what); }
+
+// The shortest decimal that reads back to x (std::to_string's %f shows 1e-9 as 0.000000).
+std::string shortest(double x) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
 
 
 // Σᵢ a[i]b[i] and b += s·a over rows [r0, n), by whole 8-row chunks from r0 rounded down to a
@@ -171,7 +179,7 @@ void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int size, const ch
   for (int i = 0; i < size; ++i) {
     const double e = v[i];
     if (std::isnan(e) || (!allow_inf && !std::isfinite(e)))
-      fail(std::string(name) + "[" + std::to_string(i) + "] is " + std::to_string(e) +
+      fail(std::string(name) + "[" + std::to_string(i) + "] is " + shortest(e) +
            (allow_inf ? " (NaN is not allowed)" : " (must be finite)"));
   }
 }
@@ -187,7 +195,7 @@ void check_bounds(const Eigen::Ref<const Eigen::VectorXd>& lo, const Eigen::Ref<
   for (Eigen::Index i = 0; i < lo.size(); ++i) {
     const std::string at = "[" + std::to_string(i) + "] = ";
     if (lo[i] > hi[i])
-      fail(lo_name + at + std::to_string(lo[i]) + " > " + hi_name + at + std::to_string(hi[i]));
+      fail(lo_name + at + shortest(lo[i]) + " > " + hi_name + at + shortest(hi[i]));
     if (lo[i] == kInf || hi[i] == -kInf)
       fail(std::string(what) + " " + std::to_string(i) + " has an infinite bound on the wrong side");
   }

@@ -123,6 +123,10 @@ void render_png(const model::RobotDescription& robot, const Eigen::Ref<const Eig
   if (options.width < 16 || options.height < 16 || options.width > 8192 || options.height > 8192)
     throw std::invalid_argument("render: width and height must be within [16, 8192] pixels");
   if (!q.allFinite()) throw std::invalid_argument("render: q has a NaN or infinite entry");
+  if (!(options.distance_m > 0 && std::isfinite(options.distance_m)) || !std::isfinite(options.azimuth_deg) ||
+      !std::isfinite(options.elevation_deg) || !options.lookat.allFinite())
+    throw std::invalid_argument(
+        "render: the camera needs a finite distance > 0 m and a finite azimuth, elevation and lookat");
 
   struct File {
     FILE* f;
