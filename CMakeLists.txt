@@ -106,3 +106,5 @@ endforeach()
 add_test(NAME tools.bench_survey COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/bench_survey.py
          $<TARGET_FILE:bench_qp> --runs 1 --pause 0)
 set_tests_properties(tools.bench_survey PROPERTIES PASS_REGULAR_EXPRESSION "WarmFrozen/R:5: median over 1 runs" TIMEOUT 300)
+# scripts/bench_ab.py reads Google Benchmark's counters with their units (a fake benchmark binary).
+add_test(NAME tools.bench_ab_units COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/tools/test_bench_ab.py)

@@ -6,9 +6,11 @@
 This machine changes speed from one process to the next, and the second of two back-to-back
 processes is often the slower one, so the runs alternate in order (old, new, new, old, ...) with a
 pause between them. Prints, per benchmark, the median over the runs of each binary of its
-median_us counter, and the median of the per-pair ratios new/old.
+median_us counter (read from Google Benchmark's JSON output), and the median of the per-pair
+ratios new/old.
 """
 import argparse
+import json
 import re
 import statistics
 import subprocess
@@ -18,19 +20,35 @@ import time
 FILTER = "Cold|Warm/|WarmFrozen/|WarmFrozenEvicted"
 
 
+def medians_from_json(text):
+    """median_us of each benchmark in Google Benchmark's JSON output, by name without /iterations:N.
+
+    The JSON holds every counter as a plain number; the console output abbreviates them with SI
+    suffixes (8010 shows as 8.01k), which a text parser must not drop.
+    """
+    report = json.loads(text)
+    medians = {}
+    for b in report.get("benchmarks", []):
+        if b.get("run_type", "iteration") != "iteration" or "median_us" not in b:
+            continue
+        name = re.sub(r"/(iterations|repeats):\d+", "", b.get("run_name", b["name"]))
+        medians[name] = float(b["median_us"])
+    return medians
+
+
 def run(binary, benchmark_filter=FILTER):
     """The median_us counter of each benchmark of one run of a bench_qp binary, by name (Cold, WarmFrozen/R:5, ...)."""
     try:
-        out = subprocess.run([binary, f"--benchmark_filter={benchmark_filter}"], capture_output=True, text=True)
+        out = subprocess.run([binary, f"--benchmark_filter={benchmark_filter}", "--benchmark_format=json"],
+                             capture_output=True, text=True)
     except OSError as e:
         sys.exit(f"cannot run {binary}: {e.strerror}")
     if out.returncode != 0:
         sys.exit(f"{binary} failed: {out.stderr.strip()}")
-    medians = {}
-    for line in out.stdout.splitlines():
-        m = re.match(r"^((?:Cold|Warm\w*)(?:/R:\d+)?)/iterations:\d+\s.*median_us=([0-9.]+)", line)
-        if m:
-            medians[m.group(1)] = float(m.group(2))
+    try:
+        medians = medians_from_json(out.stdout)
+    except (ValueError, KeyError, TypeError) as e:
+        sys.exit(f"{binary}: unreadable JSON output ({e})")
     if not medians:
         sys.exit(f"{binary}: no median_us counters in its output")
     return medians
