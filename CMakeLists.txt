@@ -13,6 +13,13 @@ if(FRUGAL_NATIVE)
   add_compile_options(-march=native)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Sanitizer builds (scripts/sanitize.sh: address,undefined with clang 14 in build-asan/): every
+# target instrumented, the first error fatal.
+set(FRUGAL_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined or thread; empty: none")
+if(FRUGAL_SANITIZE)
+  add_compile_options(-fsanitize=${FRUGAL_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${FRUGAL_SANITIZE})
+endif()
 # Lets tests forbid heap allocation in Eigen (Eigen::internal::set_is_malloc_allowed(false));
 # costs one flag check per allocation, which hot paths do not make anyway.
 add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
