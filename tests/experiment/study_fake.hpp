@@ -12,6 +12,7 @@
 
 #include "experiment/io.hpp"
 #include "experiment/run.hpp"
+#include "experiment/study.hpp"
 
 namespace frugal::testing {
 
@@ -72,5 +73,19 @@ struct FakeLoop {
     return s;
   }
 };
+
+// Small, quiet study options that run the fake loop: 2 jobs, 2 seeds, 1 s runs, no snapshot.
+inline experiment::StudyOptions quick_options(const std::string& dir, FakeLoop& fake) {
+  experiment::StudyOptions o;
+  o.out_dir = dir;
+  o.jobs = 2;
+  o.quick = true;
+  o.seeds = 2;
+  o.duration_s = 1.0;
+  o.progress = false;
+  o.render_snapshot = false;
+  o.run = [&fake](const experiment::RunConfig& c, const std::string& d) { return fake(c, d); };
+  return o;
+}
 
 }  // namespace frugal::testing

@@ -1,28 +1,21 @@
-// The command line's edge values (issue 17), end to end through the built CLI: each ends in a clear
-// error naming the flag or file, the value and the valid range, or in a truthful result. The binary is
-// FRUGAL_CLI when set (e.g. to run these against another build), else FRUGAL_BINARY_DIR/frugal; the
-// tests are skipped when it has not been built (test_experiment does not depend on it).
+// The command line's edge values (issue 17), end to end through the built CLI (tests/common/cli.hpp):
+// each ends in a clear error naming the flag or file, the value and the valid range, or in a truthful
+// result.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
+#include "common/cli.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path frugal_binary() {
-  if (const char* env = std::getenv("FRUGAL_CLI")) return env;
-  return fs::path(FRUGAL_BINARY_DIR) / "frugal";
-}
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("frugal_test_cli_" + name + "_" + std::to_string(::getpid()));
@@ -31,36 +24,12 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-struct Result {
-  std::string out, err;
-  int code = -1;
-};
+using Result = frugal::testing::CliResult;
 
-// Runs `frugal ARGS` with a time limit (a run that would never end fails instead of hanging).
-// In the working directory cwd when given.
+// Every run here is time-limited: a run that would never end fails instead of hanging the suite.
 Result run_frugal(const std::string& args, int timeout_s = 120, const fs::path& cwd = {}) {
-  const fs::path err_file = fs::temp_directory_path() / ("frugal_cli_input_err_" + std::to_string(::getpid()));
-  const std::string cmd = (cwd.empty() ? "" : "cd '" + cwd.string() + "' && ") + "timeout " +
-                          std::to_string(timeout_s) + " '" + fs::absolute(frugal_binary()).string() + "' " + args +
-                          " 2>'" + err_file.string() + "'";
-  Result r;
-  std::FILE* f = ::popen(cmd.c_str(), "r");
-  if (!f) return r;
-  char buf[4096];
-  std::size_t got;
-  while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) r.out.append(buf, got);
-  const int status = ::pclose(f);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_file);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  fs::remove(err_file);
-  return r;
+  return frugal::testing::run_frugal(args, timeout_s, cwd);
 }
-
-#define REQUIRE_CLI() \
-  if (!fs::exists(frugal_binary())) GTEST_SKIP() << frugal_binary() << " not built (make build first)"
 
 void expect_has(const std::string& text, const std::string& part) {
   EXPECT_NE(text.find(part), std::string::npos) << "missing \"" << part << "\" in: " << text;

@@ -277,16 +277,7 @@ TEST(StaleTemporaries, AResumedStudyRemovesThoseOfAKilledOne) {
   const std::string stale =
       write(dir + "/noise/runs", ".f200_k18000.json.tmp." + std::to_string(dead_pid()) + ".0", "");
   frugal::testing::FakeLoop fake;
-  StudyOptions o;
-  o.out_dir = dir;
-  o.jobs = 1;
-  o.quick = true;
-  o.seeds = 1;
-  o.duration_s = 1.0;
-  o.progress = false;
-  o.render_snapshot = false;
-  o.run = [&fake](const RunConfig& c, const std::string& d) { return fake(c, d); };
-  run_study(StudyKind::Noise, o);
+  run_study(StudyKind::Noise, frugal::testing::quick_options(dir, fake));
   EXPECT_GT(fake.calls.load(), 0);
   EXPECT_FALSE(fs::exists(stale));
 }
@@ -295,13 +286,7 @@ TEST(StudyOutput, AnUnusableDirectoryFailsBeforeAnyRun) {
   const std::string dir = fresh_dir("unusable");
   const std::string file = write(dir, "a_file", "not a directory");
   frugal::testing::FakeLoop fake;
-  StudyOptions o;
-  o.out_dir = file + "/results";
-  o.jobs = 1;
-  o.quick = true;
-  o.progress = false;
-  o.render_snapshot = false;
-  o.run = [&fake](const RunConfig& c, const std::string& d) { return fake(c, d); };
+  const StudyOptions o = frugal::testing::quick_options(file + "/results", fake);
   try {
     run_study(StudyKind::Noise, o);
     ADD_FAILURE() << "no error for an --out below a file";

@@ -40,18 +40,7 @@ std::vector<RatioPoint> flat_then_growing(int r_last, int knee, double growth) {
   return pts;
 }
 
-StudyOptions quick_options(const std::string& dir, frugal::testing::FakeLoop& fake) {
-  StudyOptions o;
-  o.out_dir = dir;
-  o.jobs = 2;
-  o.quick = true;
-  o.seeds = 2;
-  o.duration_s = 1.0;
-  o.progress = false;
-  o.render_snapshot = false;
-  o.run = [&fake](const RunConfig& c, const std::string& d) { return fake(c, d); };
-  return o;
-}
+using frugal::testing::quick_options;  // (study_fake.hpp)
 
 double num(const std::map<std::string, std::string>& row, const std::string& key) {
   const auto it = row.find(key);

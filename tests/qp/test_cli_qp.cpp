@@ -1,4 +1,4 @@
-// `frugal qp solve` and `frugal qp replay` end to end, through the built CLI (FRUGAL_BINARY_DIR/frugal;
+// `frugal qp solve` and `frugal qp replay` end to end, through the built CLI (tests/common/cli.hpp;
 // skipped when it has not been built, since test_qp does not depend on it).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -13,43 +13,20 @@
 #include <string>
 
 #include "../../bench/qp_family.hpp"
+#include "common/cli.hpp"
 #include "qp/qp_file.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path frugal_binary() { return fs::path(FRUGAL_BINARY_DIR) / "frugal"; }
+using Result = frugal::testing::CliResult;
+using frugal::testing::run_frugal;
+
 fs::path testdata_dir() {
   if (const char* env = std::getenv("FRUGAL_TESTDATA")) return env;
   return FRUGAL_TESTDATA_DIR;
 }
-
-struct Result {
-  std::string out, err;
-  int code = -1;
-};
-Result run_frugal(const std::string& args) {
-  const fs::path err_file = fs::temp_directory_path() / ("frugal_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd = "'" + frugal_binary().string() + "' " + args + " 2>'" + err_file.string() + "'";
-  Result r;
-  std::FILE* f = ::popen(cmd.c_str(), "r");
-  if (!f) return r;
-  char buf[4096];
-  std::size_t got;
-  while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) r.out.append(buf, got);
-  const int status = ::pclose(f);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_file);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  fs::remove(err_file);
-  return r;
-}
-
-#define REQUIRE_CLI()                                                                                  \
-  if (!fs::exists(frugal_binary())) GTEST_SKIP() << frugal_binary() << " not built (make build first)"
 
 }  // namespace
 
