@@ -1,7 +1,7 @@
 #pragma once
 // Running the built CLI from a test: FRUGAL_CLI when set (e.g. to run a test against another build),
-// else FRUGAL_BINARY_DIR/frugal. Tests skip (REQUIRE_CLI) when it has not been built, since no test
-// binary depends on it.
+// else FRUGAL_BINARY_DIR/frugal. No test binary depends on it, but `make test` builds it: a test that
+// needs it fails (REQUIRE_CLI) when it is missing rather than passing by skipping.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -52,6 +52,6 @@ inline CliResult run_frugal(const std::string& args, int timeout_s = 0, const st
 
 }  // namespace frugal::testing
 
-#define REQUIRE_CLI()                                                    \
-  if (!std::filesystem::exists(frugal::testing::frugal_binary()))        \
-  GTEST_SKIP() << frugal::testing::frugal_binary() << " not built (make build first)"
+#define REQUIRE_CLI()                                              \
+  ASSERT_TRUE(std::filesystem::exists(frugal::testing::frugal_binary())) \
+      << frugal::testing::frugal_binary() << " not built (make build first)"

@@ -1,5 +1,5 @@
-// `frugal qp solve` and `frugal qp replay` end to end, through the built CLI (tests/common/cli.hpp;
-// skipped when it has not been built, since test_qp does not depend on it).
+// `frugal qp solve` and `frugal qp replay` end to end, through the built CLI (tests/common/cli.hpp:
+// `make test` builds it; a missing binary fails these tests).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
