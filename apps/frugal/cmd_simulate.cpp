@@ -60,18 +60,17 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
   if (!a.config_file.empty()) c = experiment::read_run_config(a.config_file);
   if (*a.o_robot) c.robot = a.robot;
   if (*a.o_frequency) c.controller.control_frequency_hz = a.frequency;
-  if (*a.o_gain) c.controller.hand_gain = a.gain;
+  if (*a.o_gain) c.controller.hand.gain = a.gain;
   if (*a.o_ratio) c.controller.update_ratio = a.update_ratio;
   if (*a.o_noise) c.controller.noise = a.noise;
   if (*a.o_seed) c.controller.seed = parse_seed(a.seed);
   if (a.warm_start) c.controller.warm_start = true;
   if (a.feedforward && a.no_feedforward) throw std::invalid_argument("--feedforward and --no-feedforward contradict");
-  if (a.feedforward) c.controller.feedforward_torque = true;
-  if (a.no_feedforward) c.controller.feedforward_torque = false;
+  if (a.feedforward) c.controller.servo.feedforward_torque = true;
+  if (a.no_feedforward) c.controller.servo.feedforward_torque = false;
   if (*a.o_sampling)
-    c.controller.reference_sampling = a.reference_sampling == "held"
-                                          ? control::ControllerConfig::ReferenceSampling::Held
-                                          : control::ControllerConfig::ReferenceSampling::ServoRate;
+    c.controller.servo.reference_sampling = a.reference_sampling == "held" ? model::ServoReference::Sampling::Held
+                                                                           : model::ServoReference::Sampling::ServoRate;
   if (*a.o_duration) c.duration_s = a.duration;
   if (*a.o_side) c.square.side_m = a.side;
   if (*a.o_lap) c.square.lap_s = a.lap;
@@ -98,16 +97,16 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
       dir.normalize();
     }
     const double magnitude = *a.o_push_force ? a.push_force : p.force_world_N.norm();
-    if (!(magnitude >= 0 && magnitude <= 1e9))
-      throw std::invalid_argument(
-          fmt::format("--push-force {}: the push force must be in [0, 1e9] N", typed(a.o_push_force)));
+    if (!(magnitude >= 0 && magnitude <= experiment::kMaxPushForce_N))
+      throw std::invalid_argument(fmt::format("--push-force {}: the push force must be in [0, {:g}] N",
+                                              typed(a.o_push_force), experiment::kMaxPushForce_N));
     p.force_world_N = magnitude * dir;
     c.push = p;
   }
 
   // Ranges of the merged configuration; a problem in a value a flag set is reported by that flag.
   const std::vector<std::pair<const char*, const CLI::Option*>> flags = {
-      {"controller.control_frequency_hz", a.o_frequency}, {"controller.hand_gain", a.o_gain},
+      {"controller.control_frequency_hz", a.o_frequency}, {"controller.hand.gain", a.o_gain},
       {"controller.update_ratio", a.o_ratio}, {"controller.noise", a.o_noise}, {"duration_s", a.o_duration},
       {"square.side_m", a.o_side}, {"square.lap_s", a.o_lap}, {"push.start_s", a.o_push_start},
       {"push.duration_s", a.o_push_duration}, {"push.force_world_N", a.o_push_force}};
@@ -120,7 +119,7 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
     else
       others.push_back(p);
   }
-  if (!others.empty()) lines.push_back(experiment::describe(others, a.config_file.empty() ? "" : a.config_file));
+  if (!others.empty()) lines.push_back(experiment::describe_problems(others, a.config_file));
   if (lines.size() == 1) throw std::invalid_argument(lines.front());
   if (!lines.empty()) {
     std::string text = fmt::format("{} problems:", lines.size());
@@ -137,8 +136,7 @@ void print_summary(const experiment::RunConfig& c, const experiment::RunSummary&
   fmt::print("frugal simulate: {:g} s of the square at f = {:g} Hz, k = {:g}, r = {}{}, noise I = {:g}, {} references{}\n",
              c.duration_s, s.control_frequency_hz, s.hand_gain, s.update_ratio,
              c.controller.warm_start ? ", warm start" : "", s.noise,
-             c.controller.reference_sampling == control::ControllerConfig::ReferenceSampling::Held ? "held"
-                                                                                                  : "servo-rate",
+             c.controller.servo.reference_sampling == model::ServoReference::Sampling::Held ? "held" : "servo-rate",
              c.push ? fmt::format(", push {:g} N for {:g} s at t = {:g} s", c.push->force_world_N.norm(),
                                   c.push->duration_s, c.push->start_s)
                     : "");
@@ -178,7 +176,7 @@ void add_simulate_command(CLI::App& app, Action& action) {
       ->check(CLI::ExistingFile);
   a.o_robot = cmd->add_option("--robot", a.robot, "Robot description file (default: the shipped humanoid)");
   a.o_frequency = cmd->add_option("--frequency", a.frequency, "Control frequency f [Hz], in (0, 1000] (default 200)");
-  a.o_gain = cmd->add_option("--gain", a.gain, "Hand task gain k [1/s²], in (0, 1e7] (default 18000)");
+  a.o_gain = cmd->add_option("--gain", a.gain, "Hand task gain k [1/s²], in [0, 1e7] (default 18000)");
   a.o_ratio = cmd->add_option("--update-ratio", a.update_ratio,
                               "QP matrices refreshed every r-th period, r in [1, 1000000] (default 1)");
   a.o_noise =

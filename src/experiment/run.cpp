@@ -2,12 +2,11 @@
 //   setup:  the controller's model::Model and the simulator's own MuJoCo from one robot description;
 //           the simulated robot starts at its nominal standing state (no settling phase: the
 //           controller is reset from the measured state at t = 0 and holds it from the first period);
-//   period: measured (q, v) → controller.step(t, q, v, ξ*(t)) → servo references (and τ_ff) →
-//           N physics steps, with N·dt = 1/f exactly (see physics_steps_per_period);
+//   period: the hand target ξ*(t) → measured (q, v) → controller.step(q, v) → its servo reference
+//           → N physics steps that sample it, with N·dt = 1/f exactly (see physics_steps_per_period);
 //   measures of Table I on the simulated state at the start of every period, with our own
 //           model::Data, outside the controller's timed effort.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
@@ -17,6 +16,7 @@
 #include "experiment/run.hpp"
 #include "experiment/square.hpp"
 #include "qp/qp_file.hpp"
+#include "qp/stopwatch.hpp"
 
 namespace frugal::experiment {
 
@@ -26,120 +26,51 @@ void require(bool ok, const std::string& message) {
   if (!ok) throw std::invalid_argument(message);
 }
 
-// Range checks that record a ConfigProblem per value outside its interval (NaN never is inside).
-class Checker {
- public:
-  explicit Checker(std::vector<ConfigProblem>& out) : out_(out) {}
-  enum End { Closed, Open };
-  // what must be in [lo, hi] (or open ends) unit.
-  void real(const std::string& field, double x, const char* what, double lo, double hi, const char* unit,
-            End lo_end = Closed, End hi_end = Closed) {
-    const bool ok = (lo_end == Closed ? x >= lo : x > lo) && (hi_end == Closed ? x <= hi : x < hi);
-    if (!ok)
-      add(field, fmt::format("{}", x),
-          fmt::format("{} must be in {}{}, {}{}{}{}", what, lo_end == Closed ? "[" : "(", lo, hi,
-                      hi_end == Closed ? "]" : ")", *unit ? " " : "", unit));
-  }
-  void integer(const std::string& field, long long x, const char* what, long long lo, long long hi) {
-    if (x < lo || x > hi) add(field, std::to_string(x), fmt::format("{} must be an integer in [{}, {}]", what, lo, hi));
-  }
-  void add(const std::string& field, std::string value, std::string message) {
-    out_.push_back({field, std::move(value), std::move(message)});
-  }
-
- private:
-  std::vector<ConfigProblem>& out_;
-};
-
-std::string vector_text(const Eigen::Vector3d& v) { return fmt::format("[{}, {}, {}]", v.x(), v.y(), v.z()); }
-
-// The solver's settings as a configuration file may set them (controller.qp.*).
-void qp_problems(Checker& c, const qp::Settings& q, const std::string& at) {
-  using E = Checker::End;
-  c.integer(at + "max_iterations", q.max_iterations, "the QP's iteration cap", 1, 10'000'000);
-  c.real(at + "feasibility_tol", q.feasibility_tol, "the QP's feasibility tolerance", 0, 1, "", E::Open, E::Open);
-  c.real(at + "zero_row_tol", q.zero_row_tol, "the QP's zero-row tolerance", 0, 1, "", E::Closed, E::Open);
-  c.real(at + "dependency_tol", q.dependency_tol, "the QP's dependency tolerance", 0, 1, "", E::Open, E::Open);
-  c.real(at + "dependent_residual_tol", q.dependent_residual_tol, "the QP's dependent-residual tolerance", 0, 1, "",
-         E::Closed, E::Open);
-  c.real(at + "stationarity_check_tol", q.stationarity_check_tol, "the QP's stationarity check tolerance", 0, 1, "",
-         E::Open, E::Closed);
-  c.real(at + "proximal_epsilon", q.proximal_epsilon, "the QP's proximal epsilon", 0, 1e3, "", E::Open);
-  c.integer(at + "proximal_max_outer", q.proximal_max_outer, "the QP's proximal outer-iteration cap", 1, 1'000'000);
-  c.real(at + "proximal_tol", q.proximal_tol, "the QP's proximal step tolerance", 0, 1, "", E::Open, E::Open);
-  c.real(at + "proximal_stationarity_tol", q.proximal_stationarity_tol, "the QP's proximal stationarity tolerance", 0,
-         1, "", E::Open, E::Open);
-}
-
-// The controller's fields (controller.*). Ranges keep every term of the QP finite and meaningful.
-void controller_problems(Checker& c, const control::ControllerConfig& k, const std::string& at) {
-  using E = Checker::End;
-  c.real(at + "control_frequency_hz", k.control_frequency_hz, "control frequency", 0, 1000, "Hz", E::Open);
-  c.real(at + "hand_gain", k.hand_gain, "hand gain", 0, 1e7, "1/s²", E::Open);
-  c.real(at + "hand_position_weight", k.hand_position_weight, "hand position weight", 0, 1e8, "");
-  c.real(at + "hand_orientation_weight", k.hand_orientation_weight, "hand orientation weight", 0, 1e8, "");
-  c.real(at + "com_gain", k.com_gain, "CoM gain", 0, 1e7, "1/s²");
-  c.real(at + "com_weight_xy", k.com_weight_xy, "CoM weight (x, y)", 0, 1e8, "");
-  c.real(at + "com_weight_z", k.com_weight_z, "CoM weight (z)", 0, 1e8, "");
-  c.real(at + "posture_gain", k.posture_gain, "posture gain", 0, 1e7, "1/s²");
-  c.real(at + "posture_weight_left_arm", k.posture_weight_left_arm, "posture weight (left arm)", 0, 1e8, "");
-  c.real(at + "posture_weight_other", k.posture_weight_other, "posture weight (other joints)", 0, 1e8, "");
-  c.real(at + "force_weight", k.force_weight, "contact force weight", 0, 1e8, "", E::Open);
-  c.real(at + "foot_gain", k.foot_gain, "foot gain", 0, 1e7, "1/s²");
-  c.real(at + "friction_coefficient", k.friction_coefficient, "friction coefficient", 0, 10, "", E::Open);
-  c.real(at + "torque_limit_scale", k.torque_limit_scale, "torque limit scale", 0, 10, "", E::Open);
-  c.real(at + "damper_influence_rad", k.damper_influence_rad, "damper influence distance", 0, M_PI, "rad", E::Open);
-  c.real(at + "damper_security_rad", k.damper_security_rad, "damper security margin", 0,
-         std::isfinite(k.damper_influence_rad) ? k.damper_influence_rad : 0, "rad (below the influence distance)",
-         E::Closed, E::Open);
-  c.real(at + "damper_xi", k.damper_xi, "damper coefficient", 0, 1e3, "", E::Open);
-  c.integer(at + "update_ratio", k.update_ratio, "update ratio", 1, 1'000'000);
-  qp_problems(c, k.qp, at + "qp.");
-  c.real(at + "noise", k.noise, "noise amplitude", 0, 1e3, "");
-  c.real(at + "reference_lead", k.reference_lead, "reference lead", 0, 1, "periods");
-}
-
 }  // namespace
 
-std::vector<ConfigProblem> config_problems(const RunConfig& c) {
-  using E = Checker::End;
-  std::vector<ConfigProblem> out;
-  Checker check(out);
-  controller_problems(check, c.controller, "controller.");
-  check.real("sim.timestep_s", c.sim.timestep_s, "physics time step", 1e-5, 1e-2, "s");
-  check.real("sim.friction", c.sim.friction, "simulated friction", 0, 10, "", E::Open);
-  check.real("square.side_m", c.square.side_m, "square side", 0, 1, "m", E::Open);
-  check.real("square.lap_s", c.square.lap_s, "square lap time", 0.1, kMaxDuration_s, "s");
-  const std::size_t before_duration = out.size();
-  check.real("duration_s", c.duration_s, "simulated duration", 0, kMaxDuration_s, "s", E::Open);
+std::vector<control::ConfigProblem> config_problems(const RunConfig& c) {
+  // The controller's fields are the controller's to check (control::config_problems); these are the
+  // run's own, and the relations between them and the controller's that the run imposes.
+  using End = control::ConfigChecker::End;
+  std::vector<control::ConfigProblem> problems = control::config_problems(c.controller);
+  for (auto& p : problems) p.field = "controller." + p.field;
+  control::ConfigChecker k(problems);
+  k.in_range("sim.timestep_s", c.sim.timestep_s, 1e-5, 1e-2, "s");
+  k.in_range("sim.friction", c.sim.friction, 0, 10, "", End::Open);
+  k.in_range("square.side_m", c.square.side_m, 0, 1, "m", End::Open);
+  k.in_range("square.lap_s", c.square.lap_s, 0.1, kMaxDuration_s, "s");
+  const std::size_t before_duration = problems.size();
+  k.in_range("duration_s", c.duration_s, 0, kMaxDuration_s, "s", End::Open);
   const double f = c.controller.control_frequency_hz, dt = c.sim.timestep_s;
-  const bool rates_ok = f > 0 && f <= 1000 && dt >= 1e-5 && dt <= 1e-2;
-  if (out.size() == before_duration && rates_ok) {
+  if (problems.size() == before_duration && f > 0 && f <= 1000 && dt >= 1e-5 && dt <= 1e-2) {
+    if (f * dt > 1 + 1e-12)
+      k.fail("controller.control_frequency_hz",
+             fmt::format("must be at most the physics rate 1/sim.timestep_s = {} Hz (a control period holds at least one "
+                         "physics step), got {} Hz",
+                         1 / dt, f));
     const long periods = std::lround(c.duration_s * f);
     const long steps = periods * physics_steps_per_period(f, dt);
     if (periods < 1)
-      check.add("duration_s", fmt::format("{}", c.duration_s),
-                fmt::format("simulated duration is shorter than one control period at {} Hz ({} s)", f, 1 / f));
+      k.fail("duration_s", fmt::format("must hold at least one control period (1/{} Hz), got {} s", f, c.duration_s));
     else if (steps > kMaxPhysicsSteps)
-      check.add("duration_s", fmt::format("{}", c.duration_s),
-                fmt::format("simulated duration at a physics step of {} s and {} Hz is {} physics steps, more "
-                            "than the limit of {} (shorten the run or lengthen sim.timestep_s)",
-                            dt, f, steps, kMaxPhysicsSteps));
+      k.fail("duration_s", fmt::format("at a physics step of {} s and {} Hz is {} physics steps, more than the limit of "
+                                       "{} (shorten the run or lengthen sim.timestep_s), got {} s",
+                                       dt, f, steps, kMaxPhysicsSteps, c.duration_s));
   }
   if (c.push) {
-    const sim::Push& p = *c.push;
-    const double norm = p.force_world_N.norm();
-    if (!p.force_world_N.allFinite() || !(norm <= 1e9))
-      check.add("push.force_world_N", vector_text(p.force_world_N), "push force must be finite, of norm ≤ 1e9 N");
-    check.real("push.start_s", p.start_s, "push start", 0, kMaxDuration_s, "s");
-    check.real("push.duration_s", p.duration_s, "push duration", 0, kMaxDuration_s, "s");
+    const Eigen::Vector3d& force = c.push->force_world_N;
+    if (!force.allFinite() || !(force.norm() <= kMaxPushForce_N))
+      k.fail("push.force_world_N", fmt::format("must be finite, of norm <= {:g} N, got [{}, {}, {}]", kMaxPushForce_N,
+                                               force.x(), force.y(), force.z()));
+    k.in_range("push.start_s", c.push->start_s, 0, kMaxDuration_s, "s");
+    k.in_range("push.duration_s", c.push->duration_s, 0, kMaxDuration_s, "s");
   }
-  return out;
+  return problems;
 }
 
 void validate(const RunConfig& c) {
-  const std::vector<ConfigProblem> problems = config_problems(c);
-  if (!problems.empty()) throw std::invalid_argument(describe(problems));
+  const std::vector<control::ConfigProblem> problems = config_problems(c);
+  if (!problems.empty()) throw std::invalid_argument(describe_problems(problems));
 }
 
 int physics_steps_per_period(double control_frequency_hz, double nominal_timestep_s) {
@@ -170,7 +101,6 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir) {
 
 RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
                           std::vector<TrajectorySample>* trajectory) {
-  using Clock = std::chrono::steady_clock;
   validate(config);
   if (!out_dir.empty()) {
     ensure_directory(out_dir);
@@ -188,18 +118,15 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
   if (config.push) sim.add_push(*config.push);
 
   control::WholeBodyController controller(model, config.controller);
-  controller.reset(sim.q(), sim.v());
-  const SquareTrajectory square(controller.hand_pose_at_reset(), config.square);
-  const Eigen::Vector3d com_target = controller.com_target();
+  controller.reset(sim.q(), sim.v());  // every task holds where the robot stands
+  constexpr int hand_task = 0;         // the configuration's hand
+  const SquareTrajectory square(controller.frame_task(hand_task).target().pose, config.square);
+  const Eigen::Vector3d com_target = controller.com_task().target().position;
   // Desired posture for e_post: the nominal joint angles, with the base at its initial pose.
   Eigen::VectorXd q_desired = model.nominal_q();
   q_desired.head<7>() = sim.q().head<7>();
   Measures measures(model, q_desired);
 
-  const bool servo_rate =
-      config.controller.reference_sampling == control::ControllerConfig::ReferenceSampling::ServoRate;
-  const double physics_dt = sim.timestep();
-  Eigen::VectorXd q_servo(model.nj()), v_servo(model.nj());
   const int periods = static_cast<int>(std::lround(config.duration_s * f));
   std::vector<TrajectorySample> samples;
   samples.reserve(static_cast<std::size_t>(periods));
@@ -209,11 +136,12 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
   RunSummary s;
   qp::Problem problem;
 
-  const auto start = Clock::now();
+  const qp::Stopwatch loop;
   for (int k = 0; k < periods; ++k) {
     const double t = k / f;
-    const control::HandReference ref = square.at(t);
-    const control::StepOutput& out = controller.step(t, sim.q(), sim.v(), ref);
+    const control::FrameReference ref = square.at(t);
+    controller.set_frame_target(hand_task, ref);
+    const control::StepOutput& out = controller.step(sim.q(), sim.v());
     const Errors& e = measures.evaluate(sim.q(), sim.v(), ref.pose, com_target);
 
     TrajectorySample row;
@@ -242,10 +170,10 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
     s.qp_failures += out.qp_failed ? 1 : 0;
 
     if (!config.record_qp_dir.empty()) {  // not part of the loop's wall time
-      const auto r0 = Clock::now();
+      const qp::Stopwatch recording;
       problem.name = fmt::format("{:06d}", k);
-      // The .qp format stores G exactly symmetric; the solver factorizes G's lower triangle
-      // (Eigen LLT<Lower>), so that triangle mirrored is the problem it actually solved.
+      // The .qp format stores G exactly symmetric; the solver reads only G's lower triangle, so
+      // that triangle mirrored is the problem it actually solved.
       problem.G = controller.G().selfadjointView<Eigen::Lower>();
       problem.a = controller.a();
       problem.C = controller.C();
@@ -258,25 +186,20 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
                                     t, f, config.controller.update_ratio,
                                     out.refactorized ? "G and C refreshed" : "G and C frozen",
                                     qp::to_string(out.status)));
-      recording_s += std::chrono::duration<double>(Clock::now() - r0).count();
+      recording_s += recording.elapsed_s();
     }
 
-    // Each physics step's servo torque is computed from the state at its start, so the references it
-    // reads are those at s = i·h into the period (held ones: set once).
-    if (config.controller.feedforward_torque) sim.set_feedforward(out.tau_ff);
+    // The servos read the period's reference at the start of each physics step (s = i·h).
+    sim.set_servo_reference(out.servo);
     bool stop = false;
     for (int i = 0; i < steps_per_period && !stop; ++i) {
-      if (i == 0 || servo_rate) {
-        controller.servo_references(i * physics_dt, q_servo, v_servo);
-        sim.set_references(q_servo, v_servo);
-      }
       sim.step();
       // A state that blew up (MuJoCo's warnings: it then resets the state silently) counts as a fall
       // too: it must never be averaged in as a result. The time is the controller's clock.
       stop = sim.fallen() || sim.diverged() || !sim.q().allFinite() || !sim.v().allFinite();
       if (stop) {
         s.fell = true;
-        s.fall_time_s = t + (i + 1) * physics_dt;
+        s.fall_time_s = t + (i + 1) * sim.timestep();
         if (sim.diverged()) {
           s.diverged = true;
           s.divergence = sim.divergence();
@@ -289,11 +212,11 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
     ++s.control_periods;
     if (stop) break;
   }
-  s.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count() - recording_s;
+  s.wall_time_s = loop.elapsed_s() - recording_s;
 
   s.duration_s = s.control_periods / f;  // simulated time actually run (shorter when it fell)
   s.control_frequency_hz = f;
-  s.hand_gain = config.controller.hand_gain;
+  s.hand_gain = config.controller.hand.gain;
   s.update_ratio = config.controller.update_ratio;
   s.noise = config.controller.noise;
   s.seed = config.controller.seed;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "control/controller.hpp"
+#include "experiment/paper.hpp"   // Table I thresholds
 #include "sim/simulator.hpp"
 
 namespace frugal::experiment {
@@ -26,20 +27,15 @@ struct RunConfig {
   std::optional<sim::Push> push;
   std::string record_qp_dir;   // when set, each period's QP is written there as NNNNNN.qp
 };
-// One problem of a configuration: where (the key's path in the JSON form, e.g.
-// "controller.qp.max_iterations"; "" for the whole document), the value as given, and what is wrong,
-// with the valid range.
-struct ConfigProblem {
-  std::string field;
-  std::string value;
-  std::string message;
-};
-// "SOURCE: 'FIELD' = VALUE: MESSAGE" (SOURCE: a file name; "config" when empty), one line per
+// A configuration problem is control::ConfigProblem: the key's JSON path ("controller.qp.max_iterations";
+// "" for the whole document) and what is wrong, with the valid range and the value found.
+using ConfigProblem = control::ConfigProblem;
+// "SOURCE: FIELD: MESSAGE" (SOURCE: a file name; "invalid configuration" when empty), one line per
 // problem after a count when there are several.
-std::string describe(const std::vector<ConfigProblem>& problems, const std::string& source = "");
+std::string describe_problems(const std::vector<ConfigProblem>& problems, const std::string& source = "");
 
-// Throws std::runtime_error listing every key of the wrong type or unknown (see describe); ranges are
-// validate()'s. The overload appends the problems instead and returns what it could read.
+// Throws std::runtime_error listing every key of the wrong type or unknown (see describe_problems);
+// ranges are validate()'s. The overload appends the problems instead and returns what it could read.
 RunConfig run_config_from_json(const nlohmann::json& j);
 RunConfig run_config_from_json(const nlohmann::json& j, std::vector<ConfigProblem>& problems);
 // Reads a --config file: JSON (a number beyond ±1.8e308 is an error naming its line), every key known,
@@ -48,16 +44,11 @@ RunConfig run_config_from_json(const nlohmann::json& j, std::vector<ConfigProble
 RunConfig read_run_config(const std::string& path);
 nlohmann::json to_json(const RunConfig& c);
 
-// Limits of a run (docs/configuration.md): simulated duration, and physics steps in one run
-// (duration × steps per second), which bounds its cost whatever the time step.
+// Limits of a run (docs/configuration.md): simulated duration, physics steps in one run
+// (duration × steps per second, which bounds its cost whatever the time step), and the push.
 inline constexpr double kMaxDuration_s = 3600;
 inline constexpr long kMaxPhysicsSteps = 10'000'000;
-
-// Table I thresholds.
-inline constexpr double kHandPositionThreshold_m = 1e-3;
-inline constexpr double kHandOrientationThreshold_rad = 1e-3;
-inline constexpr double kComThreshold_m = 1e-2;
-inline constexpr double kPostureThreshold_m = 1e-2;
+inline constexpr double kMaxPushForce_N = 1e9;
 
 struct Stat { double mean = 0, max = 0; };
 struct RunSummary {
@@ -88,8 +79,11 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir = 
 
 // ---- additions to the interface above -----------------------------------------------------------
 
-// Every value of the configuration outside its documented range (docs/configuration.md), in field
-// order, each with the range; empty when run_simulation can run it.
+// Every value of the configuration outside its documented range (docs/configuration.md), each with
+// the field's JSON path, the range and the value: the controller's own (control::config_problems,
+// under "controller."), then the run's: physics step, friction, square side and lap, duration (at
+// least one control period, at most kMaxDuration_s and kMaxPhysicsSteps), a control frequency above
+// the physics rate, the push. Empty when run_simulation can run it.
 std::vector<ConfigProblem> config_problems(const RunConfig& config);
 // Throws std::invalid_argument listing config_problems() when there are any.
 void validate(const RunConfig& config);

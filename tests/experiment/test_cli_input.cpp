@@ -48,7 +48,7 @@ TEST(CliInput, DurationBeyondItsRangeIsAClearError) {
   for (const char* d : {"1e9", "1e7", "1e300"}) {
     const Result r = run_frugal(std::string("simulate --duration ") + d + " --out '" + (dir / d).string() + "'");
     EXPECT_EQ(r.code, 2) << d;
-    expect_has(r.err, std::string("frugal: error: --duration ") + d + ": simulated duration must be in (0, 3600] s");
+    expect_has(r.err, std::string("frugal: error: --duration ") + d + ": must be in (0, 3600] s, got ");
     EXPECT_FALSE(fs::exists(dir / d / "summary.json")) << d;
   }
 }
@@ -58,7 +58,7 @@ TEST(CliInput, SquareSideBeyondItsRangeIsAClearError) {
   const fs::path dir = fresh_dir("side");
   const Result r = run_frugal("simulate --side 1e300 --duration 0.5 --out '" + dir.string() + "'");
   EXPECT_EQ(r.code, 2);
-  expect_has(r.err, "--side 1e300: square side must be in (0, 1] m");
+  expect_has(r.err, "--side 1e300: must be in (0, 1] m, got 1e+300");
   EXPECT_FALSE(fs::exists(dir / "trajectory.csv"));
 }
 
@@ -100,11 +100,11 @@ TEST(CliInput, ConfigFileProblemsNameTheFileFieldValueAndRange) {
   };
   const Case cases[] = {
       {R"({"controller": {"qp": {"max_iterations": 0}}})",
-       "'controller.qp.max_iterations' = 0: the QP's iteration cap must be an integer in [1, 10000000]"},
-      {R"({"controller": {"qp": {"max_iterations": -1}}})", "'controller.qp.max_iterations' = -1"},
-      {R"({"controller": {"qp": {"feasibility_tol": -1}}})",
-       "'controller.qp.feasibility_tol' = -1: the QP's feasibility tolerance must be in (0, 1)"},
-      {R"({"sim": {"timestep_s": 1e-9}})", "'sim.timestep_s' = 1e-09: physics time step must be in [1e-05, 0.01] s"},
+       "controller.qp.max_iterations: must be an integer in [1, 10000000], got 0"},
+      {R"({"controller": {"qp": {"max_iterations": -1}}})", "controller.qp.max_iterations: must be an integer in [1, 10000000], got -1"},
+      {R"({"controller": {"qp": {"feasibility_tol": -1}}})", "controller.qp.feasibility_tol: must be in (0, 1), got -1"},
+      {R"({"sim": {"timestep_s": 1e-9}})", "sim.timestep_s: must be in [1e-05, 0.01] s, got 1e-09"},
+      {R"({"controller": {"hand": {"gain": -3}}})", "controller.hand.gain: must be in [0, 1e+07] 1/s^2, got -3"},
       {"{\"duration_s\":\n 1e400}", ":2: number 1e400 is outside the range of a double"},
   };
   int i = 0;
@@ -116,13 +116,14 @@ TEST(CliInput, ConfigFileProblemsNameTheFileFieldValueAndRange) {
     expect_has(r.err, "frugal: error: " + file);
     expect_has(r.err, c.expected);
   }
-  // Every problem of the file and of the flags at once.
+  // Every problem of the file at once (the file is checked on its own, before the flags).
   const std::string file =
       write(dir / "many.json", R"({"controller": {"qp": {"max_iterations": 0}}, "sim": {"timestep_s": 1e-9}})");
   const Result r = run_frugal("simulate --config '" + file + "' --side 2 --out '" + (dir / "out").string() + "'");
   EXPECT_EQ(r.code, 2);
-  expect_has(r.err, "'controller.qp.max_iterations' = 0");
-  expect_has(r.err, "'sim.timestep_s' = 1e-09");
+  expect_has(r.err, "2 problems:");
+  expect_has(r.err, "controller.qp.max_iterations: must be an integer in [1, 10000000], got 0");
+  expect_has(r.err, "sim.timestep_s: must be in [1e-05, 0.01] s, got 1e-09");
   EXPECT_FALSE(fs::exists(dir / "out" / "summary.json"));
 }
 

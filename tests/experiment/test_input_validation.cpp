@@ -70,43 +70,43 @@ std::string validation_error(const RunConfig& c) {
 
 TEST(ConfigFile, QpSettingsOutOfRangeNameFileFieldValueAndRange) {
   std::string e = config_error(R"({"controller": {"qp": {"max_iterations": 0}}})");
-  expect_has(e, "'controller.qp.max_iterations' = 0");
-  expect_has(e, "[1, 10000000]");
+  expect_has(e, "controller.qp.max_iterations: must be an integer in [1, 10000000], got 0");
   e = config_error(R"({"controller": {"qp": {"max_iterations": -1}}})");
-  expect_has(e, "'controller.qp.max_iterations' = -1");
+  expect_has(e, "controller.qp.max_iterations: must be an integer in [1, 10000000], got -1");
   e = config_error(R"({"controller": {"qp": {"feasibility_tol": -1}}})");
-  expect_has(e, "'controller.qp.feasibility_tol' = -1");
-  expect_has(e, "(0, 1)");
+  expect_has(e, "controller.qp.feasibility_tol: must be in (0, 1), got -1");
   EXPECT_EQ(config_error(R"({"controller": {"qp": {"max_iterations": 50, "feasibility_tol": 1e-7}}})"), "");
 }
 
 TEST(ConfigFile, TinyPhysicsStepIsRejectedInsteadOfRunningForEver) {
   const std::string e = config_error(R"({"sim": {"timestep_s": 1e-9}})");
-  expect_has(e, "'sim.timestep_s' = 1e-09");
-  expect_has(e, "[1e-05, 0.01] s");
+  expect_has(e, "sim.timestep_s: must be in [1e-05, 0.01] s, got 1e-09");
   // Within the step range, the number of physics steps of a run is bounded too.
   const std::string steps = config_error(R"({"sim": {"timestep_s": 1e-5}, "duration_s": 3600})");
-  expect_has(steps, "'duration_s' = 3600");
-  expect_has(steps, "physics steps, more than the limit of 10000000");
+  expect_has(steps, "duration_s: at a physics step of 1e-05 s and 200 Hz is 360000000 physics steps, more than the limit of 10000000");
+  expect_has(steps, "got 3600 s");
 }
 
 TEST(ConfigFile, NumberBeyondADoubleNamesTheFileAndLine) {
-  const std::string e = config_error("{\n  \"controller\": {\n    \"hand_gain\": 1e400\n  }\n}\n");
+  const std::string e = config_error("{\n  \"controller\": {\n    \"hand\": {\"gain\": 1e400}\n  }\n}\n");
   expect_has(e, ":3: number 1e400 is outside the range of a double");
   EXPECT_EQ(e.find("json.exception"), std::string::npos) << e;
 }
 
 TEST(ConfigFile, EveryProblemOfAFileIsReportedAtOnce) {
   const std::string e = config_error(
-      R"({"controller": {"qp": {"max_iterations": 0}, "hand_gain": "high", "hand_gian": 3},
+      R"({"controller": {"qp": {"max_iterations": 0}, "hand": {"gain": "high", "gian": 3}, "com": {"weight_z": 1e300},
+                         "posture": {"group_weights": {"left_arm": "x"}}},
           "sim": {"timestep_s": 1e-9}, "square": {"side_m": 1e300}, "duration_s": 1e9})");
-  expect_has(e, "6 problems:");
-  expect_has(e, "'controller.hand_gain' = \"high\": expected a number");
-  expect_has(e, "'controller.hand_gian' = 3: unknown key");
-  expect_has(e, "'controller.qp.max_iterations' = 0");
-  expect_has(e, "'sim.timestep_s' = 1e-09");
-  expect_has(e, "'square.side_m' = 1e+300: square side must be in (0, 1] m");
-  expect_has(e, "'duration_s' = 1000000000: simulated duration must be in (0, 3600] s");
+  expect_has(e, "8 problems:");
+  expect_has(e, "controller.hand.gain: expected a number, got string \"high\"");
+  expect_has(e, "controller.hand.gian: unknown key, set to 3");
+  expect_has(e, "controller.posture.group_weights.left_arm: expected a number, got string \"x\"");
+  expect_has(e, "controller.com.weight_z: must be in [0, 1e+08], got 1e+300");
+  expect_has(e, "controller.qp.max_iterations: must be an integer in [1, 10000000], got 0");
+  expect_has(e, "sim.timestep_s: must be in [1e-05, 0.01] s, got 1e-09");
+  expect_has(e, "square.side_m: must be in (0, 1] m, got 1e+300");
+  expect_has(e, "duration_s: must be in (0, 3600] s, got 1e+09");
 }
 
 TEST(RunConfigRanges, EdgeValuesOfTheIssueAreClearErrors) {
@@ -114,21 +114,31 @@ TEST(RunConfigRanges, EdgeValuesOfTheIssueAreClearErrors) {
     RunConfig c;
     c.duration_s = d;
     const std::string e = validation_error(c);
-    expect_has(e, "simulated duration must be in (0, 3600] s");
+    expect_has(e, "duration_s: must be in (0, 3600] s");
     EXPECT_THROW(run_simulation(c), std::invalid_argument);  // before any allocation for the run
   }
   RunConfig c;
   c.square.side_m = 1e300;
-  expect_has(validation_error(c), "square side must be in (0, 1] m");
+  expect_has(validation_error(c), "square.side_m: must be in (0, 1] m, got 1e+300");
   c = {};
   c.duration_s = 1e-4;
-  expect_has(validation_error(c), "shorter than one control period");
+  expect_has(validation_error(c), "duration_s: must hold at least one control period");
+  c = {};
+  c.controller.hand.gain = 1e300;  // every QP term would overflow
+  c.controller.frame_tasks.push_back({"right_hand", 100, 1e9, 1});
+  const std::string gains = validation_error(c);
+  expect_has(gains, "controller.hand.gain: must be in [0, 1e+07] 1/s^2, got 1e+300");
+  expect_has(gains, "controller.frame_tasks[0].position_weight: must be in [0, 1e+08], got 1e+09");
+  c = {};
+  c.controller.control_frequency_hz = 500;
+  c.sim.timestep_s = 0.01;
+  expect_has(validation_error(c), "controller.control_frequency_hz: must be at most the physics rate");
   c = {};
   c.controller.qp.max_iterations = 0;
   c.controller.qp.feasibility_tol = std::nan("");
   const std::string both = validation_error(c);
   expect_has(both, "2 problems:");
-  expect_has(both, "'controller.qp.feasibility_tol' = nan");
+  expect_has(both, "controller.qp.feasibility_tol: must be in (0, 1), got nan");
   EXPECT_EQ(validation_error(RunConfig{}), "");
 }
 
