@@ -423,6 +423,10 @@ RobotDescription parse_robot_description(const std::string& path, ProblemList& p
     for (const auto& p : problems.list()) problems_out.add(p.field, p.message, p.fix);
     return d;
   };
+  if (fs::is_directory(name, ec)) {
+    problems.add("", "is a directory, not a robot description file", "give its robot.json (--robot DIR/robot.json)");
+    return finish();
+  }
   std::ifstream in(name);
   if (!in) {
     problems.add("", "cannot open the file", "check the path (--robot)");

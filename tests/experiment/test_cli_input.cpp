@@ -170,3 +170,38 @@ TEST(CliInput, StudyIntoAnUnusableDirectoryFailsAtOnce) {
   EXPECT_EQ(r.code, 2);
   expect_has(r.err, "output directory '" + file + "/results' is not usable");
 }
+
+TEST(CliInput, RobotFlagProblemsNameTheFileAndTheField) {
+  REQUIRE_CLI();
+  const fs::path dir = fresh_dir("robot");
+  std::ifstream shipped(std::string(FRUGAL_SOURCE_DIR) + "/models/humanoid/robot.json");
+  std::stringstream text;
+  text << shipped.rdbuf();
+  std::string huge = text.str();
+  const std::string fall = "\"fall_height_m\": 0.5";
+  ASSERT_NE(huge.find(fall), std::string::npos);
+  std::string far = huge;
+  huge.replace(huge.find(fall), fall.size(), "\"fall_height_m\": 1e400");
+  far.replace(far.find(fall), fall.size(), "\"fall_height_m\": 1e300");
+  // Beside the shipped model, so that only the edited value is wrong.
+  const fs::path models = fs::path(FRUGAL_SOURCE_DIR) / "models" / "humanoid";
+  fs::copy(models, dir / "h", fs::copy_options::recursive);
+  const std::string huge_file = write(dir / "h" / "huge.json", huge), far_file = write(dir / "h" / "far.json", far);
+  struct Case {
+    std::string robot, expected;
+  };
+  const Case cases[] = {
+      {(dir / "missing.json").string(), "cannot open the file"},
+      {(dir / "h").string(), "is a directory, not a robot description file"},
+      {huge_file, "number 1e400 (line "},
+      {far_file, "field \"fall_height_m\": expected a finite number ≥ -1000 and ≤ 1000 [m], got 1e+300"},
+  };
+  for (const Case& c : cases) {
+    const Result r = run_frugal("simulate --robot '" + c.robot + "' --duration 0.05 --out '" + (dir / "out").string() + "'");
+    EXPECT_NE(r.code, 0) << c.robot;
+    expect_has(r.err, "robot description " + fs::path(c.robot).lexically_normal().string());
+    expect_has(r.err, c.expected);
+    EXPECT_EQ(r.err.find("json.exception"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out" / "summary.json"));
+  }
+}

@@ -342,3 +342,48 @@ TEST(RobotDescription, UnreadableOrInvalidFile) {
     EXPECT_NE(std::string(e.what()).find("invalid JSON"), std::string::npos) << e.what();
   }
 }
+
+// Edge values (issue 17): a number beyond a double, a directory for a file, values at and beyond the
+// ends of their ranges each end in a DescriptionError naming the file, the field and the value.
+TEST(RobotDescription, EdgeValuesAreProblemsWithTheirField) {
+  const fs::path huge = temp_dir() / "huge.json";
+  std::string text = minimal().dump(2);
+  const std::string kp = "\"kp\": 1,";
+  ASSERT_NE(text.find(kp), std::string::npos) << text;
+  text.replace(text.find(kp), kp.size(), "\"kp\": 1e400,");
+  std::ofstream(huge) << text;
+  try {
+    load_robot_description(huge.string());
+    ADD_FAILURE() << "no error for 1e400";
+  } catch (const DescriptionError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("huge.json"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("number 1e400 (line "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("outside the range of a double"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("json.exception"), std::string::npos) << msg;
+  }
+  try {
+    load_robot_description(temp_dir().string());
+    ADD_FAILURE() << "no error for a directory";
+  } catch (const DescriptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+  using J = nlohmann::ordered_json;
+  struct Case {
+    std::function<void(J&)> edit;
+    const char* field;
+    const char* needle;
+  };
+  const Case cases[] = {
+      {[](J& j) { j["joints"]["@default"]["kp"] = -1; }, "joints.@default.kp", "got -1"},
+      {[](J& j) { j["joints"]["@default"]["kv"] = -1e300; }, "joints.@default.kv", "got -1e+300"},
+      {[](J& j) { j["joints"]["@default"]["velocity_limit"] = 0; }, "joints.@default.velocity_limit", "> 0"},
+      {[](J& j) { j["fall_height_m"] = 1e300; }, "fall_height_m", "≤ 1000"},
+      {[](J& j) { j["simulation"] = {{"timestep_s", 1}}; }, "simulation.timestep_s", "≤ 0.1"},
+  };
+  for (const Case& c : cases) {
+    auto j = minimal();
+    c.edit(j);
+    expect_problem(j, c.field, c.needle);
+  }
+}
