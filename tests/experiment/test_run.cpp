@@ -303,20 +303,20 @@ void expect_error(const char* text, const std::string& must_contain) {
 }
 
 TEST(RunConfigJson, ErrorsNameTheKey) {
-  expect_error(R"({"durations_s": 3})", "'durations_s'");
-  expect_error(R"({"controller": {"hand_gian": 3}})", "'controller.hand_gian'");
-  expect_error(R"({"controller": {"qp": {"max_iter": 3}}})", "'controller.qp.max_iter'");
-  expect_error(R"({"controller": {"hand": {"gain": "high"}}})", "'controller.hand.gain'");
-  expect_error(R"({"controller": {"update_ratio": 2.5}})", "'controller.update_ratio'");
-  expect_error(R"({"controller": {"seed": -1}})", "'controller.seed'");
-  expect_error(R"({"controller": {"servo": {"reference_sampling": "zoh"}}})", "'controller.servo.reference_sampling'");
+  expect_error(R"({"durations_s": 3})", "durations_s: ");
+  expect_error(R"({"controller": {"hand_gian": 3}})", "controller.hand_gian: ");
+  expect_error(R"({"controller": {"qp": {"max_iter": 3}}})", "controller.qp.max_iter: ");
+  expect_error(R"({"controller": {"hand": {"gain": "high"}}})", "controller.hand.gain: ");
+  expect_error(R"({"controller": {"update_ratio": 2.5}})", "controller.update_ratio: ");
+  expect_error(R"({"controller": {"seed": -1}})", "controller.seed: ");
+  expect_error(R"({"controller": {"servo": {"reference_sampling": "zoh"}}})", "controller.servo.reference_sampling: ");
   expect_error(R"({"controller": {"posture": {"group_weights": {"left_arm": "x"}}}})",
-               "'controller.posture.group_weights.left_arm'");
-  expect_error(R"({"controller": {"frame_tasks": {"frame": "right_hand"}}})", "'controller.frame_tasks'");
-  expect_error(R"({"controller": {"frame_tasks": [{"frame": "right_hand", "gian": 1}]}})", "'controller.frame_tasks[0].gian'");
-  expect_error(R"({"push": {"force_world_N": [1, 2]}})", "'push.force_world_N'");
-  expect_error(R"({"push": {"force": 1}})", "'push.force'");
-  expect_error(R"({"square": 3})", "'square'");
+               "controller.posture.group_weights.left_arm: ");
+  expect_error(R"({"controller": {"frame_tasks": {"frame": "right_hand"}}})", "controller.frame_tasks: ");
+  expect_error(R"({"controller": {"frame_tasks": [{"frame": "right_hand", "gian": 1}]}})", "controller.frame_tasks[0].gian: ");
+  expect_error(R"({"push": {"force_world_N": [1, 2]}})", "push.force_world_N: ");
+  expect_error(R"({"push": {"force": 1}})", "push.force: ");
+  expect_error(R"({"square": 3})", "square: ");
   expect_error(R"([1, 2])", "object");
 }
 
