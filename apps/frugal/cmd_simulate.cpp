@@ -18,6 +18,7 @@
 #include "experiment/run.hpp"
 
 namespace frugal::cli {
+
 namespace {
 
 struct SimulateArgs {
