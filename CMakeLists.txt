@@ -13,6 +13,13 @@ if(FRUGAL_NATIVE)
   add_compile_options(-march=native)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Sanitizer builds (scripts/sanitize.sh: address,undefined with clang 14 in build-asan/): every
+# target instrumented, the first error fatal.
+set(FRUGAL_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined or thread; empty: none")
+if(FRUGAL_SANITIZE)
+  add_compile_options(-fsanitize=${FRUGAL_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${FRUGAL_SANITIZE})
+endif()
 # Lets tests forbid heap allocation in Eigen (Eigen::internal::set_is_malloc_allowed(false));
 # costs one flag check per allocation, which hot paths do not make anyway.
 add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
@@ -100,4 +107,6 @@ foreach(b ${bsrcs})
   set_target_properties(${bname} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endforeach()
 # Measurements (the benchmarks, the solver A/B, the benchmark survey) run from `make bench`
-# (scripts/bench.sh), not from ctest: `make test` checks features.
+# (scripts/bench.sh), not from ctest: `make test` checks features. One tool test checks a feature:
+# scripts/bench_ab.py reads Google Benchmark's counters with their units (a fake benchmark binary).
+add_test(NAME tools.bench_ab_units COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/tools/test_bench_ab.py)

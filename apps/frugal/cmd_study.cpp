@@ -127,7 +127,7 @@ void add_study_command(CLI::App& app, Action& action) {
       o.quick = args->quick;
       o.seeds = args->seeds;
       o.duration_s = args->duration_given ? args->duration_s : (args->quick ? 2.0 : 8.0);
-      if (!args->config_file.empty()) o.base = read_run_config(args->config_file);
+      if (!args->config_file.empty()) o.base = experiment::read_run_config(args->config_file);
       o.robot = args->robot.empty() ? o.base.robot : args->robot;
       o.timing_repetitions = args->repetitions;
       o.progress = !args->no_progress;

@@ -27,10 +27,19 @@ void ConfigChecker::positive(const std::string& key, double value, const char* u
     fail(key, "must be finite and > 0" + unit_suffix(unit) + ", got " + format_number(value));
 }
 
-void ConfigChecker::in_range(const std::string& key, double value, double lo, double hi, const char* unit) {
-  if (!(value >= lo && value <= hi))
-    fail(key, "must be in [" + format_number(lo) + ", " + format_number(hi) + "]" + unit_suffix(unit) + ", got " +
+void ConfigChecker::in_range(const std::string& key, double value, double lo, double hi, const char* unit, End lo_end,
+                             End hi_end) {
+  const bool above = lo_end == End::Closed ? value >= lo : value > lo;
+  const bool below = hi_end == End::Closed ? value <= hi : value < hi;
+  if (!(above && below))
+    fail(key, std::string("must be in ") + (lo_end == End::Closed ? "[" : "(") + format_number(lo) + ", " +
+                  format_number(hi) + (hi_end == End::Closed ? "]" : ")") + unit_suffix(unit) + ", got " +
                   format_number(value));
+}
+
+void ConfigChecker::integer_in_range(const std::string& key, long long value, long long lo, long long hi) {
+  if (value < lo || value > hi)
+    fail(key, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(value));
 }
 
 void ConfigChecker::at_least(const std::string& key, long value, long lo) {

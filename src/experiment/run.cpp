@@ -28,32 +28,49 @@ void require(bool ok, const std::string& message) {
 
 }  // namespace
 
-void validate(const RunConfig& c) {
+std::vector<control::ConfigProblem> config_problems(const RunConfig& c) {
   // The controller's fields are the controller's to check (control::config_problems); these are the
-  // run's own, and the one relation between them and the controller's that the run imposes.
+  // run's own, and the relations between them and the controller's that the run imposes.
+  using End = control::ConfigChecker::End;
   std::vector<control::ConfigProblem> problems = control::config_problems(c.controller);
   for (auto& p : problems) p.field = "controller." + p.field;
   control::ConfigChecker k(problems);
-  k.positive("duration_s", c.duration_s, "s");
-  k.positive("square.side_m", c.square.side_m, "m");
-  k.positive("square.lap_s", c.square.lap_s, "s");
-  k.positive("sim.timestep_s", c.sim.timestep_s, "s");
-  const double f = c.controller.control_frequency_hz;
-  if (std::isfinite(f) && f > 0 && std::isfinite(c.sim.timestep_s) && c.sim.timestep_s > 0) {
-    if (f * c.sim.timestep_s > 1 + 1e-12)
+  k.in_range("sim.timestep_s", c.sim.timestep_s, 1e-5, 1e-2, "s");
+  k.in_range("sim.friction", c.sim.friction, 0, 10, "", End::Open);
+  k.in_range("square.side_m", c.square.side_m, 0, 1, "m", End::Open);
+  k.in_range("square.lap_s", c.square.lap_s, 0.1, kMaxDuration_s, "s");
+  const std::size_t before_duration = problems.size();
+  k.in_range("duration_s", c.duration_s, 0, kMaxDuration_s, "s", End::Open);
+  const double f = c.controller.control_frequency_hz, dt = c.sim.timestep_s;
+  if (problems.size() == before_duration && f > 0 && f <= 1000 && dt >= 1e-5 && dt <= 1e-2) {
+    if (f * dt > 1 + 1e-12)
       k.fail("controller.control_frequency_hz",
              fmt::format("must be at most the physics rate 1/sim.timestep_s = {} Hz (a control period holds at least one "
                          "physics step), got {} Hz",
-                         1 / c.sim.timestep_s, f));
-    if (std::isfinite(c.duration_s) && std::lround(c.duration_s * f) < 1)
+                         1 / dt, f));
+    const long periods = std::lround(c.duration_s * f);
+    const long steps = periods * physics_steps_per_period(f, dt);
+    if (periods < 1)
       k.fail("duration_s", fmt::format("must hold at least one control period (1/{} Hz), got {} s", f, c.duration_s));
+    else if (steps > kMaxPhysicsSteps)
+      k.fail("duration_s", fmt::format("at a physics step of {} s and {} Hz is {} physics steps, more than the limit of "
+                                       "{} (shorten the run or lengthen sim.timestep_s), got {} s",
+                                       dt, f, steps, kMaxPhysicsSteps, c.duration_s));
   }
   if (c.push) {
-    if (!c.push->force_world_N.allFinite()) k.fail("push.force_world_N", "must be finite");
-    k.non_negative("push.start_s", c.push->start_s, "s");
-    k.non_negative("push.duration_s", c.push->duration_s, "s");
+    const Eigen::Vector3d& force = c.push->force_world_N;
+    if (!force.allFinite() || !(force.norm() <= kMaxPushForce_N))
+      k.fail("push.force_world_N", fmt::format("must be finite, of norm <= {:g} N, got [{}, {}, {}]", kMaxPushForce_N,
+                                               force.x(), force.y(), force.z()));
+    k.in_range("push.start_s", c.push->start_s, 0, kMaxDuration_s, "s");
+    k.in_range("push.duration_s", c.push->duration_s, 0, kMaxDuration_s, "s");
   }
-  if (!problems.empty()) throw std::invalid_argument("invalid configuration: " + control::describe(problems));
+  return problems;
+}
+
+void validate(const RunConfig& c) {
+  const std::vector<control::ConfigProblem> problems = config_problems(c);
+  if (!problems.empty()) throw std::invalid_argument(describe_problems(problems));
 }
 
 int physics_steps_per_period(double control_frequency_hz, double nominal_timestep_s) {
@@ -85,7 +102,10 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir) {
 RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
                           std::vector<TrajectorySample>* trajectory) {
   validate(config);
-  if (!out_dir.empty()) ensure_directory(out_dir);
+  if (!out_dir.empty()) {
+    ensure_directory(out_dir);
+    remove_stale_temporaries(out_dir);  // of a killed earlier run into the same directory
+  }
   if (!config.record_qp_dir.empty()) ensure_directory(config.record_qp_dir);
 
   const model::Model model = model::Model::load(config.robot.empty() ? model::default_robot_path() : config.robot);
@@ -180,14 +200,26 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
 
     // The servos read the period's reference at the start of each physics step (s = i·h).
     sim.set_servo_reference(out.servo);
-    for (int i = 0; i < steps_per_period; ++i) sim.step();
-    ++s.control_periods;
-    // A state that blew up counts as a fall too: it must never be averaged in as a result.
-    if (sim.fallen() || !sim.q().allFinite() || !sim.v().allFinite()) {
-      s.fell = true;
-      s.fall_time_s = sim.time();
-      break;
+    bool stop = false;
+    for (int i = 0; i < steps_per_period && !stop; ++i) {
+      sim.step();
+      // A state that blew up (MuJoCo's warnings: it then resets the state silently) counts as a fall
+      // too: it must never be averaged in as a result. The time is the controller's clock.
+      stop = sim.fallen() || sim.diverged() || !sim.q().allFinite() || !sim.v().allFinite();
+      if (stop) {
+        s.fell = true;
+        s.fall_time_s = t + (i + 1) * sim.timestep();
+        if (sim.diverged()) {
+          s.diverged = true;
+          s.divergence = sim.divergence();
+        } else if (!sim.q().allFinite() || !sim.v().allFinite()) {
+          s.diverged = true;
+          s.divergence = "the simulated state is not finite";
+        }
+      }
     }
+    ++s.control_periods;
+    if (stop) break;
   }
   s.wall_time_s = loop.elapsed_s() - recording_s;
   if (sim.q().allFinite() && sim.v().allFinite()) {

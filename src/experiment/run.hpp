@@ -28,13 +28,37 @@ struct RunConfig {
   std::optional<sim::Push> push;
   std::string record_qp_dir;   // when set, each period's QP is written there as NNNNNN.qp
 };
-RunConfig run_config_from_json(const nlohmann::json& j);   // throws std::runtime_error naming the bad key
+// A configuration problem is control::ConfigProblem: the key's JSON path ("controller.qp.max_iterations";
+// "" for the whole document) and what is wrong, with the valid range and the value found.
+using ConfigProblem = control::ConfigProblem;
+// "SOURCE: FIELD: MESSAGE" (SOURCE: a file name; "invalid configuration" when empty), one line per
+// problem after a count when there are several.
+std::string describe_problems(const std::vector<ConfigProblem>& problems, const std::string& source = "");
+
+// Throws std::runtime_error listing every key of the wrong type or unknown (see describe_problems);
+// ranges are validate()'s. The overload appends the problems instead and returns what it could read.
+RunConfig run_config_from_json(const nlohmann::json& j);
+RunConfig run_config_from_json(const nlohmann::json& j, std::vector<ConfigProblem>& problems);
+// Reads a --config file: JSON (a number beyond ±1.8e308 is an error naming its line), every key known,
+// every value of its type and within its range (config_problems). Throws std::runtime_error that
+// starts with the file name and lists every problem of the file at once.
+RunConfig read_run_config(const std::string& path);
 nlohmann::json to_json(const RunConfig& c);
+
+// Limits of a run (docs/configuration.md): simulated duration, physics steps in one run
+// (duration × steps per second, which bounds its cost whatever the time step), and the push.
+inline constexpr double kMaxDuration_s = 3600;
+inline constexpr long kMaxPhysicsSteps = 10'000'000;
+inline constexpr double kMaxPushForce_N = 1e9;
 
 struct Stat { double mean = 0, max = 0; };
 struct RunSummary {
-  bool fell = false;
-  double fall_time_s = -1;
+  bool fell = false;           // fell, or the simulation diverged (see diverged)
+  double fall_time_s = -1;     // controller clock [s] at the physics step where it happened; -1 when standing
+  // The simulation became invalid (MuJoCo's warnings after a step: a NaN/Inf/huge state that MuJoCo
+  // resets silently, or a full contact buffer); counted as a fall, with MuJoCo's reason.
+  bool diverged = false;
+  std::string divergence;
   double duration_s = 0;
   double control_frequency_hz = 0, hand_gain = 0, noise = 0;
   int update_ratio = 1;
@@ -67,11 +91,13 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir = 
 
 // ---- additions to the interface above -----------------------------------------------------------
 
-// Throws std::invalid_argument listing every problem of a configuration run_simulation cannot run,
-// each as "field: message" with the field's JSON path: the controller's own (control::config_problems,
-// under "controller."), then the run's: duration, square side or lap, physics timestep ≤ 0, a
-// control frequency above the physics rate or a duration shorter than one period, a push that is
-// not finite or starts or lasts less than 0 s.
+// Every value of the configuration outside its documented range (docs/configuration.md), each with
+// the field's JSON path, the range and the value: the controller's own (control::config_problems,
+// under "controller."), then the run's: physics step, friction, square side and lap, duration (at
+// least one control period, at most kMaxDuration_s and kMaxPhysicsSteps), a control frequency above
+// the physics rate, the push. Empty when run_simulation can run it.
+std::vector<ConfigProblem> config_problems(const RunConfig& config);
+// Throws std::invalid_argument listing config_problems() when there are any.
 void validate(const RunConfig& config);
 
 // Physics steps per control period, N = max(1, round(1 / (f · dt_nominal))), and the physics

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "experiment/io.hpp"
+
 namespace frugal::experiment {
 
 namespace {
@@ -36,6 +38,8 @@ StudyKind parse_study_kind(const std::string& name) {
 }
 
 nlohmann::json run_study(StudyKind kind, const StudyOptions& o) {
+  validate(o);
+  prepare_output_directory(o.out_dir);  // an unusable DIR fails here, before any run
   switch (kind) {
     case StudyKind::Noise: return to_json(run_noise_study(o));
     case StudyKind::Ratio: return to_json(run_ratio_study(o));

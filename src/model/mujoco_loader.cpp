@@ -18,6 +18,33 @@ struct VfsDeleter {
   }
 };
 
+std::atomic<long> g_loads{0};
+std::atomic<int> g_in_flight{0}, g_max_in_flight{0};
+bool g_handler_installed = false;  // guarded by mujoco_load_mutex()
+
+// MuJoCo prints every warning (e.g. "Nan, Inf or huge value in QACC") on stdout and appends it to
+// MUJOCO_LOG.TXT in the working directory, from whichever thread steps. frugal reads mjData.warning
+// after every physics step instead and reports it as the run's outcome (sim::Simulator), so the
+// default handler is replaced by a silent one.
+void quiet_warning(const char*) {}
+
+// mj_loadXML with the lock held by the caller: counted, and the handler set before any model exists
+// (every later step, in any thread, happens after this load).
+mjModel* load_xml_locked(const std::string& path, const mjVFS* vfs, char* error, int error_size) {
+  if (!g_handler_installed) {
+    mju_user_warning = quiet_warning;
+    g_handler_installed = true;
+  }
+  const int now = g_in_flight.fetch_add(1) + 1;
+  int seen = g_max_in_flight.load();
+  while (now > seen && !g_max_in_flight.compare_exchange_weak(seen, now)) {
+  }
+  mjModel* m = mj_loadXML(path.c_str(), vfs, error, error_size);
+  g_in_flight.fetch_sub(1);
+  g_loads.fetch_add(1);
+  return m;
+}
+
 std::string read_and_remove(const std::filesystem::path& p) {
   std::ifstream in(p);
   std::stringstream s;
@@ -35,11 +62,13 @@ std::mutex& mujoco_load_mutex() {
   return m;
 }
 
+MujocoLoadStats mujoco_load_stats() { return {g_loads.load(), g_max_in_flight.load()}; }
+
 CompileResult compile_file(const std::string& path) {
   CompileResult r;
   char error[1024] = "";
   std::lock_guard<std::mutex> lock(mujoco_load_mutex());
-  r.model.reset(mj_loadXML(path.c_str(), nullptr, error, sizeof error));
+  r.model.reset(load_xml_locked(path, nullptr, error, sizeof error));
   if (!r.model) r.error = error[0] ? error : "mj_loadXML failed";
   return r;
 }
@@ -68,7 +97,7 @@ CompileResult compile_text(const std::string& path, const std::string& text, con
       return r;
     }
   }
-  r.model.reset(mj_loadXML(path.c_str(), vfs.get(), error, sizeof error));
+  r.model.reset(load_xml_locked(path, vfs.get(), error, sizeof error));
   if (!r.model) {
     r.error = error[0] ? error : "mj_loadXML failed";
     return r;

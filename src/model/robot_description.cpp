@@ -1,8 +1,10 @@
 #include "model/robot_description.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -421,16 +423,31 @@ RobotDescription parse_robot_description(const std::string& path, ProblemList& p
     for (const auto& p : problems.list()) problems_out.add(p.field, p.message, p.fix);
     return d;
   };
+  if (fs::is_directory(name, ec)) {
+    problems.add("", "is a directory, not a robot description file", "give its robot.json (--robot DIR/robot.json)");
+    return finish();
+  }
   std::ifstream in(name);
   if (!in) {
     problems.add("", "cannot open the file", "check the path (--robot)");
     return finish();
   }
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   Json j;
   try {
-    j = Json::parse(in, nullptr, true, /*ignore_comments=*/true);
+    j = Json::parse(text, nullptr, true, /*ignore_comments=*/true);
   } catch (const nlohmann::json::parse_error& e) {
     problems.add("", std::string("invalid JSON: ") + e.what(), "fix the syntax at the position given");
+    return finish();
+  } catch (const nlohmann::json::out_of_range& e) {
+    // 406: a number beyond the range of a double; nlohmann names the token, not where it is.
+    const std::string what = e.what();
+    const auto q0 = what.find('\''), q1 = what.rfind('\'');
+    const std::string token = q0 != std::string::npos && q1 > q0 ? what.substr(q0 + 1, q1 - q0 - 1) : "?";
+    const auto at = text.find(token);
+    const std::string line = at == std::string::npos ? "" : " (line " + std::to_string(1 + std::count(text.begin(), text.begin() + at, '\n')) + ")";
+    problems.add("", "number " + token + line + " is outside the range of a double (magnitude up to 1.8e308)",
+                 "write a finite number in the field's range");
     return finish();
   }
   if (!j.is_object()) {

@@ -5,7 +5,7 @@
 
 namespace frugal::control {
 
-void check(const ContactAccelerationConfig& c, ConfigChecker checker) { checker.non_negative("gain", c.gain, "1/s^2"); }
+void check(const ContactAccelerationConfig& c, ConfigChecker checker) { checker.in_range("gain", c.gain, 0, kMaxGain, "1/s^2"); }
 
 ContactAcceleration::ContactAcceleration(const ContactAccelerationConfig& config)
     : config_(config), gains_(critically_damped(config.gain)) {}

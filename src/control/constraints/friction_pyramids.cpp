@@ -14,7 +14,7 @@ void facet_bounds(Eigen::Ref<Eigen::Vector4d> lower, Eigen::Ref<Eigen::Vector4d>
 }
 }  // namespace
 
-void check(const FrictionConfig& c, ConfigChecker checker) { checker.positive("coefficient", c.coefficient, ""); }
+void check(const FrictionConfig& c, ConfigChecker checker) { checker.in_range("coefficient", c.coefficient, 0, 10, "", ConfigChecker::End::Open); }
 
 void friction_pyramid_rows(double mu, Eigen::Ref<Eigen::Matrix<double, 4, 3>> rows, Eigen::Ref<Eigen::Vector4d> lower,
                            Eigen::Ref<Eigen::Vector4d> upper) {

@@ -7,11 +7,13 @@
 namespace frugal::control {
 
 void check(const JointLimitsConfig& c, ConfigChecker checker) {
-  checker.non_negative("damper_security_rad", c.damper_security_rad, "rad");
-  if (!(std::isfinite(c.damper_influence_rad) && c.damper_influence_rad > c.damper_security_rad))
-    checker.fail("damper_influence_rad", "must be finite and > damper_security_rad (" + format_number(c.damper_security_rad) +
-                                             " rad), got " + format_number(c.damper_influence_rad));
-  checker.positive("damper_xi", c.damper_xi, "rad/s");
+  checker.in_range("damper_security_rad", c.damper_security_rad, 0, kPi, "rad", ConfigChecker::End::Closed,
+                   ConfigChecker::End::Open);
+  if (!(std::isfinite(c.damper_influence_rad) && c.damper_influence_rad > c.damper_security_rad &&
+        c.damper_influence_rad <= kPi))
+    checker.fail("damper_influence_rad", "must be finite, > damper_security_rad (" + format_number(c.damper_security_rad) +
+                                             " rad) and <= pi rad, got " + format_number(c.damper_influence_rad));
+  checker.in_range("damper_xi", c.damper_xi, 0, 1e3, "rad/s", ConfigChecker::End::Open);
 }
 
 AccelerationBounds joint_acceleration_bounds(const model::Joint& joint, double q, double q_dot, double dt,

@@ -26,9 +26,9 @@ model::FrameId resolve_frame(const model::Model& model, const std::string& name)
 
 void check(const FrameTaskConfig& c, ConfigChecker checker) {
   if (c.frame.empty()) checker.fail("frame", "must name a frame (e.g. \"left_hand\" or an MJCF site)");
-  checker.non_negative("gain", c.gain, "1/s^2");
-  checker.non_negative("position_weight", c.position_weight, "");
-  checker.non_negative("orientation_weight", c.orientation_weight, "");
+  checker.in_range("gain", c.gain, 0, kMaxGain, "1/s^2");
+  checker.in_range("position_weight", c.position_weight, 0, kMaxWeight, "");
+  checker.in_range("orientation_weight", c.orientation_weight, 0, kMaxWeight, "");
 }
 
 void check(const FrameTaskConfig& c, const model::Model& model, ConfigChecker checker) {
