@@ -28,10 +28,10 @@ find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 
-# Where the robot models and the shared test data live, compiled in as defaults
+# Where the robot models and the test data live (both in the project), compiled in as defaults
 # (both can be overridden at run time: --robot, FRUGAL_TESTDATA).
 set(FRUGAL_MODELS_DIR "${CMAKE_SOURCE_DIR}/models")
-set(FRUGAL_TESTDATA_DIR "${CMAKE_SOURCE_DIR}/../shared/testdata")
+set(FRUGAL_TESTDATA_DIR "${CMAKE_SOURCE_DIR}/tests/qp/data")
 
 # One library per layer; dependencies point one way:
 #   qp (Eigen only)   model (MuJoCo)   sim (MuJoCo, model's description)

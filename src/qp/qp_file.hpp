@@ -1,5 +1,5 @@
 #pragma once
-// The `.qp` text format (see ../shared/testdata/maros_meszaros/README.md): one problem in frugal's
+// The `.qp` text format (see tests/qp/data/maros_meszaros/README.md): one problem in frugal's
 // canonical form plus a constant c0. Used for the Maros–Meszaros test set and for recording the
 // controller's QPs so that `frugal qp replay` (and other solvers) can replay them.
 #include <Eigen/Core>

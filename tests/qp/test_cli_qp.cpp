@@ -1,5 +1,5 @@
 // `frugal qp solve` and `frugal qp replay` end to end, through the built CLI (FRUGAL_BINARY_DIR/frugal;
-// skipped when it has not been built, since test_qp does not depend on it).
+// `make test` builds it; a missing binary fails these tests).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -49,14 +49,14 @@ Result run_frugal(const std::string& args) {
 }
 
 #define REQUIRE_CLI()                                                                                  \
-  if (!fs::exists(frugal_binary())) GTEST_SKIP() << frugal_binary() << " not built (make build first)"
+  ASSERT_TRUE(fs::exists(frugal_binary())) << frugal_binary() << " not built (make build first)"
 
 }  // namespace
 
 TEST(CliQp, SolveJsonMatchesTheReferenceObjective) {
   REQUIRE_CLI();
   const fs::path file = testdata_dir() / "maros_meszaros" / "HS21.qp";
-  if (!fs::exists(file)) GTEST_SKIP() << "test data not found: " << file;
+  ASSERT_TRUE(fs::exists(file)) << "test data not found: " << file;
   const Result r = run_frugal("qp solve '" + file.string() + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -73,7 +73,7 @@ TEST(CliQp, SolveJsonMatchesTheReferenceObjective) {
 TEST(CliQp, SolveHumanSummaryAndNonConvexStatus) {
   REQUIRE_CLI();
   const fs::path dir = testdata_dir() / "maros_meszaros";
-  if (!fs::exists(dir / "QAFIRO.qp")) GTEST_SKIP() << "test data not found";
+  ASSERT_TRUE(fs::exists(dir / "QAFIRO.qp")) << "test data not found in " << dir;
   Result r = run_frugal("qp solve '" + (dir / "HS35.qp").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("optimal"), std::string::npos) << r.out;

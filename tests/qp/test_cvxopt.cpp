@@ -114,9 +114,10 @@ std::pair<std::string, int> run(const std::string& command) {
 }  // namespace
 
 TEST(Cvxopt, RandomProblemsAgreeWithCvxopt) {
-  if (!fs::exists(kPython)) GTEST_SKIP() << kPython << " not found: cannot run the CVXOPT cross-check";
-  if (run(std::string(kPython) + " -c 'import cvxopt, numpy' 2>/dev/null").second != 0)
-    GTEST_SKIP() << "python3-cvxopt (or numpy) is not installed for " << kPython << ": apt-get install python3-cvxopt";
+  // scripts/deps.sh installs both (make test runs it): a missing one is a failure, not a skip.
+  ASSERT_TRUE(fs::exists(kPython)) << kPython << " not found: cannot run the CVXOPT cross-check";
+  ASSERT_EQ(run(std::string(kPython) + " -c 'import cvxopt, numpy' 2>/dev/null").second, 0)
+      << "python3-cvxopt (or numpy) is not installed for " << kPython << ": run scripts/deps.sh";
 
   constexpr int kProblems = 36;
   TempDir dir;

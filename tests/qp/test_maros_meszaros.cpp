@@ -1,9 +1,9 @@
-// Maros–Meszaros problems (the dense-sized subset in ../shared/testdata/maros_meszaros): every
+// Maros–Meszaros problems (the dense-sized subset in tests/qp/data/maros_meszaros): every
 // strictly convex one solved directly, the small PSD ones in proximal mode; objectives compared
 // with reference.csv (c0 included) and KKT residuals checked.
 //
 // Data directory: env FRUGAL_TESTDATA, else the compiled-in FRUGAL_TESTDATA_DIR; "/maros_meszaros"
-// is appended. The tests skip with a message when it is absent.
+// is appended. The tests fail with a message when it is absent.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -104,9 +104,9 @@ void expect_kkt(const std::string& name, const Outcome& o, double tol) {
 class MarosMeszaros : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!std::filesystem::exists(data_dir() + "/reference.csv"))
-      GTEST_SKIP() << "Maros–Meszaros data not found at " << data_dir()
-                   << " (set FRUGAL_TESTDATA to the directory that holds maros_meszaros/)";
+    ASSERT_TRUE(std::filesystem::exists(data_dir() + "/reference.csv"))
+        << "Maros–Meszaros data not found at " << data_dir()
+        << " (set FRUGAL_TESTDATA to the directory that holds maros_meszaros/)";
     ref_ = read_reference(data_dir() + "/reference.csv");
   }
   std::map<std::string, Reference> ref_;

@@ -359,8 +359,8 @@ TEST(QpFile, EmptyAndCommentOnlyFiles) {
 // nonzeros of G and C, c0), and G is symmetric.
 TEST(QpFile, MarosMeszarosFilesMatchReferenceCsv) {
   const fs::path dir = testdata_dir() / "maros_meszaros";
-  if (!fs::exists(dir / "reference.csv")) GTEST_SKIP() << "Maros-Meszaros test data not found in " << dir
-                                                       << " (set FRUGAL_TESTDATA)";
+  ASSERT_TRUE(fs::exists(dir / "reference.csv")) << "Maros-Meszaros test data not found in " << dir
+                                                 << " (set FRUGAL_TESTDATA)";
   std::ifstream csv(dir / "reference.csv");
   std::string line;
   std::getline(csv, line);
@@ -407,7 +407,7 @@ TEST(QpFile, MarosMeszarosFilesMatchReferenceCsv) {
 
 TEST(QpFile, MarosMeszarosRoundTrip) {
   const fs::path dir = testdata_dir() / "maros_meszaros";
-  if (!fs::exists(dir / "PRIMAL3.qp")) GTEST_SKIP() << "Maros-Meszaros test data not found in " << dir;
+  ASSERT_TRUE(fs::exists(dir / "PRIMAL3.qp")) << "Maros-Meszaros test data not found in " << dir;
   TempDir tmp;
   for (const char* name : {"PRIMAL3", "QPCBOEI1", "HS21", "GOULDQP3", "QFORPLAN"}) {
     const Problem p = read_qp_file((dir / (std::string(name) + ".qp")).string());
