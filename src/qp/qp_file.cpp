@@ -10,6 +10,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -24,19 +26,6 @@
 
 namespace frugal::qp {
 namespace {
-
-std::string read_whole_file(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
-  std::string buf;
-  char chunk[1 << 16];
-  std::size_t got;
-  while ((got = std::fread(chunk, 1, sizeof chunk, f)) > 0) buf.append(chunk, got);
-  const bool failed = std::ferror(f) != 0;
-  std::fclose(f);
-  if (failed) throw std::runtime_error("cannot read '" + path + "'");
-  return buf;
-}
 
 struct Token {
   std::string_view text;  // empty at end of file
@@ -132,19 +121,56 @@ class Reader {
   Token next_any() { return next(); }
 
  private:
+  // Counts and indices: decimal digits only (from_chars would also take a '-').
   static bool to_long(std::string_view s, long& v) {
-    const char* b = s.data();
-    const char* e = b + s.size();
-    auto [p, ec] = std::from_chars(b, e, v);
-    return ec == std::errc() && p == e;
+    if (s.empty() || s.size() > 18 || s.find_first_not_of("0123456789") != std::string_view::npos) return false;
+    auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    return ec == std::errc() && p == s.data() + s.size();
   }
+  // A number is [+-] followed by a decimal (digits with an optional '.' and fraction, at least one
+  // digit, then an optional exponent e[+-]digits) or by inf / infinity (any case), and must lie
+  // in the double range. The grammar is checked by hand because neither converter alone enforces
+  // it: from_chars rejects '+' (which strtod, the format's documented reader, takes) but accepts
+  // "nan" and a '-' after a sign skipped by the caller ("+-1.0" read as -1); strtod also takes hex
+  // ("0x1p3"), leading blanks and "nan(...)", and returns 0 or ±HUGE_VAL out of range.
   static bool to_double(std::string_view s, double& v) {
-    const char* b = s.data();
-    const char* e = b + s.size();
-    if (b != e && *b == '+') ++b;  // from_chars rejects a leading '+'; strtod (the documented reader) accepts it
-    if (b == e || *b == '+') return false;
-    auto [p, ec] = std::from_chars(b, e, v);
-    return ec == std::errc() && p == e;
+    std::size_t i = 0;
+    const bool minus = !s.empty() && s[0] == '-';
+    if (!s.empty() && (s[0] == '+' || s[0] == '-')) ++i;
+    const std::string_view body = s.substr(i);
+    auto lower_equals = [&](std::string_view word) {
+      if (body.size() != word.size()) return false;
+      for (std::size_t k = 0; k < word.size(); ++k)
+        if (std::tolower(static_cast<unsigned char>(body[k])) != word[k]) return false;
+      return true;
+    };
+    if (lower_equals("inf") || lower_equals("infinity")) {
+      v = minus ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+      return true;
+    }
+    auto digits = [&](std::size_t& k) {
+      const std::size_t start = k;
+      while (k < s.size() && s[k] >= '0' && s[k] <= '9') ++k;
+      return k - start;
+    };
+    std::size_t k = i;
+    std::size_t mantissa = digits(k);
+    if (k < s.size() && s[k] == '.') {
+      ++k;
+      mantissa += digits(k);
+    }
+    if (mantissa == 0) return false;
+    if (k < s.size() && (s[k] == 'e' || s[k] == 'E')) {
+      ++k;
+      if (k < s.size() && (s[k] == '+' || s[k] == '-')) ++k;
+      if (digits(k) == 0) return false;
+    }
+    if (k != s.size()) return false;
+    // from_chars takes the sign '-' but not '+'; it reports result_out_of_range both for overflow
+    // and for a value that rounds to zero, which a written double never needs.
+    const char* b = s.data() + (s[0] == '+' ? 1 : 0);
+    auto [p, ec] = std::from_chars(b, s.data() + s.size(), v);
+    return ec == std::errc() && p == s.data() + s.size();
   }
   static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
 
@@ -209,60 +235,106 @@ void check_vector(const Eigen::VectorXd& v, Eigen::Index size, const char* name,
 
 }  // namespace
 
-Problem read_qp_file(const std::string& path) { return parse_qp(read_whole_file(path), path); }
+std::string read_text_file(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
+  std::string buf;
+  char chunk[1 << 16];
+  std::size_t got;
+  while ((got = std::fread(chunk, 1, sizeof chunk, f)) > 0) buf.append(chunk, got);
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed) throw std::runtime_error("cannot read '" + path + "'");
+  return buf;
+}
+
+Problem read_qp_file(const std::string& path) { return parse_qp(read_text_file(path), path); }
+
+namespace {
+
+// The header "<n> <m>", validated (ranges and the dense-storage budget) before anything is stored.
+QpDims read_header(Reader& r) {
+  Token tn = r.record_start("dimensions 'n m'");
+  const long n = r.index(tn, kQpMaxDim + 1, "number of variables n");
+  if (n == 0) r.fail("number of variables n >= 1", tn);
+  Token tm = r.same_line("number of rows m");
+  const long m = r.index(tm, kQpMaxDim + 1, "number of rows m");
+  const long doubles = n * (n + m);
+  if (doubles > kQpMaxDenseBytes / 8)
+    r.fail_found(tn.line,
+                 "n and m whose dense G (n×n) and C (m×n) fit in " + std::to_string(kQpMaxDenseBytes >> 20) +
+                     " MiB (n·(n + m) ≤ " + std::to_string(kQpMaxDenseBytes / 8) + ")",
+                 "n = " + std::to_string(n) + ", m = " + std::to_string(m) + " (" +
+                     std::to_string(doubles * 8 >> 20) + " MiB)");
+  return {static_cast<int>(n), static_cast<int>(m), tn.line};
+}
+
+}  // namespace
+
+QpDims parse_qp_dims(std::string_view buf, const std::string& path) {
+  Reader r(path, buf);
+  return read_header(r);
+}
 
 Problem parse_qp(std::string_view buf, const std::string& path) {
   Reader r(path, buf);
   Problem p;
   p.name = std::filesystem::path(path).stem().string();
+  const QpDims dims = read_header(r);
+  const long n = dims.n, m = dims.m;
 
-  // Header "<n> <m>". Dimensions are capped so that a corrupt header cannot ask for terabytes.
-  constexpr long kMaxDim = 10000;  // the matrices are dense: 10000² doubles are already 800 MB
-  Token tn = r.record_start("dimensions 'n m'");
-  const long n = r.index(tn, kMaxDim + 1, "number of variables n");
-  if (n == 0) r.fail("number of variables n >= 1", tn);
-  Token tm = r.same_line("number of rows m");
-  const long m = r.index(tm, kMaxDim + 1, "number of rows m");
-
-  // G: triplets, unique and row-major, then checked for exact symmetry.
-  const long nnz_g = r.keyword_free_count("G", n * n);
-  p.G.setZero(n, n);
+  // Every section is read and checked into storage that grows with the input (triplets, values)
+  // before the dense matrices are allocated: a file that ends early or breaks a rule costs no
+  // more than its own size, whatever its header announces.
   struct Entry {
     int i, j, line;
+    double value;
     std::string_view value_text;
   };
-  std::vector<Entry> off_diagonal;
-  off_diagonal.reserve(static_cast<std::size_t>(nnz_g));
-  long prev_key = -1;
-  for (long k = 0; k < nnz_g; ++k) {
-    Token ti = r.record_start("G entry 'i j value'");
-    const long i = r.index(ti, n, "row index of G");
-    const long j = r.index(r.same_line("column index of G"), n, "column index of G");
-    Token tv = r.same_line("value of G(" + std::to_string(i) + "," + std::to_string(j) + ")");
-    const double v = r.number(tv, "number", Reader::Inf::None);
-    const long key = i * n + j;
-    if (key <= prev_key)
-      r.fail("G entries unique and in row-major order (after the previous entry)", ti);
-    prev_key = key;
-    p.G(i, j) = v;
-    if (i != j) off_diagonal.push_back({int(i), int(j), ti.line, tv.text});
-  }
-  auto read_values = [&](std::string_view kw, long size, Eigen::VectorXd& v, Reader::Inf inf) {
-    v.resize(size);
-    const std::string what = "value of " + std::string(kw);
-    for (long k = 0; k < size; ++k) v[k] = r.number(r.record_start(what), "number (" + what + ")", inf);
+  // A count cannot exceed what the rest of the file could hold (a record is at least 2 bytes), so
+  // the reservations below are bounded by the input too.
+  const auto capped = [&](long count) { return static_cast<std::size_t>(std::min<long>(count, long(buf.size() / 2))); };
+  auto read_triplets = [&](const char* kw, long rows, std::vector<Entry>& out) {
+    const long nnz = r.keyword_free_count(kw, rows * n);
+    out.reserve(capped(nnz));
+    const std::string name(kw);
+    long prev_key = -1;
+    for (long k = 0; k < nnz; ++k) {
+      Token ti = r.record_start(name + " entry 'i j value'");
+      const long i = r.index(ti, rows, "row index of " + name);
+      const long j = r.index(r.same_line("column index of " + name), n, "column index of " + name);
+      Token tv = r.same_line("value of " + name + "(" + std::to_string(i) + "," + std::to_string(j) + ")");
+      const double v = r.number(tv, "number", Reader::Inf::None);
+      const long key = i * n + j;
+      if (key <= prev_key) r.fail(name + " entries unique and in row-major order (after the previous entry)", ti);
+      prev_key = key;
+      out.push_back({int(i), int(j), ti.line, v, tv.text});
+    }
   };
-  auto read_vector = [&](std::string_view kw, long size, Eigen::VectorXd& v, Reader::Inf inf) {
+  auto read_values = [&](std::string_view kw, long size, std::vector<double>& v, Reader::Inf inf) {
+    v.reserve(capped(size));
+    const std::string what = "value of " + std::string(kw);
+    for (long k = 0; k < size; ++k) v.push_back(r.number(r.record_start(what), "number (" + what + ")", inf));
+  };
+  auto read_vector = [&](std::string_view kw, long size, std::vector<double>& v, Reader::Inf inf) {
     r.keyword_count(kw, size);
     read_values(kw, size, v, inf);
   };
 
+  // G: triplets, unique and row-major (so sorted by key), then checked for exact symmetry.
+  std::vector<Entry> g_entries, c_entries;
+  read_triplets("G", n, g_entries);
   // The symmetry check waits for the 'a' record: a wrong G count is then reported as such.
   r.keyword_count("a", n);
-  for (const Entry& e : off_diagonal) {
-    if (p.G(e.i, e.j) != p.G(e.j, e.i)) {
+  for (const Entry& e : g_entries) {
+    if (e.i == e.j) continue;
+    const long key = long(e.j) * n + e.i;
+    const auto it = std::lower_bound(g_entries.begin(), g_entries.end(), key,
+                                     [n](const Entry& x, long k) { return long(x.i) * n + x.j < k; });
+    const double mirror_value = it != g_entries.end() && long(it->i) * n + it->j == key ? it->value : 0.0;
+    if (e.value != mirror_value) {
       char mirror[64];
-      auto [q, ec] = std::to_chars(mirror, mirror + sizeof mirror, p.G(e.j, e.i));
+      auto [q, ec] = std::to_chars(mirror, mirror + sizeof mirror, mirror_value);
       (void)ec;
       r.fail(e.line,
              "G(" + std::to_string(e.i) + "," + std::to_string(e.j) + ") equal to G(" + std::to_string(e.j) + "," +
@@ -270,34 +342,33 @@ Problem parse_qp(std::string_view buf, const std::string& path) {
              Token{e.value_text, e.line});
     }
   }
-
-  read_values("a", n, p.a, Reader::Inf::None);
-
-  const long nnz_c = r.keyword_free_count("C", m * n);
-  p.C.setZero(m, n);
-  prev_key = -1;
-  for (long k = 0; k < nnz_c; ++k) {
-    Token ti = r.record_start("C entry 'i j value'");
-    const long i = r.index(ti, m, "row index of C");
-    const long j = r.index(r.same_line("column index of C"), n, "column index of C");
-    Token tv = r.same_line("value of C(" + std::to_string(i) + "," + std::to_string(j) + ")");
-    const double v = r.number(tv, "number", Reader::Inf::None);
-    const long key = i * n + j;
-    if (key <= prev_key) r.fail("C entries unique and in row-major order (after the previous entry)", ti);
-    prev_key = key;
-    p.C(i, j) = v;
-  }
-
-  read_vector("l", m, p.l, Reader::Inf::Minus);
-  read_vector("u", m, p.u, Reader::Inf::Plus);
-  read_vector("lb", n, p.xl, Reader::Inf::Minus);
-  read_vector("ub", n, p.xu, Reader::Inf::Plus);
+  std::vector<double> a, l, u, xl, xu;
+  read_values("a", n, a, Reader::Inf::None);
+  read_triplets("C", m, c_entries);
+  read_vector("l", m, l, Reader::Inf::Minus);
+  read_vector("u", m, u, Reader::Inf::Plus);
+  read_vector("lb", n, xl, Reader::Inf::Minus);
+  read_vector("ub", n, xu, Reader::Inf::Plus);
 
   r.keyword("c0");
   p.c0 = r.number(r.same_line("value of c0"), "finite number (value of c0)", Reader::Inf::None);
   r.keyword("end");
   Token trailing = r.next_any();
   if (!trailing.eof()) r.fail("end of file after 'end'", trailing);
+
+  // Valid: now the dense storage (within kQpMaxDenseBytes, checked with the header).
+  p.G.setZero(n, n);
+  for (const Entry& e : g_entries) p.G(e.i, e.j) = e.value;
+  p.C.setZero(m, n);
+  for (const Entry& e : c_entries) p.C(e.i, e.j) = e.value;
+  const auto to_eigen = [](const std::vector<double>& v) {
+    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
+  };
+  p.a = to_eigen(a);
+  p.l = to_eigen(l);
+  p.u = to_eigen(u);
+  p.xl = to_eigen(xl);
+  p.xu = to_eigen(xu);
   return p;
 }
 

@@ -135,7 +135,23 @@ std::vector<std::string> list_qp_files(const std::string& dir) {
 
 ReplayResult replay_directory(const std::string& dir, const ReplayOptions& options) {
   std::vector<Problem> problems;
-  for (const std::string& f : list_qp_files(dir)) problems.push_back(read_qp_file(f));
+  QpDims first;
+  std::string first_name;
+  for (const std::string& f : list_qp_files(dir)) {
+    // Each file's header is compared with the first file's before the file is parsed, so that a
+    // wrong header costs nothing beyond its own text.
+    const std::string text = read_text_file(f);
+    const QpDims dims = parse_qp_dims(text, f);
+    if (problems.empty()) {
+      first = dims;
+      first_name = std::filesystem::path(f).filename().string();
+    } else if (dims.n != first.n || dims.m != first.m) {
+      throw ParseError(f + ":" + std::to_string(dims.line) + ": expected dimensions '" + std::to_string(first.n) + " " +
+                       std::to_string(first.m) + "' as in " + first_name + " (a replayed sequence has one size), found '" +
+                       std::to_string(dims.n) + " " + std::to_string(dims.m) + "'");
+    }
+    problems.push_back(parse_qp(text, f));
+  }
   return replay(problems, options);
 }
 

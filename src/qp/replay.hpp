@@ -62,6 +62,8 @@ ReplayResult replay(const std::vector<Problem>& problems, const ReplayOptions& o
 std::vector<std::string> list_qp_files(const std::string& dir);
 
 // Reads every `.qp` file of dir (list_qp_files order; parse time not measured) and replays them.
+// Each file's header must give the first file's n and m (ParseError "FILE:LINE: expected
+// dimensions …" otherwise, raised before that file is parsed).
 ReplayResult replay_directory(const std::string& dir, const ReplayOptions& options = {});
 
 // Quantile q ∈ [0, 1] of values by the nearest-rank rule (median: mean of the two middle values).

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "peak_memory.hpp"
 #include "qp/qp_file.hpp"
 
 namespace fs = std::filesystem;
@@ -449,4 +450,118 @@ TEST(QpFile, CorruptedFilesNeverCrash) {
   }
   EXPECT_GT(rejected, 2000);
   std::printf("corrupted files: %d accepted (harmless edits), %d rejected\n", accepted, rejected);
+}
+
+// Numbers follow one grammar: [+-] then digits with an optional fraction and exponent, or inf /
+// infinity. What from_chars or strtod would also take (a second sign, hex, nan, blanks inside,
+// values out of the double range) is an error at its line.
+TEST(QpFile, NumbersFollowTheGrammar) {
+  const std::pair<const char*, double> valid[] = {
+      {"1.5", 1.5},     {"+1.5", 1.5},   {"-1.5", -1.5}, {".5", 0.5},        {"5.", 5.0},
+      {"1e3", 1e3},     {"1E+3", 1e3},   {"2e-3", 2e-3}, {"+0.0", 0.0},      {"4.9e-324", 4.9e-324},
+      {"1.7976931348623157e308", 1.7976931348623157e308}};
+  const char* invalid[] = {"+-1.0", "-+1.0", "++1", "--1", "+", "-", ".", "1e", "1e+", "e5", "0x1p3", "0x10",
+                           "nan", "-nan", "nan(1)", "1e400", "-1e400", "1e-400", "1,5", "1_0", "1.0f", "inf5",
+                           "+-inf", "in"};
+  TempDir dir;
+  const std::string path = dir.file("num.qp");
+  for (const auto& [token, value] : valid) {
+    std::vector<std::string> lines = base_lines();
+    lines[8] = token;  // line 9: a[0]
+    write_text(path, join(lines));
+    const Problem p = read_qp_file(path);
+    EXPECT_EQ(p.a[0], value) << token;
+  }
+  for (const char* token : invalid) {
+    std::vector<std::string> lines = base_lines();
+    lines[8] = token;
+    write_text(path, join(lines));
+    try {
+      read_qp_file(path);
+      ADD_FAILURE() << token << ": accepted";
+    } catch (const ParseError& e) {
+      EXPECT_EQ(std::string(e.what()), path + ":9: expected number (value of a), found '" + token + "'") << token;
+    }
+  }
+  // Infinities (any case, with a sign) in the bounds.
+  for (const char* token : {"inf", "+inf", "INF", "Infinity", "+INFINITY"}) {
+    std::vector<std::string> lines = base_lines();
+    lines[16] = token;  // line 17: u[0]
+    write_text(path, join(lines));
+    EXPECT_EQ(read_qp_file(path).u[0], kInf) << token;
+  }
+}
+
+// The fuzz finding: "+-1.0" was read as -1.0 (a '+' skipped, then from_chars read "-1.0").
+TEST(QpFile, FuzzFindingPlusMinusIsAnError) {
+  const std::string path = (testdata_dir() / "fuzz_findings" / "parser_accepts_plusminus.qp").string();
+  ASSERT_TRUE(fs::exists(path)) << path;
+  try {
+    read_qp_file(path);
+    FAIL() << "accepted";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ":3: expected number, found '+-1.0'");
+  }
+}
+
+// A header whose dense G and C would not fit the reader's budget is rejected at once, before
+// anything is stored: the fuzz findings' 24-byte headers and the n = 10000 file.
+TEST(QpFile, DimensionsBeyondTheBudgetAreRejectedAtTheHeader) {
+  for (const char* name : {"slow_header_only_10000.qp", "slow_header_only_10000_m10000.qp", "hang_diag_n10000.qp"}) {
+    const std::string path = (testdata_dir() / "fuzz_findings" / name).string();
+    ASSERT_TRUE(fs::exists(path)) << path;
+    const auto cost = frugal::testing::run_in_child([&] {
+      try {
+        read_qp_file(path);
+      } catch (const ParseError& e) {
+        return std::string(e.what()).rfind(path + ":1: expected n and m whose dense G (n×n) and C (m×n) fit in 256 MiB", 0) == 0;
+      }
+      return false;
+    });
+    EXPECT_TRUE(cost.ok) << name << " " << cost.error;
+    EXPECT_LT(cost.extra_peak_kb, 8 * 1024) << name;
+  }
+  TempDir dir;
+  const std::string path = dir.file("big.qp");
+  write_text(path, "5792 0\n");  // the largest n at m = 0: the header passes (then the file ends)
+  try {
+    read_qp_file(path);
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ":1: expected keyword 'G', found end of file");
+  }
+  write_text(path, "5793 0\n");
+  try {
+    read_qp_file(path);
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              path + ":1: expected n and m whose dense G (n×n) and C (m×n) fit in 256 MiB (n·(n + m) ≤ 33554432), "
+                     "found n = 5793, m = 0 (256 MiB)");
+  }
+}
+
+// Within the budget, a file that announces a large problem but ends early (or breaks a rule late)
+// costs about its own size: every section is checked before the dense matrices are allocated.
+TEST(QpFile, AMalformedFileCostsNoMoreThanItsSize) {
+  TempDir dir;
+  const std::string header_only = dir.file("header_only.qp");
+  write_text(header_only, "2000 2000\nG 0\na 2000\n");  // 2000·4000 doubles = 61 MiB if stored
+  std::string late = "2000 2000\nG 2000\n";  // a diagonal G, then a bad count for a
+  for (int j = 0; j < 2000; ++j) late += std::to_string(j) + " " + std::to_string(j) + " 1.0\n";
+  late += "a 1999\n";
+  const std::string late_error = dir.file("late.qp");
+  write_text(late_error, late);
+  for (const std::string& path : {header_only, late_error}) {
+    const auto cost = frugal::testing::run_in_child([&] {
+      try {
+        read_qp_file(path);
+      } catch (const ParseError&) {
+        return true;
+      }
+      return false;
+    });
+    EXPECT_TRUE(cost.ok) << path << " " << cost.error;
+    EXPECT_LT(cost.extra_peak_kb, 8 * 1024) << path;
+  }
 }

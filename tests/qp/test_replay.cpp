@@ -9,8 +9,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "../../bench/qp_family.hpp"
+#include "peak_memory.hpp"
 #include "qp/qp_file.hpp"
 #include "qp/replay.hpp"
 
@@ -160,4 +162,43 @@ TEST(Replay, MedianAndPercentile) {
   EXPECT_EQ(frugal::qp::percentile_nearest_rank(v, 1.0), 100);
   EXPECT_EQ(frugal::qp::percentile_nearest_rank(v, 0.0), 1);
   EXPECT_TRUE(std::isnan(frugal::qp::median({})));
+}
+
+// Every file's header is compared with the first one's before the file is parsed: the fuzz finding
+// (one recorded controller QP whose header says n = 10000) and a header that fits the reader's
+// budget but not the sequence are rejected at that file's header line, cheaply.
+TEST(Replay, AWrongHeaderIsRejectedBeforeTheFileIsRead) {
+  const fs::path finding = fs::path(FRUGAL_TESTDATA_DIR) / "fuzz_findings" / "slow_replay_header_10000";
+  ASSERT_TRUE(fs::exists(finding / "000040.qp")) << finding;
+  const fs::path dir = fs::temp_directory_path() / ("frugal_replay_header_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::copy(finding, dir);
+  for (const auto& e : fs::directory_iterator(dir)) fs::permissions(e.path(), fs::perms::owner_write, fs::perm_options::add);
+  for (const char* bad_header : {"", "73 92"}) {
+    if (*bad_header) {
+      std::ifstream in(dir / "000040.qp");
+      std::stringstream ss;
+      ss << in.rdbuf();
+      std::string text = ss.str();
+      const auto at = text.find("10000 92");
+      ASSERT_NE(at, std::string::npos);
+      text.replace(at, 8, bad_header);
+      std::ofstream(dir / "000040.qp") << text;
+    }
+    const std::string file = (dir / "000040.qp").string();
+    const auto cost = frugal::testing::run_in_child([&] {
+      try {
+        frugal::qp::replay_directory(dir.string());
+      } catch (const frugal::qp::ParseError& e) {
+        const std::string what = e.what();
+        if (what.rfind(file + ":2: expected ", 0) != 0) throw;
+        return *bad_header ? what.find("expected dimensions '72 92' as in 000033.qp") != std::string::npos
+                           : what.find("fit in 256 MiB") != std::string::npos;
+      }
+      return false;
+    });
+    EXPECT_TRUE(cost.ok) << bad_header << ": " << cost.error;
+    EXPECT_LT(cost.extra_peak_kb, 16 * 1024) << bad_header;
+  }
+  fs::remove_all(dir);
 }
