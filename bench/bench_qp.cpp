@@ -62,7 +62,10 @@ void run(benchmark::State& state, int update_ratio, bool warm_start, std::size_t
       benchmark::DoNotOptimize(other.data());
     }
     const auto t0 = Clock::now();
-    if (k % std::size_t(update_ratio) == 0 || !factorized) factorized = solver.factorize(p.G, p.C);
+    if (k % std::size_t(update_ratio) == 0 || !factorized) {
+      solver.factorize(p.G, p.C);
+      factorized = solver.factorized();
+    }
     const auto t1 = Clock::now();
     const auto status = solver.solve(p.a, p.l, p.u, p.xl, p.xu, warm_start && have_warm ? &warm : nullptr);
     const auto t2 = Clock::now();

@@ -74,7 +74,7 @@ int run_solve(const std::string& file, const SolverArgs& args) {
   const qp::Problem p = qp::read_qp_file(file);
   qp::Solver solver;
   solver.setup(p.n(), p.m(), args.settings());
-  const bool convex = solver.factorize(p.G, p.C);
+  const bool convex = solver.factorize(p.G, p.C) == Status::NotSolved;
   const Status status = convex ? solver.solve(p.a, p.l, p.u, p.xl, p.xu) : Status::NonConvex;
   const qp::Info& info = solver.info();
   const bool have_x = convex;  // without a factorization there is no iterate to report

@@ -32,7 +32,10 @@ AbStep step(void* state, int k, int update_ratio, bool warm) {
   const AbProblem& p = (*s.problems)[static_cast<std::size_t>(k)];
   const bool due = k % update_ratio == 0 || !s.factorized;
   const auto t0 = Clock::now();
-  if (due) s.factorized = s.solver.factorize(p.G, p.C);
+  if (due) {
+    s.solver.factorize(p.G, p.C);  // (bool before the Status return: factorized() reads the same in both)
+    s.factorized = s.solver.factorized();
+  }
   const auto t1 = Clock::now();
   const auto status = s.solver.solve(p.a, p.l, p.u, p.xl, p.xu, warm && s.have_warm ? &s.warm : nullptr);
   const auto t2 = Clock::now();

@@ -301,7 +301,7 @@ struct ControllerImpl {
     const Clock::time_point ts = Clock::now();
     qp::Status status = qp::Status::NonConvex;
     bool factorized = solver.factorized() && !refresh;
-    if (refresh) factorized = solver.factorize(G, C);
+    if (refresh) factorized = solver.factorize(G, C) == qp::Status::NotSolved;
     if (factorized) status = solver.solve(a, l, u, xl, xu, config.warm_start && have_warm ? &warm : nullptr);
     const Clock::time_point te = Clock::now();
     force_refresh = !factorized;

@@ -70,7 +70,7 @@ ReplayResult replay(const std::vector<Problem>& problems, const ReplayOptions& o
     if (k % std::size_t(options.update_ratio) == 0) {
       s.refactorized = true;
       const auto t0 = Clock::now();
-      factorized = solver.factorize(p.G, p.C);
+      factorized = solver.factorize(p.G, p.C) == Status::NotSolved;
       s.factorize_us = microseconds(t0, Clock::now());
     }
     if (!factorized) {  // G of this block's first problem is not positive definite
@@ -88,7 +88,8 @@ ReplayResult replay(const std::vector<Problem>& problems, const ReplayOptions& o
     ++r.status_counts[static_cast<int>(s.status)];
 
     if (options.compare_exact) {
-      s.exact_status = exact.factorize(p.G, p.C) ? exact.solve(p.a, p.l, p.u, p.xl, p.xu) : Status::NonConvex;
+      s.exact_status = exact.factorize(p.G, p.C) == Status::NotSolved ? exact.solve(p.a, p.l, p.u, p.xl, p.xu)
+                                                                      : Status::NonConvex;
       if (s.exact_status != Status::Optimal) ++r.exact_not_optimal;
       if (s.exact_status == Status::Optimal && s.status == Status::Optimal) {
         s.deviation_inf = (solver.x() - exact.x()).lpNorm<Eigen::Infinity>();

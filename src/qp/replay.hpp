@@ -27,17 +27,15 @@ struct ReplayOptions {
 struct ReplayStep {
   std::string name;
   bool refactorized = false;      // this problem started a block: its G and C were factorized
-  Status status = Status::Optimal;
+  Status status = Status::NotSolved;
   int iterations = 0;
   double factorize_us = 0;        // steady-clock time of factorize() (0 when frozen)
   double solve_us = 0;            // steady-clock time of solve()
   double total_us() const { return factorize_us + solve_us; }
-  Status exact_status = Status::Optimal;
+  Status exact_status = Status::NotSolved;
   double deviation_inf;           // ‖x − x_exact‖∞; NaN unless both solves are Optimal
   Eigen::VectorXd x;              // the replayed solution, with ReplayOptions::keep_solutions
 };
-
-inline constexpr int kStatusCount = 5;  // the number of Status values
 
 struct ReplayResult {
   int update_ratio = 1;

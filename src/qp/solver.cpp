@@ -33,6 +33,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -202,6 +203,7 @@ std::string_view to_string(Status s) {
     case Status::MaxIterations: return "max_iterations";
     case Status::NonConvex: return "non_convex";
     case Status::NumericalFailure: return "numerical_failure";
+    case Status::NotSolved: return "not_solved";
   }
   return "unknown";
 }
@@ -209,9 +211,48 @@ std::string_view to_string(Status s) {
 // ---------------------------------------------------------------------------------------------
 // Lifecycle
 
+namespace {
+
+// The valid ranges of Settings (solver.hpp), with a message naming the field, its value and the range.
+void validate(const Settings& s) {
+  auto bad = [](const char* field, const std::string& value, const char* range) {
+    throw std::invalid_argument(std::string("frugal::qp::Settings: ") + field + " = " + value + " is out of range (valid: " +
+                                range + ")");
+  };
+  auto number = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return std::string(buf);
+  };
+  auto at_least_zero = [&](const char* field, double v) {
+    if (!(v >= 0 && v < kInf)) bad(field, number(v), "a finite number ≥ 0");
+  };
+  auto positive = [&](const char* field, double v) {
+    if (!(v > 0 && v < kInf)) bad(field, number(v), "a finite number > 0");
+  };
+  if (s.max_iterations < 1) bad("max_iterations", std::to_string(s.max_iterations), "an integer ≥ 1");
+  at_least_zero("feasibility_tol", s.feasibility_tol);
+  at_least_zero("zero_row_tol", s.zero_row_tol);
+  at_least_zero("dependency_tol", s.dependency_tol);
+  at_least_zero("dependent_residual_tol", s.dependent_residual_tol);
+  positive("stationarity_check_tol", s.stationarity_check_tol);
+  positive("proximal_epsilon", s.proximal_epsilon);
+  if (s.proximal_max_outer < 1) bad("proximal_max_outer", std::to_string(s.proximal_max_outer), "an integer ≥ 1");
+  at_least_zero("proximal_tol", s.proximal_tol);
+  at_least_zero("proximal_stationarity_tol", s.proximal_stationarity_tol);
+}
+
+}  // namespace
+
+void Solver::update_settings(const Settings& settings) {
+  validate(settings);
+  settings_ = settings;
+}
+
 void Solver::setup(int n, int m, const Settings& settings) {
   if (n <= 0) fail("setup: n must be positive, got " + std::to_string(n));
   if (m < 0) fail("setup: m must be non-negative, got " + std::to_string(m));
+  validate(settings);
   settings_ = settings;
   n_ = n;
   m_ = m;
@@ -491,7 +532,7 @@ void Solver::reduced_selection_scales() {
     pick_reduced_[i] = row_norm_[i] == 0 ? 0.0 : 1.0 / std::sqrt(std::max(pick_reduced_[i], kFloor));
 }
 
-bool Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C) {
+Status Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C) {
   check_matrix(G, n_, n_, "G");
   check_matrix(C, m_, n_, "C");
   const auto t0 = Clock::now();
@@ -500,28 +541,30 @@ bool Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::
   products_C(C);
   matrices_changed();
   info_.factorize_time_us = micros_since(t0);
-  if (!factorized_) info_.status = Status::NonConvex;
-  return factorized_;
+  info_.status = factorized_ ? Status::NotSolved : Status::NonConvex;
+  return info_.status;
 }
 
-bool Solver::update_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
+Status Solver::update_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   check_matrix(G, n_, n_, "G");
   const auto t0 = Clock::now();
   state_valid_ = false;
   factorized_ = factorize_G(G);
   matrices_changed();
   info_.factorize_time_us = micros_since(t0);
-  if (!factorized_) info_.status = Status::NonConvex;
-  return factorized_;
+  info_.status = factorized_ ? Status::NotSolved : Status::NonConvex;
+  return info_.status;
 }
 
-void Solver::update_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
+Status Solver::update_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   check_matrix(C, m_, n_, "C");
   const auto t0 = Clock::now();
   state_valid_ = false;
   products_C(C);
   matrices_changed();
   info_.factorize_time_us = micros_since(t0);
+  info_.status = factorized_ ? Status::NotSolved : Status::NonConvex;
+  return info_.status;
 }
 
 // ---------------------------------------------------------------------------------------------

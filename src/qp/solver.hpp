@@ -60,30 +60,35 @@ enum class Status {
   MaxIterations,     // Settings::max_iterations reached; x is the last primal iterate
   NonConvex,         // G not positive definite (Cholesky failed)
   NumericalFailure,  // lost precision (e.g. degenerate active set), x is the last finite iterate
+  NotSolved,         // nothing solved yet: after setup, and after a successful factorize/update
 };
-std::string_view to_string(Status s);  // "optimal", "infeasible", "max_iterations", "non_convex", "numerical_failure"
+inline constexpr int kStatusCount = 6;  // the number of Status values
+// "optimal", "infeasible", "max_iterations", "non_convex", "numerical_failure", "not_solved"
+std::string_view to_string(Status s);
 
+// Every field has a valid range, checked by Solver::setup and Solver::update_settings
+// (std::invalid_argument naming the field, its value and the range).
 struct Settings {
-  int max_iterations = 1000;        // active-set changes (adds + drops) per solve, see Info::iterations
-  double feasibility_tol = 1e-9;    // a constraint counts as violated above this (scaled by row norm):
+  int max_iterations = 1000;        // ≥ 1        // active-set changes (adds + drops) per solve, see Info::iterations
+  double feasibility_tol = 1e-9;    // ≥ 0: a constraint counts as violated above this (scaled by row norm):
                                     // looser values accept small violations and stop earlier
-  double zero_row_tol = 1e-14;      // rows of C with a smaller norm are skipped
-  double dependency_tol = 1e-12;    // ‖d₂‖ ≤ this·max(1, ‖d‖) in the add step counts as linear dependence
-  double dependent_residual_tol = 1e-7;  // a constraint dependent on the active set and violated by ≤ this·(size
+  double zero_row_tol = 1e-14;      // ≥ 0: rows of C with a smaller norm are skipped
+  double dependency_tol = 1e-12;    // ≥ 0: ‖d₂‖ ≤ this·max(1, ‖d‖) in the add step counts as linear dependence
+  double dependent_residual_tol = 1e-7;  // ≥ 0: a constraint dependent on the active set and violated by ≤ this·(size
                                          // of its terms: max(1, |bound|, ‖row‖·‖x‖∞)) is redundant (rounding);
                                          // an inequality skipped so but violated at the end gets a second
                                          // pass, in which inequalities are skipped for ≤ 1e-12·terms only
                                          // (not in proximal mode, where the skip stays as it is)
-  double stationarity_check_tol = 1e-6;  // Optimal is downgraded to NumericalFailure when the final
+  double stationarity_check_tol = 1e-6;  // > 0: Optimal is downgraded to NumericalFailure when the final
                                         // ‖Gx + a − Cᵀy − z‖∞ exceeds this·max(1, ‖a‖∞, ‖Gx‖∞)
   // Proximal mode for PSD G: factorizes G + εI and solves by outer iterations
   // x_{k+1} = argmin ½xᵀGx + aᵀx + ε/2‖x − x_k‖² (i.e. a − εx_k with G + εI), x_0 = 0, each warm
   // started from the previous active set. Takes effect at the next factorize/update_G.
   bool proximal = false;
-  double proximal_epsilon = 1e-6;
-  int proximal_max_outer = 200;
-  double proximal_tol = 1e-10;      // stop outer iterations (from the second on) when ‖x_{k+1} − x_k‖∞ ≤ this·max(1, ‖x‖∞),
-  double proximal_stationarity_tol = 1e-9;  // or when ε‖x_{k+1} − x_k‖∞, the original problem's stationarity
+  double proximal_epsilon = 1e-6;   // > 0
+  int proximal_max_outer = 200;     // ≥ 1
+  double proximal_tol = 1e-10;      // ≥ 0: stop outer iterations (from the second on) when ‖x_{k+1} − x_k‖∞ ≤ this·max(1, ‖x‖∞),
+  double proximal_stationarity_tol = 1e-9;  // ≥ 0: or when ε‖x_{k+1} − x_k‖∞, the original problem's stationarity
                                             // residual, is ≤ this·max(1, ‖a‖∞) (whether or not the active set changed)
 };
 
@@ -107,7 +112,7 @@ struct KKTResiduals {
 };
 
 struct Info {
-  Status status = Status::Optimal;
+  Status status = Status::NotSolved;
   int iterations = 0;           // active-set changes in the last solve: every add and drop, including
                                 // the equalities and warm-set constraints (over all outer iterations
                                 // in proximal mode). A warm start whose set is already in the stored
@@ -123,15 +128,19 @@ class Solver {
  public:
   Solver() = default;
   // Allocates every buffer for n variables and m general rows. May be called again to resize.
+  // Throws std::invalid_argument for a setting out of its range (see Settings).
   void setup(int n, int m, const Settings& settings = {});
-  Settings& settings() { return settings_; }
   const Settings& settings() const { return settings_; }
+  // Validates (as setup does) and replaces the settings; they apply from the next solve (zero_row_tol,
+  // proximal and proximal_epsilon from the next factorize/update).
+  void update_settings(const Settings& settings);
 
   // O(n³ + mn²): G = LLᵀ, J = L⁻ᵀ and the products with C that the iterations use.
-  // Returns false (and sets info().status = NonConvex) when G is not positive definite.
-  bool factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C);
-  bool update_G(const Eigen::Ref<const Eigen::MatrixXd>& G);  // keep C, refactor G (and the products)
-  void update_C(const Eigen::Ref<const Eigen::MatrixXd>& C);  // keep the Cholesky of G, redo the products
+  // Returns NotSolved (ready to solve) or NonConvex when G is not positive definite; info().status
+  // is set to the same.
+  Status factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C);
+  Status update_G(const Eigen::Ref<const Eigen::MatrixXd>& G);  // keep C, refactor G (and the products)
+  Status update_C(const Eigen::Ref<const Eigen::MatrixXd>& C);  // keep the Cholesky of G, redo the products
 
   // Solves with the current factorization. Pass warm to start from that active set (e.g. a copy of
   // the previous active_set(), or &active_set() itself: it is read before being overwritten).

@@ -197,7 +197,7 @@ TEST(ClosedLoop, RecordedQpSatisfiesItsKktConditions) {
     ASSERT_GT(p.n(), 24);
     qp::Solver solver;
     solver.setup(p.n(), p.m());
-    ASSERT_TRUE(solver.factorize(p.G, p.C));
+    ASSERT_EQ(solver.factorize(p.G, p.C), qp::Status::NotSolved);
     ASSERT_EQ(solver.solve(p.a, p.l, p.u, p.xl, p.xu), qp::Status::Optimal) << file;
     const Eigen::VectorXd& x = solver.x();
     const qp::KKTResiduals r = qp::kkt_residuals(p.G, p.a, p.C, p.l, p.u, p.xl, p.xu, x, solver.active_set());

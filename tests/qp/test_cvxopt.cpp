@@ -149,7 +149,7 @@ TEST(Cvxopt, RandomProblemsAgreeWithCvxopt) {
 
     frugal::qp::Solver s;
     s.setup(p.n(), p.m());
-    ASSERT_TRUE(s.factorize(p.G, p.C));
+    ASSERT_EQ(s.factorize(p.G, p.C), frugal::qp::Status::NotSolved);
     ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), frugal::qp::Status::Optimal);
     const Eigen::VectorXd& x = s.x();
     const double f = objective(p, x), f_ref = r["objective"].get<double>();

@@ -75,7 +75,7 @@ Outcome solve_file(const std::string& name, const Settings& settings) {
   const Problem p = read_qp_file(data_dir() + "/" + name + ".qp");
   Solver s;
   s.setup(p.n(), p.m(), settings);
-  if (!s.factorize(p.G, p.C)) return {Status::NonConvex, 0, 0, 0, {}};
+  if (s.factorize(p.G, p.C) != Status::NotSolved) return {Status::NonConvex, 0, 0, 0, {}};
   const Status st = s.solve(p.a, p.l, p.u, p.xl, p.xu);
   const KKTResiduals r = kkt_residuals(p.G, p.a, p.C, p.l, p.u, p.xl, p.xu, s.x(), s.active_set());
   // The solver's own residuals and the independent ones must agree, to rounding: the two sum the

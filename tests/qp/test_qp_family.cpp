@@ -47,7 +47,7 @@ TEST(QpFamily, SequenceIsSolvedOptimallyWithTenToThirtyPercentActive) {
   double lo = 1, hi = 0, sum = 0, max_step = 0;
   for (int k = 0; k < kCount; ++k) {
     family.fill(k, p);
-    ASSERT_TRUE(s.factorize(p.G, p.C)) << k;
+    ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved) << k;
     ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal) << "problem " << k;
     const auto& kkt = s.info().kkt;
     EXPECT_LE(kkt.primal, 1e-7) << k;

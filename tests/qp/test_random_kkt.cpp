@@ -49,7 +49,7 @@ void expect_kkt_small(const KKTResiduals& r, double tol, const std::string& what
 void check_known(const KnownQP& k, const std::string& what, Solver& s, bool weak_ok) {
   const Problem& p = k.p;
   s.setup(p.n(), p.m());
-  ASSERT_TRUE(s.factorize(p.G, p.C)) << what;
+  ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved) << what;
   const Status st = s.solve(p.a, p.l, p.u, p.xl, p.xu);
   ASSERT_EQ(st, Status::Optimal) << what << " iterations " << s.info().iterations;
   const double scale = std::max(1.0, k.x_star.lpNorm<Eigen::Infinity>());
@@ -206,7 +206,7 @@ TEST(RandomKKT, InfeasibleDetected) {
       l2[m0 + 1] = -1, u2[m0 + 1] = 1;
     }
     s.setup(n, m0 + 2);
-    ASSERT_TRUE(s.factorize(p.G, C2));
+    ASSERT_EQ(s.factorize(p.G, C2), Status::NotSolved);
     EXPECT_EQ(s.solve(p.a, l2, u2, p.xl, p.xu), Status::Infeasible) << "case " << t << " kind " << kind;
     EXPECT_TRUE(s.x().allFinite());
   }

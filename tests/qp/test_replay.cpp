@@ -89,7 +89,7 @@ TEST(Replay, FrozenStepsSolveTheFrozenMatrixQpExactly) {
     EXPECT_EQ(st.refactorized, k % 10 == 0) << k;
     ASSERT_EQ(st.status, Status::Optimal) << k;
     const Problem& block = seq[k - k % 10];
-    ASSERT_TRUE(s.factorize(block.G, block.C));
+    ASSERT_EQ(s.factorize(block.G, block.C), Status::NotSolved);
     ASSERT_EQ(s.solve(seq[k].a, seq[k].l, seq[k].u, seq[k].xl, seq[k].xu), Status::Optimal);
     EXPECT_LE((st.x - s.x()).lpNorm<Eigen::Infinity>(), 1e-7 * (1 + s.x().lpNorm<Eigen::Infinity>())) << k;
     if (k % 10) frozen_max = std::max(frozen_max, st.deviation_inf);

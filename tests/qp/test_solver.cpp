@@ -79,11 +79,86 @@ double rel_diff(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 }
 
 TEST(Solver, StatusNames) {
+  EXPECT_EQ(to_string(Status::NotSolved), "not_solved");
   EXPECT_EQ(to_string(Status::Optimal), "optimal");
   EXPECT_EQ(to_string(Status::Infeasible), "infeasible");
   EXPECT_EQ(to_string(Status::MaxIterations), "max_iterations");
   EXPECT_EQ(to_string(Status::NonConvex), "non_convex");
   EXPECT_EQ(to_string(Status::NumericalFailure), "numerical_failure");
+}
+
+// Before the first solve the status says so (not a default "optimal"); factorize reports a status
+// of its own (NotSolved: ready); a solve then sets the outcome, and a new factorization makes the
+// status NotSolved again.
+TEST(Solver, StatusIsNotSolvedUntilASolve) {
+  EXPECT_EQ(Info{}.status, Status::NotSolved);
+  Solver s;
+  EXPECT_EQ(s.info().status, Status::NotSolved);
+  s.setup(2, 1);
+  EXPECT_EQ(s.info().status, Status::NotSolved);
+  const Eigen::MatrixXd G = Eigen::MatrixXd::Identity(2, 2), C = Eigen::MatrixXd::Ones(1, 2);
+  EXPECT_EQ(s.factorize(G, C), Status::NotSolved);
+  EXPECT_EQ(s.info().status, Status::NotSolved);
+  const Eigen::VectorXd a = Eigen::VectorXd::Constant(2, -1), l = Eigen::VectorXd::Constant(1, -kInf),
+                        u = Eigen::VectorXd::Constant(1, 1), xl = Eigen::VectorXd::Constant(2, -kInf),
+                        xu = Eigen::VectorXd::Constant(2, kInf);
+  EXPECT_EQ(s.solve(a, l, u, xl, xu), Status::Optimal);
+  EXPECT_EQ(s.info().status, Status::Optimal);
+  EXPECT_EQ(s.update_C(C), Status::NotSolved);
+  EXPECT_EQ(s.info().status, Status::NotSolved);
+  Eigen::MatrixXd indefinite = G;
+  indefinite(1, 1) = -1;
+  EXPECT_EQ(s.update_G(indefinite), Status::NonConvex);
+  EXPECT_EQ(s.info().status, Status::NonConvex);
+  EXPECT_EQ(s.update_C(C), Status::NonConvex);  // still no factor of G
+  EXPECT_EQ(s.factorize(G, C), Status::NotSolved);
+}
+
+// Settings out of range are rejected where they enter (setup, update_settings) with the field,
+// the value and the valid range; the solver keeps its previous settings.
+TEST(Solver, SettingsAreValidated) {
+  struct Case {
+    void (*edit)(Settings&);
+    const char* message;
+  };
+  const Case cases[] = {
+      {[](Settings& s) { s.max_iterations = 0; }, "max_iterations = 0 is out of range (valid: an integer ≥ 1)"},
+      {[](Settings& s) { s.max_iterations = -1; }, "max_iterations = -1 is out of range (valid: an integer ≥ 1)"},
+      {[](Settings& s) { s.feasibility_tol = -1; }, "feasibility_tol = -1 is out of range (valid: a finite number ≥ 0)"},
+      {[](Settings& s) { s.feasibility_tol = std::nan(""); }, "feasibility_tol = nan is out of range"},
+      {[](Settings& s) { s.feasibility_tol = kInf; }, "feasibility_tol = inf is out of range"},
+      {[](Settings& s) { s.zero_row_tol = -1e-3; }, "zero_row_tol = -0.001 is out of range"},
+      {[](Settings& s) { s.dependency_tol = -1; }, "dependency_tol = -1 is out of range"},
+      {[](Settings& s) { s.dependent_residual_tol = -1; }, "dependent_residual_tol = -1 is out of range"},
+      {[](Settings& s) { s.stationarity_check_tol = 0; }, "stationarity_check_tol = 0 is out of range (valid: a finite number > 0)"},
+      {[](Settings& s) { s.proximal_epsilon = 0; }, "proximal_epsilon = 0 is out of range (valid: a finite number > 0)"},
+      {[](Settings& s) { s.proximal_max_outer = 0; }, "proximal_max_outer = 0 is out of range (valid: an integer ≥ 1)"},
+      {[](Settings& s) { s.proximal_tol = -1; }, "proximal_tol = -1 is out of range"},
+      {[](Settings& s) { s.proximal_stationarity_tol = -1; }, "proximal_stationarity_tol = -1 is out of range"},
+  };
+  for (const Case& c : cases) {
+    Settings bad;
+    c.edit(bad);
+    Solver s;
+    try {
+      s.setup(2, 1, bad);
+      ADD_FAILURE() << c.message << ": setup accepted it";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
+    }
+    s.setup(2, 1);
+    EXPECT_THROW(s.update_settings(bad), std::invalid_argument) << c.message;
+    EXPECT_EQ(s.settings().max_iterations, Settings{}.max_iterations);
+    EXPECT_EQ(s.settings().feasibility_tol, Settings{}.feasibility_tol);
+  }
+  Settings edge;  // the ends of the ranges are valid
+  edge.max_iterations = 1;
+  edge.feasibility_tol = 0;
+  edge.zero_row_tol = 0;
+  Solver s;
+  EXPECT_NO_THROW(s.setup(2, 1, edge));
+  EXPECT_NO_THROW(s.update_settings(edge));
+  EXPECT_EQ(s.settings().max_iterations, 1);
 }
 
 // A hand-checkable problem: min ½‖x‖² − x₀ − x₁ s.t. x₀ + x₁ ≤ 1, x₁ ≥ 0.8 (bound).
@@ -101,7 +176,7 @@ TEST(Solver, HandChecked) {
   u << 1;
   xl << -kInf, 0.8;
   xu << kInf, kInf;
-  ASSERT_TRUE(s.factorize(G, C));
+  ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
   ASSERT_EQ(s.solve(a, l, u, xl, xu), Status::Optimal);
   EXPECT_NEAR(s.x()[0], 0.2, 1e-14);
   EXPECT_NEAR(s.x()[1], 0.8, 1e-14);
@@ -141,7 +216,7 @@ TEST(Solver, DependentInequalityViolatedAtAVertexIsNotSkipped) {
   for (const std::vector<ActiveConstraint>* warm : {static_cast<const std::vector<ActiveConstraint>*>(nullptr), &bounds}) {
     Solver s;
     s.setup(2, 1);
-    ASSERT_TRUE(s.factorize(G, C));
+    ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
     ASSERT_EQ(s.solve(a, l, u, xl, xu, warm), Status::Optimal);
     EXPECT_NEAR(s.x()[0], delta, 1e-15);
     EXPECT_NEAR(s.x()[1], 0.0, 1e-15);
@@ -169,15 +244,15 @@ TEST(Solver, WarmStartFewerIterations) {
     Solver cold, warm;
     cold.setup(k.p.n(), k.p.m());
     warm.setup(k.p.n(), k.p.m());
-    ASSERT_TRUE(cold.factorize(k.p.G, k.p.C));
-    ASSERT_TRUE(warm.factorize(k.p.G, k.p.C));
+    ASSERT_EQ(cold.factorize(k.p.G, k.p.C), Status::NotSolved);
+    ASSERT_EQ(warm.factorize(k.p.G, k.p.C), Status::NotSolved);
     long it_cold = 0, it_warm = 0;
     std::vector<ActiveConstraint> ws;
     for (int step = 0; step < 60; ++step) {
       const Problem q = drifted(k.p, d, step, 0.01);
       if (refactorize) {
-        ASSERT_TRUE(cold.factorize(q.G, q.C));
-        ASSERT_TRUE(warm.factorize(q.G, q.C));
+        ASSERT_EQ(cold.factorize(q.G, q.C), Status::NotSolved);
+        ASSERT_EQ(warm.factorize(q.G, q.C), Status::NotSolved);
       }
       ASSERT_EQ(cold.solve(q.a, q.l, q.u, q.xl, q.xu), Status::Optimal) << step;
       ASSERT_EQ(warm.solve(q.a, q.l, q.u, q.xl, q.xu, step ? &ws : nullptr), Status::Optimal) << step;
@@ -201,7 +276,7 @@ TEST(Solver, FirstSolveDropsAWrongWarmGuess) {
   s.setup(2, 1);
   Eigen::MatrixXd G = Eigen::MatrixXd::Identity(2, 2), C(1, 2);
   C << 1, 1;
-  ASSERT_TRUE(s.factorize(G, C));
+  ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
   const Eigen::VectorXd a = Eigen::VectorXd::Zero(2), l = Eigen::VectorXd::Constant(1, -5),
                         u = Eigen::VectorXd::Constant(1, 5), xl = Eigen::VectorXd::Constant(2, -1),
                         xu = Eigen::VectorXd::Constant(2, 1);
@@ -214,7 +289,7 @@ TEST(Solver, FirstSolveDropsAWrongWarmGuess) {
   EXPECT_EQ(s.info().iterations, 2);  // the add and the drop
   // The same after setup() again (new buffers).
   s.setup(2, 1);
-  ASSERT_TRUE(s.factorize(G, C));
+  ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
   ASSERT_EQ(s.solve(a, l, u, xl, xu, &guess), Status::Optimal);
   EXPECT_LE(s.x().lpNorm<Eigen::Infinity>(), 1e-12);
 }
@@ -231,7 +306,7 @@ TEST(Solver, WarmStartFromJunkIsHarmless) {
   const Problem& p = k.p;
   Solver s;
   s.setup(p.n(), p.m());
-  ASSERT_TRUE(s.factorize(p.G, p.C));
+  ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved);
   ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
   const Eigen::VectorXd x_cold = s.x();
   using K = ActiveConstraint::Kind;
@@ -246,7 +321,7 @@ TEST(Solver, WarmStartFromJunkIsHarmless) {
   junk.insert(junk.end(), head.begin(), head.end());  // duplicates
   for (int rep = 0; rep < 2; ++rep) {  // from scratch, then from the stored state
     if (rep == 0) {
-      ASSERT_TRUE(s.factorize(p.G, p.C));
+      ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved);
     }
     ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu, &junk), Status::Optimal) << rep;
     EXPECT_LE(rel_diff(s.x(), x_cold), 1e-9) << rep;
@@ -303,24 +378,24 @@ TEST(Solver, RandomLifecyclesMatchFreshColdSolves) {
     s.setup(n, m);
     fresh.setup(n, m);
     Eigen::MatrixXd G = p.G, C = p.C;  // the matrices s is factorized with (frozen in between)
-    ASSERT_TRUE(s.factorize(G, C)) << seed;
+    ASSERT_EQ(s.factorize(G, C), Status::NotSolved) << seed;
     std::vector<ActiveConstraint> previous, junk;
     for (int step = 0; step < 20; ++step) {
       const Problem q = at_step(step);
       const double op = U(rng);
       if (op < 0.1) {
         G = q.G;
-        ASSERT_TRUE(s.update_G(G));
+        ASSERT_EQ(s.update_G(G), Status::NotSolved);
       } else if (op < 0.2) {
         C = q.C;
         s.update_C(C);
       } else if (op < 0.3) {
         G = q.G, C = q.C;
-        ASSERT_TRUE(s.factorize(G, C));
+        ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
       } else if (op < 0.33) {
         s.setup(n, m);
         G = q.G, C = q.C;
-        ASSERT_TRUE(s.factorize(G, C));
+        ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
       }
       const std::vector<ActiveConstraint>* warm = nullptr;
       const double how = U(rng);
@@ -340,7 +415,7 @@ TEST(Solver, RandomLifecyclesMatchFreshColdSolves) {
       const Status st = s.solve(q.a, q.l, q.u, q.xl, q.xu, warm);
       ++solves;
       ASSERT_TRUE(s.x().allFinite()) << seed << " " << step;
-      ASSERT_TRUE(fresh.factorize(G, C));
+      ASSERT_EQ(fresh.factorize(G, C), Status::NotSolved);
       const Status ref = fresh.solve(q.a, q.l, q.u, q.xl, q.xu);
       EXPECT_EQ(st, ref) << seed << " " << step;
       // With this step's own matrices the problem is feasible by construction; with frozen ones it
@@ -381,7 +456,7 @@ TEST(Solver, WarmStartFromEveryRowMatchesCold) {
     const Problem& p = k.p;
     Solver s;
     s.setup(p.n(), p.m());
-    ASSERT_TRUE(s.factorize(p.G, p.C));
+    ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved);
     ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal) << seed;
     std::vector<ActiveConstraint> every_row;  // each row at the side its value is nearer to
     for (int i = 0; i < p.m(); ++i) {
@@ -393,7 +468,7 @@ TEST(Solver, WarmStartFromEveryRowMatchesCold) {
     for (int j = 0; j < p.n(); ++j) a[j] += 2.0 * N(rng);
     Solver cold;
     cold.setup(p.n(), p.m());
-    ASSERT_TRUE(cold.factorize(p.G, p.C));
+    ASSERT_EQ(cold.factorize(p.G, p.C), Status::NotSolved);
     ASSERT_EQ(cold.solve(a, p.l, p.u, p.xl, p.xu), Status::Optimal) << seed;  // x* stays feasible, G ≻ 0
     ASSERT_EQ(s.solve(a, p.l, p.u, p.xl, p.xu, &every_row), Status::Optimal) << seed;
     EXPECT_LE(s.info().kkt.primal, 1e-8) << seed;
@@ -409,12 +484,12 @@ TEST(Solver, FrozenFactorizationIsExactForFrozenMatrices) {
   const Drift d = make_drift(k.p, rng);
   Solver frozen, fresh;
   frozen.setup(k.p.n(), k.p.m());
-  ASSERT_TRUE(frozen.factorize(k.p.G, k.p.C));
+  ASSERT_EQ(frozen.factorize(k.p.G, k.p.C), Status::NotSolved);
   for (int step = 0; step < 20; ++step) {
     const Problem q = drifted(k.p, d, step, 0.02);
     ASSERT_EQ(frozen.solve(q.a, q.l, q.u, q.xl, q.xu, step ? &frozen.active_set() : nullptr), Status::Optimal);
     fresh.setup(q.n(), q.m());
-    ASSERT_TRUE(fresh.factorize(k.p.G, k.p.C));
+    ASSERT_EQ(fresh.factorize(k.p.G, k.p.C), Status::NotSolved);
     ASSERT_EQ(fresh.solve(q.a, q.l, q.u, q.xl, q.xu), Status::Optimal);
     EXPECT_LE(rel_diff(frozen.x(), fresh.x()), 1e-9) << step;
     EXPECT_NEAR(frozen.info().objective, fresh.info().objective, 1e-9 * std::max(1.0, std::abs(fresh.info().objective)));
@@ -461,11 +536,11 @@ TEST(Solver, FrozenColdSolvesReuseTheEqualityBlockExactly) {
   Solver frozen, fresh;
   frozen.setup(k.p.n(), k.p.m());
   fresh.setup(k.p.n(), k.p.m());
-  ASSERT_TRUE(frozen.factorize(k.p.G, k.p.C));
+  ASSERT_EQ(frozen.factorize(k.p.G, k.p.C), Status::NotSolved);
   int optimal = 0;
   for (int step = 0; step < 20; ++step) {
     const bool second = step >= 17;  // new matrices: the kept block must not outlive its factorization
-    if (step == 17) ASSERT_TRUE(frozen.factorize(G2, C2));
+    if (step == 17) ASSERT_EQ(frozen.factorize(G2, C2), Status::NotSolved);
     const Eigen::MatrixXd& G = second ? G2 : k.p.G;
     const Eigen::MatrixXd& C = second ? C2 : k.p.C;
     Problem q = at_step(step, C);
@@ -476,8 +551,11 @@ TEST(Solver, FrozenColdSolvesReuseTheEqualityBlockExactly) {
     // (0.3 skips some equalities of the block, 2 all of them: a block that adds nothing)
     const double tol = step == 10 || step == 11 ? 0.3 : step == 13 || step == 14 ? 2.0 : Settings{}.dependency_tol;
     const int cap = step == 12 ? 5 : Settings{}.max_iterations;
-    for (Solver* s : {&frozen, &fresh}) s->settings().dependency_tol = tol, s->settings().max_iterations = cap;
-    ASSERT_TRUE(fresh.factorize(G, C));
+    Settings st;
+    st.dependency_tol = tol;
+    st.max_iterations = cap;
+    for (Solver* s : {&frozen, &fresh}) s->update_settings(st);
+    ASSERT_EQ(fresh.factorize(G, C), Status::NotSolved);
     const Status a = frozen.solve(q.a, q.l, q.u, q.xl, q.xu);
     const Status b = fresh.solve(q.a, q.l, q.u, q.xl, q.xu);
     EXPECT_EQ(a, b) << step;
@@ -507,7 +585,7 @@ TEST(Solver, FrozenColdSolvesReuseTheEqualityBlockExactly) {
     changes += frozen.info().iterations;
   }
   ASSERT_GE(changes, 30L * k.p.n());
-  ASSERT_TRUE(fresh.factorize(G2, C2));
+  ASSERT_EQ(fresh.factorize(G2, C2), Status::NotSolved);
   const Problem q = at_step(17, C2);
   EXPECT_EQ(frozen.solve(q.a, q.l, q.u, q.xl, q.xu), fresh.solve(q.a, q.l, q.u, q.xl, q.xu));
   EXPECT_EQ(frozen.info().iterations, fresh.info().iterations);
@@ -524,8 +602,8 @@ TEST(Solver, WarmListOfTheStoredSetFollowsNewBounds) {
     Solver warm, cold;
     warm.setup(k.p.n(), k.p.m());
     cold.setup(k.p.n(), k.p.m());
-    ASSERT_TRUE(warm.factorize(k.p.G, k.p.C));
-    ASSERT_TRUE(cold.factorize(k.p.G, k.p.C));
+    ASSERT_EQ(warm.factorize(k.p.G, k.p.C), Status::NotSolved);
+    ASSERT_EQ(cold.factorize(k.p.G, k.p.C), Status::NotSolved);
     ASSERT_EQ(warm.solve(k.p.a, k.p.l, k.p.u, k.p.xl, k.p.xu), Status::Optimal);
     const std::vector<ActiveConstraint> list = warm.active_set();
     Problem q = k.p;
@@ -569,17 +647,17 @@ TEST(Solver, PartialUpdatesEqualFullFactorize) {
   Solver s, ref;
   s.setup(p.n(), p.m());
   ref.setup(p.n(), p.m());
-  ASSERT_TRUE(s.factorize(p.G, p.C));
+  ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved);
   ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
   // New G, old C.
-  ASSERT_TRUE(s.update_G(k2.p.G));
-  ASSERT_TRUE(ref.factorize(k2.p.G, p.C));
+  ASSERT_EQ(s.update_G(k2.p.G), Status::NotSolved);
+  ASSERT_EQ(ref.factorize(k2.p.G, p.C), Status::NotSolved);
   ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu, &s.active_set()), ref.solve(p.a, p.l, p.u, p.xl, p.xu));
   EXPECT_LE(rel_diff(s.x(), ref.x()), 1e-10);
   // New C, kept G (k2's).
   Eigen::MatrixXd C2 = p.C + 0.05 * Eigen::MatrixXd::Random(p.m(), p.n());
   s.update_C(C2);
-  ASSERT_TRUE(ref.factorize(k2.p.G, C2));
+  ASSERT_EQ(ref.factorize(k2.p.G, C2), Status::NotSolved);
   const Status st = s.solve(p.a, p.l, p.u, p.xl, p.xu, &s.active_set());
   EXPECT_EQ(st, ref.solve(p.a, p.l, p.u, p.xl, p.xu));
   if (st == Status::Optimal) {
@@ -603,10 +681,10 @@ TEST(Solver, ZeroPatternOfCMayChangeBetweenFactorizations) {
   s.setup(p.n(), p.m());
   const Eigen::MatrixXd* sequence[] = {&sparse, &p.C, &sparse, &p.C};
   for (const Eigen::MatrixXd* C : sequence) {
-    ASSERT_TRUE(s.factorize(p.G, *C));
+    ASSERT_EQ(s.factorize(p.G, *C), Status::NotSolved);
     Solver fresh;
     fresh.setup(p.n(), p.m());
-    ASSERT_TRUE(fresh.factorize(p.G, *C));
+    ASSERT_EQ(fresh.factorize(p.G, *C), Status::NotSolved);
     const Status st = s.solve(p.a, p.l, p.u, p.xl, p.xu);
     ASSERT_EQ(st, fresh.solve(p.a, p.l, p.u, p.xl, p.xu));
     if (st != Status::Optimal) continue;
@@ -635,7 +713,7 @@ TEST(Solver, MisuseThrows) {
   Eigen::MatrixXd Cinf = C;
   Cinf(0, 0) = kInf;
   EXPECT_THROW(s.factorize(G, Cinf), std::invalid_argument);
-  ASSERT_TRUE(s.factorize(G, C));
+  ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
   EXPECT_THROW(s.update_G(Eigen::MatrixXd::Identity(2, 2)), std::invalid_argument);
   EXPECT_THROW(s.update_C(Eigen::MatrixXd::Ones(2, 2)), std::invalid_argument);
   EXPECT_THROW(s.solve(Eigen::VectorXd::Zero(2), l, u, xl, xu), std::invalid_argument);
@@ -699,8 +777,8 @@ TEST(Solver, DecoupledTrailingVariablesGiveTheDenseOptimum) {
     Solver s, sp;
     s.setup(n, m);
     sp.setup(n, m);
-    ASSERT_TRUE(s.factorize(G, C));
-    ASSERT_TRUE(sp.factorize(Gp, Cp));
+    ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
+    ASSERT_EQ(sp.factorize(Gp, Cp), Status::NotSolved);
     ASSERT_EQ(s.solve(a, l, u, xl, xu), Status::Optimal) << dense;
     ASSERT_EQ(sp.solve(ap, l, u, xlp, xup), Status::Optimal) << dense;
     const Eigen::VectorXd x_back = P.transpose() * sp.x();
@@ -717,16 +795,18 @@ TEST(Solver, NonConvex) {
   s.setup(3, 1);
   Eigen::MatrixXd G = Eigen::MatrixXd::Identity(3, 3);
   G(2, 2) = -1e-3;
-  EXPECT_FALSE(s.factorize(G, Eigen::MatrixXd::Ones(1, 3)));
+  EXPECT_EQ(s.factorize(G, Eigen::MatrixXd::Ones(1, 3)), Status::NonConvex);
   EXPECT_EQ(s.info().status, Status::NonConvex);
   EXPECT_FALSE(s.factorized());
   EXPECT_THROW(s.solve(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Ones(1),
                        Eigen::VectorXd::Constant(3, -1), Eigen::VectorXd::Constant(3, 1)),
                std::invalid_argument);
   G(2, 2) = 0;  // PSD: not accepted without proximal mode ...
-  EXPECT_FALSE(s.update_G(G));
-  s.settings().proximal = true;  // ... accepted with it
-  EXPECT_TRUE(s.update_G(G));
+  EXPECT_EQ(s.update_G(G), Status::NonConvex);
+  Settings proximal;
+  proximal.proximal = true;
+  s.update_settings(proximal);  // ... accepted with it
+  EXPECT_EQ(s.update_G(G), Status::NotSolved);
 }
 
 // The iteration cap really limits the work, and returns a finite iterate.
@@ -736,18 +816,22 @@ TEST(Solver, IterationCap) {
   const Problem& p = k.p;
   Solver s;
   s.setup(p.n(), p.m());
-  ASSERT_TRUE(s.factorize(p.G, p.C));
+  ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved);
   ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
   const int full = s.info().iterations;
   ASSERT_GT(full, 10);
   for (int cap : {1, 5, full / 2, full - 1}) {
-    s.settings().max_iterations = cap;
+    Settings st;
+    st.max_iterations = cap;
+    s.update_settings(st);
     EXPECT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::MaxIterations) << cap;
     EXPECT_LE(s.info().iterations, cap);
     EXPECT_TRUE(s.x().allFinite());
     EXPECT_EQ(s.info().status, Status::MaxIterations);
   }
-  s.settings().max_iterations = full;
+  Settings st;
+  st.max_iterations = full;
+  s.update_settings(st);
   EXPECT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
 }
 
@@ -760,10 +844,12 @@ TEST(Solver, FeasibilityToleranceChangesWork) {
     const Problem& p = k.p;
     Solver s;
     s.setup(p.n(), p.m());
-    ASSERT_TRUE(s.factorize(p.G, p.C));
+    ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved);
     ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
     it_tight += s.info().iterations;
-    s.settings().feasibility_tol = 1e-1;
+    Settings loose;
+    loose.feasibility_tol = 1e-1;
+    s.update_settings(loose);
     ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
     it_loose += s.info().iterations;
     // Every row violated by at most tol·‖row‖, every bound by at most tol.
@@ -800,7 +886,7 @@ TEST(Solver, ProximalModeOnPsd) {
     st.proximal = true;
     Solver s;
     s.setup(p.n(), p.m(), st);
-    ASSERT_TRUE(s.factorize(p.G, p.C));
+    ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved);
     ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal) << t;
     EXPECT_NEAR(s.info().objective, f_star, 1e-7 * std::max(1.0, std::abs(f_star))) << t;
     const double tol = 1e-6 * std::max(1.0, p.a.lpNorm<Eigen::Infinity>());
@@ -826,11 +912,11 @@ TEST(Solver, NoAllocation) {
     {
       const long m0 = frugal::testing::g_mallocs.load();
       frugal::testing::NoMallocScope scope;
-      ASSERT_TRUE(s.factorize(p.G, p.C));
+      ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved);
       s.solve(p.a, p.l, p.u, p.xl, p.xu);
       s.solve(p.a, p.l, p.u, p.xl, p.xu, &s.active_set());
       warm.assign(s.active_set().begin(), s.active_set().end());  // within capacity
-      ASSERT_TRUE(s.update_G(k2.p.G));
+      ASSERT_EQ(s.update_G(k2.p.G), Status::NotSolved);
       s.solve(p.a, p.l, p.u, p.xl, p.xu, &warm);
       s.update_C(k2.p.C);
       s.solve(k2.p.a, k2.p.l, k2.p.u, k2.p.xl, k2.p.xu, &warm);
