@@ -45,6 +45,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr signed char kEq = 2;
 constexpr signed char kIgnored = 3;  // a redundant (dependent, satisfied to rounding) constraint, for one run
 constexpr double kRoundingResidual = 1e-12;  // relative to a row's terms: a violation this small is rounding
+constexpr double kTiny = std::numeric_limits<double>::min();  // guards a ratio whose numerator is 0
+constexpr double kRoundingUlps = 64;  // kkt_check: the rounding of x, in units of ε·‖x‖∞
 
 using Clock = std::chrono::steady_clock;
 double micros_since(Clock::time_point t0) {
@@ -236,6 +238,7 @@ void validate(const Settings& s) {
   at_least_zero("dependency_tol", s.dependency_tol);
   at_least_zero("dependent_residual_tol", s.dependent_residual_tol);
   positive("stationarity_check_tol", s.stationarity_check_tol);
+  positive("primal_check_tol", s.primal_check_tol);
   positive("proximal_epsilon", s.proximal_epsilon);
   if (s.proximal_max_outer < 1) bad("proximal_max_outer", std::to_string(s.proximal_max_outer), "an integer ≥ 1");
   at_least_zero("proximal_tol", s.proximal_tol);
@@ -341,6 +344,7 @@ void Solver::check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, 
 bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   const int n = n_;
   g_diag_ = G.diagonal();
+  g_max_ = g_diag_.cwiseAbs().maxCoeff();  // bounds every |G_jk| of a positive semidefinite G
   eps_factorized_ = settings_.proximal ? settings_.proximal_epsilon : 0.0;
   // Trailing variables whose rows of G (lower triangle, the part the Cholesky reads) are zero off
   // the diagonal are decoupled: their block of L is diagonal, so only the leading block needs the
@@ -417,6 +421,7 @@ void Solver::products_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
     const double nrm = std::sqrt(row_norm_[i]);
     row_norm_[i] = nrm > settings_.zero_row_tol ? nrm : 0.0;
   }
+  c_max_ = m_ > 0 ? row_norm_.maxCoeff() : 0.0;
 }
 
 // out[i] = Σ_j C(i, j)² w_j (w_j = 1 without w) from the tiles, eight rows at a time.
@@ -910,9 +915,22 @@ int Solver::add_block(int k) {
 // ---------------------------------------------------------------------------------------------
 // Solve
 
-void Solver::solve_on_active_set(const Eigen::VectorXd& a) {
+void Solver::solve_on_active_set(const Eigen::VectorXd& a_in) {
   materialize_J();
   const int q = q_, nq = n_ - q;
+  // In a second look (exact_bounds_), a_j of every active bound j is left out and added to that
+  // bound's multiplier afterwards: the same solution in exact arithmetic (e_j is the bound's normal),
+  // but J₂'s row j and the combinations behind the other multipliers are ε-small instead of 0 once
+  // computed, which matters when |a_j| dwarfs the rest of a (a linear term of 1e308 on a variable
+  // held at its bound otherwise swamps every other x_i and multiplier).
+  const Eigen::VectorXd* ap = &a_in;
+  if (exact_bounds_) {
+    r_ = a_in;
+    for (int k = 0; k < q; ++k)
+      if (act_id_[k] >= m_) r_[act_id_[k] - m_] = 0.0;
+    ap = &r_;
+  }
+  const Eigen::VectorXd& a = *ap;
   for (int k = 0; k < q; ++k) bA_[k] = rhs(act_id_[k], act_sign_[k], act_eq_[k] != 0);
   jt_times(a.data(), w_.data());
   // Products with the maintained R⁻¹ instead of substitutions (whose sequential chains cost more).
@@ -934,6 +952,15 @@ void Solver::solve_on_active_set(const Eigen::VectorXd& a) {
     x_.noalias() = J_ * y_;
   tmp_.head(q) = y_.head(q) + w_.head(q);
   upper_times(Ri_, q, tmp_.data(), mult_.data());
+  if (exact_bounds_) {
+    masked_scale_ = q > 0 ? mult_.head(q).cwiseAbs().maxCoeff() : 0.0;
+    for (int k = 0; k < q; ++k) {
+      const int id = act_id_[k];
+      if (id < m_) continue;
+      x_[id - m_] = act_sign_[k] * bA_[k];  // exactly on its bound
+      mult_[k] += act_sign_[k] * a_in[id - m_];
+    }
+  }
 }
 
 void Solver::mark_targets(Start start, const std::vector<ActiveConstraint>* warm) {
@@ -1113,6 +1140,9 @@ bool Solver::restore_dual_feasibility(const Eigen::VectorXd& a) {
     double most = 0;
     double scale = 1.0;
     for (int k = 0; k < q_; ++k) scale = std::max(scale, std::abs(mult_[k]));
+    // (In a second look, against the multipliers before the active bounds' a_j came back: those
+    // can dwarf the others, whose signs they must not blur.)
+    if (exact_bounds_) scale = std::max(1.0, masked_scale_);
     for (int k = 0; k < q_; ++k) {
       if (act_eq_[k]) continue;
       if (mult_[k] < most) {
@@ -1230,7 +1260,10 @@ Status Solver::dual_loop() {
           break;
         }
       }
-      if (t1 == kInf && t2 == kInf) return Status::Infeasible;
+      if (t1 == kInf && t2 == kInf) {
+        certificate_ok_ = infeasibility_certified(p, psign, peq);
+        return Status::Infeasible;
+      }
       if (iterations_ >= settings_.max_iterations) return Status::MaxIterations;
       const double t = std::min(t1, t2);
       if (!std::isfinite(t)) return Status::NumericalFailure;
@@ -1321,9 +1354,11 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
   iterations_ = 0;
 
   Status st = Status::Optimal;
-  // An all-zero row constrains nothing unless its bounds exclude 0.
+  certificate_ok_ = false;
+  // An all-zero row constrains nothing unless its bounds exclude 0 (then 0ᵀx ≥ l > 0 is the certificate).
   for (int i = 0; i < m_; ++i)
     if (row_norm_[i] == 0 && (l_[i] > settings_.feasibility_tol || u_[i] < -settings_.feasibility_tol)) st = Status::Infeasible;
+  if (st == Status::Infeasible) certificate_ok_ = true;
 
   if (st == Status::Optimal) {
     const Start first = warm ? Start::FromList : Start::Cold;
@@ -1362,16 +1397,40 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
       }
     }
   }
-  finish(st, a_);
+  finish(conclude(st, a_));
   info_.solve_time_us = micros_since(t0);
   return info_.status;
 }
 
-void Solver::finish(Status st, const Eigen::VectorXd& a) {
-  if (!x_.allFinite()) {
-    x_.setZero();
-    st = Status::NumericalFailure;
+// What the dual loop's outcome is worth: an Optimal whose KKT residuals are not all small against
+// the problem's own scale, or an Infeasible without a certificate that checks out, gets a second
+// look (x and the multipliers solved again on the final active set in closed form, then the dual
+// loop resumed from there: an iterate that went through huge values, e.g. from an unconstrained
+// minimum at 1e150, carries their rounding until it is recomputed); if that does not confirm it
+// either, the answer is NumericalFailure, with the residuals in Info.
+Status Solver::conclude(Status st, const Eigen::VectorXd& a) {
+  constexpr int kSecondLooks = 2;
+  for (int look = 0;; ++look) {
+    if (!all_finite(x_.data(), n_)) {
+      x_.setZero();
+      st = Status::NumericalFailure;
+    }
+    // An active bound holds exactly (the steps of the dual loop leave it off by rounding, which a
+    // linear term of 1e308 on that variable would turn into an objective off by 1e292).
+    for (int k = 0; k < q_; ++k)
+      if (act_id_[k] >= m_) x_[act_id_[k] - m_] = act_sign_[k] * rhs(act_id_[k], act_sign_[k], act_eq_[k] != 0);
+    const bool confirmed = kkt_check(a);
+    if (st == Status::Optimal && confirmed) return st;
+    if (st == Status::Infeasible && certificate_ok_) return st;
+    if (st != Status::Optimal && st != Status::Infeasible) return st;
+    if (look == kSecondLooks || eps_factorized_ > 0 || !state_valid_) return Status::NumericalFailure;
+    exact_bounds_ = true;
+    st = run(a, Start::FromState, nullptr);
+    exact_bounds_ = false;
   }
+}
+
+void Solver::finish(Status st) {
   if (st == Status::NumericalFailure) state_valid_ = false;
   info_.status = st;
   info_.iterations = iterations_;
@@ -1391,38 +1450,86 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
     }
     active_out_.push_back(c);
   }
-  // Objective and KKT residuals of the returned (x, active set), with the user's G (no ε).
-  // An Optimal run ends right after the dual loop computed Cx for the final x (in its live blocks
-  // only, when cx_partial_).
-  if (st != Status::Optimal) compute_Cx();
-  else if (cx_partial_) compute_Cx(CxBlocks::Dead);
+}
+
+// ½xᵀGx + aᵀx = x·(½Gx + a) without overflow in the product: for ‖x‖∞ beyond 2^400 the dot is
+// taken with x/2^e and scaled back with ldexp, so the value is finite, or ±inf when it exceeds the
+// double range, never NaN (½Gx + a is finite: it is part of the finite stationarity residual).
+double Solver::objective_value(const Eigen::VectorXd& a, double x_inf) const {
+  constexpr int kBig = 400;
+  if (!(x_inf > std::ldexp(1.0, kBig))) return x_.dot(0.5 * Gx_ + a);
+  const int e = std::ilogb(x_inf);
+  double dot = 0.0;
+  for (int j = 0; j < n_; ++j) dot += std::ldexp(x_[j], -e) * (0.5 * Gx_[j] + a[j]);
+  return std::ldexp(dot, e);
+}
+
+// Objective and KKT residuals of the returned (x, active set), with the user's G (no ε), and
+// whether they confirm optimality. Each residual is compared with the problem's own scale for it,
+// without an absolute floor (a problem whose data are all 1e-150 is judged as one whose data are
+// 1), and constraint by constraint or variable by variable, so that a huge term in one place does
+// not hide a wrong answer in another (a linear term of 1.8e308 on x₀ must not excuse a wrong x₁):
+//   stationarity  |(Gx + a − Cᵀy − z)_j| ≤ stationarity_check_tol · (|a_j| + |z_j| + gmax·‖x‖∞ + cmax·‖y‖∞)
+//                 for every j (gmax = max |G_jj| ≥ |G_jk|, cmax = the largest row norm of C)
+//   dual sign     max −λ_k·‖n_k‖₂ over the inequalities ≤ stationarity_check_tol · (‖a‖∞ + ‖z‖∞ +
+//                 gmax·‖x‖∞ + cmax·‖y‖∞)
+//   primal        for every constraint, the violation beyond (feasibility_tol + 64ε‖x‖∞)·‖row‖₂ ≤
+//                 primal_check_tol · (‖row‖₂·‖x‖∞ + violation) (a bound's row is e_j)
+//   complement.   for every active constraint with λ ≠ 0, the |slack| beyond the same allowance ≤
+//                 primal_check_tol · (‖row‖₂·‖x‖∞ + |slack|)
+// i.e. each constraint's or variable's own data times the solution's size, the scale at which x is
+// determined. kkt_relative gets each left-hand side over its right-hand scale (the maximum over j,
+// i, k). Cheap next to a solve: the products are those the absolute residuals need anyway, the
+// rest is O(m + n) vectorized.
+bool Solver::kkt_check(const Eigen::VectorXd& a) {
+  compute_Cx();  // (after a cx_partial_ dual loop only the dead blocks would be missing; all is simpler)
   // Gx with the user's G (no ε): one product with the dense block, the diagonal past it.
   {
     const int k = dense_, rest = n_ - dense_;
     if (k > 0) Gx_.head(k).noalias() = Gk_.topLeftCorner(k, k) * x_.head(k);
     if (rest > 0) Gx_.tail(rest) = g_diag_.tail(rest).cwiseProduct(x_.tail(rest));
   }
-  info_.objective = x_.dot(0.5 * Gx_ + a);
+  const double x_inf = x_.lpNorm<Eigen::Infinity>();
   tmp_ = Gx_ + a;
+  Eigen::VectorXd& z_abs = w_;  // |z_j| of the active bounds
+  z_abs.setZero();
   KKTResiduals& kkt = info_.kkt;
+  KKTResiduals& rel = info_.kkt_relative;
   kkt = KKTResiduals{};
+  rel = KKTResiduals{};
+  double sign_scaled = 0.0;
   // Stationarity Gx + a − Cᵀy − z. Only the active rows of C count: they are gathered (ids in
   // cand_, multipliers in rowbuf_) and summed by 8-row chunks in registers, reading those columns
   // of Cᵀ only (the full product with Cᵀ read all m of them: 9 % of a warm frozen solve).
   int rows = 0;
+  // A constraint may be off by feasibility_tol·‖row‖ (the tolerance of the dual loop) and by the
+  // rounding of x itself, about ε·‖x‖∞ in every component whatever its size (x = Jy sums n terms).
+  const double allowance = settings_.feasibility_tol + kRoundingUlps * std::numeric_limits<double>::epsilon() * x_inf;
+  auto slack_of = [&](int k) {
+    const int id = act_id_[k];
+    const double value = id < m_ ? Cx_[id] : x_[id - m_];
+    return (act_sign_[k] > 0 ? value : -value) - rhs(id, act_sign_[k], act_eq_[k] != 0);
+  };
   for (int k = 0; k < q_; ++k) {
     const int id = act_id_[k];
     const double lam = act_sign_[k] * mult_[k];
-    const double value = id < m_ ? Cx_[id] : x_[id - m_];
+    const double norm = id < m_ ? row_norm_[id] : 1.0;
     if (id >= m_) {
       tmp_[id - m_] -= lam;
+      z_abs[id - m_] += std::abs(lam);
     } else {
       cand_[rows] = id;
       rowbuf_[rows++] = lam;
     }
-    const double slack = (act_sign_[k] > 0 ? value : -value) - rhs(id, act_sign_[k], act_eq_[k] != 0);
+    const double slack = slack_of(k);
     kkt.complementarity = std::max(kkt.complementarity, std::abs(mult_[k] * slack));
-    if (!act_eq_[k]) kkt.dual_sign = std::max(kkt.dual_sign, -mult_[k]);
+    if (mult_[k] != 0.0)
+      rel.complementarity = std::max(rel.complementarity, std::max(0.0, std::abs(slack) - allowance * norm) /
+                                                              std::max(norm * x_inf + std::abs(slack), kTiny));
+    if (!act_eq_[k]) {
+      kkt.dual_sign = std::max(kkt.dual_sign, -mult_[k]);
+      sign_scaled = std::max(sign_scaled, -mult_[k] * norm);
+    }
   }
   {
     const double* ct = Ct_.data();
@@ -1442,18 +1549,58 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
       for (int r = 0; r < rows; ++r) tmp_[i] -= rowbuf_[r] * ct[cand_[r] * ld + i];
   }
   kkt.stationarity = tmp_.lpNorm<Eigen::Infinity>();
-  if (m_ > 0)
-    kkt.primal = std::max({kkt.primal, (l_ - Cx_).maxCoeff(), (Cx_ - u_).maxCoeff()});
-  kkt.primal = std::max({kkt.primal, (xl_ - x_).maxCoeff(), (x_ - xu_).maxCoeff()});
-  // Honesty check: an "optimal" answer whose stationarity residual is large against the size of
-  // the gradient has lost precision (seen with nearly dependent active sets on ill-conditioned G).
-  if (st == Status::Optimal) {
-    const double scale = std::max({1.0, a.lpNorm<Eigen::Infinity>(), Gx_.lpNorm<Eigen::Infinity>()});
-    if (!(kkt.stationarity <= settings_.stationarity_check_tol * scale)) {
-      info_.status = Status::NumericalFailure;
-      state_valid_ = false;
-    }
+  info_.objective = objective_value(a, x_inf);
+  const double g_terms = g_max_ * x_inf;
+  rel.stationarity =
+      (tmp_.array().abs() / (a.array().abs() + Gx_.array().abs() + z_abs.array() + g_terms).max(kTiny)).maxCoeff();
+  rel.dual_sign = sign_scaled == 0.0 ? 0.0
+                                     : sign_scaled / std::max(a.lpNorm<Eigen::Infinity>() + Gx_.lpNorm<Eigen::Infinity>() +
+                                                                  z_abs.lpNorm<Eigen::Infinity>() + g_terms, kTiny);
+  // Primal, absolute then relative (vectorized: a free side is ∓inf, whose violation −inf gives 0).
+  if (m_ > 0) {
+    auto viol = (l_ - Cx_).array().max(Cx_.array() - u_.array());
+    kkt.primal = std::max(kkt.primal, viol.maxCoeff());
+    rel.primal = ((viol - allowance * row_norm_.array()).max(0.0) / (row_norm_.array() * x_inf + viol).max(kTiny)).maxCoeff();
   }
+  {
+    auto viol = (xl_ - x_).array().max(x_.array() - xu_.array());
+    kkt.primal = std::max(kkt.primal, viol.maxCoeff());
+    rel.primal = std::max(rel.primal, ((viol - allowance).max(0.0) / (x_inf + viol).max(kTiny)).maxCoeff());
+  }
+  // (Comparisons written so that NaN fails them.)
+  return rel.stationarity <= settings_.stationarity_check_tol && rel.dual_sign <= settings_.stationarity_check_tol &&
+         rel.primal <= settings_.primal_check_tol && rel.complementarity <= settings_.primal_check_tol;
+}
+
+// The dual loop found constraint p (side psign) violated and linearly dependent on the active
+// normals with no inequality multiplier to decrease: then y = e_p − Σ r_k e_k (r = R⁻¹d₁, r_k ≤ 0 for
+// every active inequality) is a Farkas certificate: y ≥ 0 on inequalities, Σ yᵢnᵢ = 0 and Σ yᵢbᵢ > 0
+// (no x can meet nᵢᵀx ≥ bᵢ for all i). It is computed from the stored normals and bounds, not from
+// the factorization, and accepted only when the normals cancel to rounding (‖Σ yᵢnᵢ‖∞ ≤ 1e-9·Σ|yᵢ|‖nᵢ‖∞)
+// and Σ yᵢbᵢ is clearly positive (> 1e-9·Σ|yᵢbᵢ|); a problem with a feasible point x₀ has
+// Σ yᵢbᵢ ≤ (Σ yᵢnᵢ)ᵀx₀ for every such y, so a feasible problem cannot pass with a rounding-level sum.
+bool Solver::infeasibility_certified(int p, int psign, bool peq) {
+  constexpr double kCertificateTol = 1e-9;
+  Eigen::VectorXd& v = z_;  // Σ yᵢnᵢ
+  auto add_normal = [&](int id, double coef) {
+    if (id < m_) v.noalias() += coef * Ct_.col(id);
+    else v[id - m_] += coef;
+  };
+  auto normal_inf = [&](int id) { return id < m_ ? Ct_.col(id).lpNorm<Eigen::Infinity>() : 1.0; };
+  v.setZero();
+  add_normal(p, psign);
+  double weight = normal_inf(p), beta = rhs(p, psign, peq), beta_terms = std::abs(beta);
+  for (int k = 0; k < q_; ++k) {
+    const double y = -r_[k];
+    if (!act_eq_[k] && y < 0) return false;
+    const int id = act_id_[k];
+    add_normal(id, y * act_sign_[k]);
+    weight += std::abs(y) * normal_inf(id);
+    const double b = rhs(id, act_sign_[k], act_eq_[k] != 0);
+    beta += y * b;
+    beta_terms += std::abs(y * b);
+  }
+  return v.lpNorm<Eigen::Infinity>() <= kCertificateTol * weight && beta > kCertificateTol * beta_terms;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -55,11 +55,12 @@
 namespace frugal::qp {
 
 enum class Status {
-  Optimal,           // KKT conditions hold within the tolerances
-  Infeasible,        // the constraints admit no point (dual unbounded step)
+  Optimal,           // every KKT residual is small against the problem's scale (Info::kkt_relative)
+  Infeasible,        // the constraints admit no point: a Farkas certificate from the dual ray, checked
   MaxIterations,     // Settings::max_iterations reached; x is the last primal iterate
   NonConvex,         // G not positive definite (Cholesky failed)
-  NumericalFailure,  // lost precision (e.g. degenerate active set), x is the last finite iterate
+  NumericalFailure,  // lost precision: an outcome the residuals or the certificate did not confirm,
+                     // even after a second look; x is the last finite iterate, Info has the residuals
   NotSolved,         // nothing solved yet: after setup, and after a successful factorize/update
 };
 inline constexpr int kStatusCount = 6;  // the number of Status values
@@ -79,8 +80,11 @@ struct Settings {
                                          // an inequality skipped so but violated at the end gets a second
                                          // pass, in which inequalities are skipped for ≤ 1e-12·terms only
                                          // (not in proximal mode, where the skip stays as it is)
-  double stationarity_check_tol = 1e-6;  // > 0: Optimal is downgraded to NumericalFailure when the final
-                                        // ‖Gx + a − Cᵀy − z‖∞ exceeds this·max(1, ‖a‖∞, ‖Gx‖∞)
+  // Optimal only when the final KKT residuals confirm it, each against the problem's own scale (see
+  // Info::kkt_relative); otherwise NumericalFailure, after a second look (see solve).
+  double stationarity_check_tol = 1e-6;  // > 0: for ‖Gx + a − Cᵀy − z‖∞ and the multipliers' signs
+  double primal_check_tol = 1e-6;        // > 0: for each constraint's violation beyond feasibility_tol·‖row‖
+                                         // and the active constraints' slacks
   // Proximal mode for PSD G: factorizes G + εI and solves by outer iterations
   // x_{k+1} = argmin ½xᵀGx + aᵀx + ε/2‖x − x_k‖² (i.e. a − εx_k with G + εI), x_0 = 0, each warm
   // started from the previous active set. Takes effect at the next factorize/update_G.
@@ -107,7 +111,7 @@ struct ActiveConstraint {
 struct KKTResiduals {
   double stationarity = 0;      // ‖G x + a − Cᵀ y − z‖∞ with y, z the signed multipliers
   double primal = 0;            // max violation of l ≤ Cx ≤ u and xl ≤ x ≤ xu
-  double complementarity = 0;   // max |λ_i · slack_i| over active constraints
+  double complementarity = 0;   // max |λ_i · slack_i| over active constraints (inf when the product overflows)
   double dual_sign = 0;         // max violation of the sign of the multipliers (0 when all signs are right)
 };
 
@@ -120,8 +124,17 @@ struct Info {
   int active_set_size = 0;
   double factorize_time_us = 0; // wall time of the last factorize/update
   double solve_time_us = 0;     // wall time of the last solve
-  double objective = 0;         // ½xᵀGx + aᵀx (without any constant)
-  KKTResiduals kkt;             // computed by every solve (cheap: O(mn))
+  double objective = 0;         // ½xᵀGx + aᵀx (without any constant); ±inf when it exceeds the double
+                                // range, never NaN
+  KKTResiduals kkt;             // computed by every solve (cheap: O(mn)), in the caller's units
+  // The same residuals against the problem's own scale, as compared with the check tolerances of
+  // Settings, variable by variable and constraint by constraint (no absolute floor): stationarity
+  // max_j |(Gx + a − Cᵀy − z)_j| / (|a_j| + |z_j| + max|G_jj|·‖x‖∞ + max‖row of C‖₂·‖y‖∞); dual_sign
+  // max −λ_k‖n_k‖₂ over the same scale with ‖a‖∞, ‖z‖∞; primal max over the constraints of the
+  // violation beyond (feasibility_tol + 64ε‖x‖∞)·‖row‖₂ over (‖row‖₂·‖x‖∞ + violation) (a bound's
+  // row is e_j); complementarity max over the active constraints with λ ≠ 0 of the |slack| beyond
+  // the same allowance over (‖row‖₂·‖x‖∞ + |slack|).
+  KKTResiduals kkt_relative;
 };
 
 class Solver {
@@ -209,7 +222,11 @@ class Solver {
   double rhs(int id, int sign, bool eq) const;
   double lower(int id) const { return id < m_ ? l_[id] : xl_[id - m_]; }  // constraint id's lower bound
   double upper(int id) const { return id < m_ ? u_[id] : xu_[id - m_]; }
-  void finish(Status st, const Eigen::VectorXd& a_orig);
+  Status conclude(Status st, const Eigen::VectorXd& a);  // the honest check, with a second look (see solve)
+  bool kkt_check(const Eigen::VectorXd& a);            // Info::kkt, kkt_relative, objective; true if optimal
+  double objective_value(const Eigen::VectorXd& a, double x_inf) const;  // overflow-safe, needs Gx_
+  bool infeasibility_certified(int p, int psign, bool peq);  // checks the Farkas certificate of the dual ray
+  void finish(Status st);                              // Info and active_out_
   bool factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G);
   void products_C(const Eigen::Ref<const Eigen::MatrixXd>& C);  // tiles, Cᵀ, row norms
   void row_squares(const double* w, double* out) const;  // out[i] = Σ_j C(i, j)² w_j, from the tiles
@@ -226,6 +243,8 @@ class Solver {
 
   // Data kept from factorize (copies, so that callers may pass temporaries).
   Eigen::VectorXd g_diag_;   // n, diagonal of the user's G (without any proximal ε)
+  double g_max_ = 0;         // max |G_jj|, and the largest row norm of C: the matrices' scale in kkt_check
+  double c_max_ = 0;
   Eigen::MatrixXd Ct_;       // n×m, Cᵀ: column i is row i of C, contiguous (zeros kept, see pack_tiles)
   // C's nonzero tiles of kTile rows × 1 column, block of rows by block of rows: tiles
   // tile_start_[b]..tile_start_[b+1] of row block b, column tile_col_[t], values at kTile·t; the
@@ -267,6 +286,9 @@ class Solver {
   std::vector<signed char> target_;  // m+n, the warm target side (0 none, ±1, 2 equality, 3 ignored)
   bool ignored_marks_ = false;       // target_ holds marks of redundant constraints from the last run
   bool strict_dependent_ = false;    // this dual loop skips dependent inequalities for rounding only
+  bool certificate_ok_ = false;      // the last Infeasible came with a certificate that checks out
+  bool exact_bounds_ = false;        // a second look: solve_on_active_set keeps x exactly on active bounds
+  double masked_scale_ = 0;          // and the largest multiplier before the active bounds' a_j are added
   int q_ = 0;
   bool state_valid_ = false;         // J_, R_ match the current factorization
   bool j_is_j0_pending_ = false;     // J_ should be J0 (reset) but is not copied yet: a block add writes it whole
