@@ -67,8 +67,6 @@ json statuses_json(const std::array<int, qp::kStatusCount>& counts) {
   return j;
 }
 
-// ½xᵀGx + aᵀx + c0 from the file's own data, so that it compares with the references directly.
-double objective(const qp::Problem& p, const Eigen::VectorXd& x) { return 0.5 * x.dot(p.G * x) + p.a.dot(x) + p.c0; }
 
 int run_solve(const std::string& file, const SolverArgs& args) {
   const qp::Problem p = qp::read_qp_file(file);
@@ -78,7 +76,9 @@ int run_solve(const std::string& file, const SolverArgs& args) {
   const Status status = convex ? solver.solve(p.a, p.l, p.u, p.xl, p.xu) : Status::NonConvex;
   const qp::Info& info = solver.info();
   const bool have_x = convex;  // without a factorization there is no iterate to report
-  const double f = have_x ? objective(p, solver.x()) : std::nan("");
+  // ½xᵀGx + aᵀx + c0, so that it compares with the references directly (the solver's value is
+  // overflow-safe: ±inf beyond the double range, which JSON writes as null, never NaN).
+  const double f = have_x ? info.objective + p.c0 : std::nan("");
 
   if (args.json) {
     json j;
@@ -95,6 +95,7 @@ int run_solve(const std::string& file, const SolverArgs& args) {
     j["x"] = have_x ? json(std::vector<double>(solver.x().data(), solver.x().data() + solver.x().size()))
                     : json(nullptr);
     j["kkt"] = convex ? kkt_json(info.kkt) : json(nullptr);
+    j["kkt_relative"] = convex ? kkt_json(info.kkt_relative) : json(nullptr);
     fmt::print("{}\n", j.dump());
     return 0;
   }

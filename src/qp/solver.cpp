@@ -250,12 +250,22 @@ void validate(const Settings& s) {
 void Solver::update_settings(const Settings& settings) {
   validate(settings);
   settings_ = settings;
+  if (inner_.solver) inner_.solver->update_settings(settings);
 }
 
 void Solver::setup(int n, int m, const Settings& settings) {
   if (n <= 0) fail("setup: n must be positive, got " + std::to_string(n));
   if (m < 0) fail("setup: m must be non-negative, got " + std::to_string(m));
   validate(settings);
+  {
+    // The copies of C (Cᵀ and the tiles) are of the size of C itself; beyond the budget, a clear error.
+    const double blocks = double((m + kTile - 1) / kTile);
+    const double bytes = 8.0 * (2.0 * double(m) * n) + 2.0 * sizeof(int) * blocks * n;
+    if (bytes > double(kMaxDenseBytes))
+      fail("setup: n = " + std::to_string(n) + ", m = " + std::to_string(m) + " needs " +
+           std::to_string(static_cast<long long>(bytes / (1 << 20))) + " MiB for the copies of C, above the limit of " +
+           std::to_string(kMaxDenseBytes >> 20) + " MiB");
+  }
   settings_ = settings;
   n_ = n;
   m_ = m;
@@ -267,6 +277,8 @@ void Solver::setup(int n, int m, const Settings& settings) {
   info_ = Info{};
   active_out_.clear();
   active_out_.reserve(n);
+  // What every mode needs, O(n + m) or of the size of C itself: the copies of C and of G's
+  // diagonal that Cx, Cᵀy and the final check read, the problem vectors, the active set.
   g_diag_.setZero(n);
   Ct_.setZero(n, m);
   tile_start_.assign(row_blocks() + 1, 0);
@@ -274,15 +286,9 @@ void Solver::setup(int n, int m, const Settings& settings) {
   cx_live_.assign(row_blocks(), 1);
   tile_col_.assign(static_cast<std::size_t>(row_blocks()) * n, 0);
   zero_col_.assign(static_cast<std::size_t>(row_blocks()) * n, 0);
+  col_used_.assign(n, 1);
   tiles_packed_ = false;
   tile_val_.setZero(static_cast<Eigen::Index>(row_blocks()) * n * kTile);
-  // The dense block is factorized padded to a multiple of the kernel's block (cholesky.hpp).
-  const int np = cholesky_padded(n);
-  Lp_.setZero(np, np);
-  Gk_.setZero(n, n);
-  J0_.setZero(np, np);
-  Linv_.setZero(np, np);
-  j0_dense_ = -1;
   row_norm_.setZero(m);
   pick_scale_.setZero(m + n);
   pick_reduced_.setZero(m + n);
@@ -295,9 +301,6 @@ void Solver::setup(int n, int m, const Settings& settings) {
   xu_.setZero(n);
   a_eff_.setZero(n);
   xk_.setZero(n);
-  J_.setZero(n, n);
-  R_.setZero(n, n);
-  Ri_.setZero(n, n);
   mult_.setZero(n);
   act_id_.assign(n, -1);
   act_sign_.assign(n, 0);
@@ -315,6 +318,53 @@ void Solver::setup(int n, int m, const Settings& settings) {
   Gx_.setZero(n);
   bA_.setZero(n);
   tmp_.setZero(n);
+  eq_pick_.setZero(m + n);
+  eq_ids_.assign(n + m, -1);
+  eq_act_.assign(n, -1);
+  rowbuf_.setZero(n);
+  cand_.assign(n + m, 0);
+  transformed_ = false;
+  // The n×n work matrices of the dual method: now when they are small (the controller's QPs: no
+  // allocation in factorize or solve after setup), else when a factorization needs them (a problem
+  // whose variables are mostly separable never does).
+  release_engine();
+  if (engine_bytes(n) <= kEagerEngineBytes) allocate_engine();
+}
+
+double Solver::engine_bytes(int n) {
+  const double np = cholesky_padded(n);
+  return 8.0 * (11.0 * double(n) * n + 3.0 * np * np);
+}
+
+void Solver::release_engine() {
+  for (Eigen::MatrixXd* M : {&Lp_, &Gk_, &J0_, &Linv_, &J_, &R_, &Ri_, &Nb_, &Bb_, &V_, &T_, &eq_J_, &eq_R_, &eq_Ri_})
+    M->resize(0, 0);
+  engine_allocated_ = false;
+}
+
+void Solver::allocate_engine() {
+  const int n = n_;
+  if (engine_bytes(n) > double(kMaxDenseBytes)) {
+    // The largest n within the budget, for the message.
+    int fit = 1;
+    while (engine_bytes(2 * fit) <= double(kMaxDenseBytes)) fit *= 2;
+    for (int step = fit / 2; step > 0; step /= 2)
+      if (engine_bytes(fit + step) <= double(kMaxDenseBytes)) fit += step;
+    fail("factorize: " + std::to_string(n) + " coupled variables need " +
+         std::to_string(static_cast<long long>(engine_bytes(n) / (1 << 20))) +
+         " MiB of dense work storage (fourteen n×n matrices), above the limit of " + std::to_string(kMaxDenseBytes >> 20) +
+         " MiB (n ≤ " + std::to_string(fit) + "; variables with a diagonal row of G that appear in no row of C do not count)");
+  }
+  // The dense block is factorized padded to a multiple of the kernel's block (cholesky.hpp).
+  const int np = cholesky_padded(n);
+  Lp_.setZero(np, np);
+  Gk_.setZero(n, n);
+  J0_.setZero(np, np);
+  Linv_.setZero(np, np);
+  j0_dense_ = -1;
+  J_.setZero(n, n);
+  R_.setZero(n, n);
+  Ri_.setZero(n, n);
   Nb_.setZero(n, n);
   Bb_.setZero(n, n);
   V_.setZero(n, n);
@@ -322,11 +372,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   eq_J_.setZero(n, n);
   eq_R_.setZero(n, n);
   eq_Ri_.setZero(n, n);
-  eq_pick_.setZero(m + n);
-  eq_ids_.assign(n + m, -1);
-  eq_act_.assign(n, -1);
-  rowbuf_.setZero(n);
-  cand_.assign(n + m, 0);
+  engine_allocated_ = true;
 }
 
 void Solver::check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, int cols, const char* name) const {
@@ -341,11 +387,10 @@ void Solver::check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, 
         fail(std::string(name) + "(" + std::to_string(i) + "," + std::to_string(j) + ") is not finite");
 }
 
-bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
+void Solver::decoupled_split(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   const int n = n_;
   g_diag_ = G.diagonal();
   g_max_ = g_diag_.cwiseAbs().maxCoeff();  // bounds every |G_jk| of a positive semidefinite G
-  eps_factorized_ = settings_.proximal ? settings_.proximal_epsilon : 0.0;
   // Trailing variables whose rows of G (lower triangle, the part the Cholesky reads) are zero off
   // the diagonal are decoupled: their block of L is diagonal, so only the leading block needs the
   // O(k³) work. In a whole-body controller these are the contact forces with their ε‖f‖² cost
@@ -366,6 +411,11 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   // A leading block of size 1 is diagonal too; treat it so (k = 0: G diagonal).
   if (k == 1) k = 0;
   dense_ = k;
+}
+
+bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
+  const int n = n_, k = dense_;
+  eps_factorized_ = settings_.proximal ? settings_.proximal_epsilon : 0.0;
   // J0 = [U 0; 0 D]: the kernel writes U's upper triangle (and the pad), the loop below D; the
   // zeros elsewhere stay from the last clear, which is needed only when the layout changes.
   if (k != j0_dense_) {
@@ -417,8 +467,25 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
 void Solver::products_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   pack_tiles(C);
   row_squares(nullptr, row_norm_.data());
+  // A sum of squares beyond 2^±1000 may have overflowed (a row of 1e155 would get an infinite norm
+  // and be ignored) or underflowed (a row of 1e-170 would look empty): those rows, and the empty
+  // ones, get their norm again scaled by their largest entry.
+  constexpr double kSquaresLow = 0x1p-1000, kSquaresHigh = 0x1p1000;
+  const bool redo = m_ > 0 && !(row_norm_.minCoeff() >= kSquaresLow && row_norm_.maxCoeff() <= kSquaresHigh);
+  const double* val = tile_val_.data();
   for (int i = 0; i < m_; ++i) {
-    const double nrm = std::sqrt(row_norm_[i]);
+    double nrm = std::sqrt(row_norm_[i]);
+    if (redo && !(row_norm_[i] >= kSquaresLow && row_norm_[i] <= kSquaresHigh)) {
+      const int b = i / kTile, r = i % kTile;
+      double most = 0.0, sum = 0.0;
+      for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) most = std::max(most, std::abs(val[kTile * t + r]));
+      if (most > 0)
+        for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) {
+          const double v = val[kTile * t + r] / most;
+          sum += v * v;
+        }
+      nrm = most * std::sqrt(sum);  // (inf only when the norm itself exceeds the double range)
+    }
     row_norm_[i] = nrm > settings_.zero_row_tol ? nrm : 0.0;
   }
   c_max_ = m_ > 0 ? row_norm_.maxCoeff() : 0.0;
@@ -502,6 +569,10 @@ void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   tile_start_[blocks] = t;
   zero_start_[blocks] = z;
   tiles_packed_ = true;
+  // The columns of C with a nonzero tile (a tile listed in the kept pattern that became zero keeps
+  // its column marked: harmless).
+  std::fill(col_used_.begin(), col_used_.end(), 0);
+  for (int k = 0; k < t; ++k) col_used_[tile_col_[k]] = 1;
   Ct_ = C.transpose();
 }
 
@@ -537,13 +608,44 @@ void Solver::reduced_selection_scales() {
     pick_reduced_[i] = row_norm_[i] == 0 ? 0.0 : 1.0 / std::sqrt(std::max(pick_reduced_[i], kFloor));
 }
 
+// Whether the magnitudes of G and C call for equilibration: a nonzero diagonal entry of G or row
+// norm of C outside [2^-64, 2^64] (an infinite norm included). Inside, the dual method's
+// products stay far from overflow and underflow and the scaling is the identity.
+bool Solver::matrices_out_of_band() const {
+  constexpr double kLow = 0x1p-64, kHigh = 0x1p64;
+  auto out = [&](const Eigen::VectorXd& v) {
+    const auto mag = v.array().abs();
+    return ((mag > 0.0) && (mag < kLow)).any() || (mag > kHigh).any();
+  };
+  return out(g_diag_) || (m_ > 0 && out(row_norm_));
+}
+
+// Separable variables: decoupled (a diagonal row of G) with G_jj > 0 and in no row of C. Each is
+// min ½G_jj x_j² + a_j x_j over [xl_j, xu_j], solved in closed form.
+int Solver::count_separable() const {
+  int count = 0;
+  for (int j = dense_; j < n_; ++j) count += (g_diag_[j] > 0) & (col_used_[j] == 0);
+  return count;
+}
+
+bool Solver::transform_needed() const {
+  return allow_transform_ && ((settings_.equilibrate && matrices_out_of_band()) || count_separable() > 0);
+}
+
 Status Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C) {
   check_matrix(G, n_, n_, "G");
   check_matrix(C, m_, n_, "C");
   const auto t0 = Clock::now();
   state_valid_ = false;
-  factorized_ = factorize_G(G);
   products_C(C);
+  decoupled_split(G);
+  if (transform_needed()) {
+    factorized_ = factorize_transformed(G, C);
+  } else {
+    transformed_ = false;
+    if (!engine_allocated_) allocate_engine();
+    factorized_ = factorize_G(G);
+  }
   matrices_changed();
   info_.factorize_time_us = micros_since(t0);
   info_.status = factorized_ ? Status::NotSolved : Status::NonConvex;
@@ -554,6 +656,11 @@ Status Solver::update_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   check_matrix(G, n_, n_, "G");
   const auto t0 = Clock::now();
   state_valid_ = false;
+  decoupled_split(G);
+  if (transformed_ || transform_needed()) {
+    const Eigen::MatrixXd C = Ct_.transpose();  // (the transformed path is allowed to allocate)
+    return factorize(G, C);
+  }
   factorized_ = factorize_G(G);
   matrices_changed();
   info_.factorize_time_us = micros_since(t0);
@@ -566,10 +673,187 @@ Status Solver::update_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   const auto t0 = Clock::now();
   state_valid_ = false;
   products_C(C);
+  if (transformed_ || transform_needed()) {
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n_, n_);  // the user's G again: its dense block and diagonal
+    G.topLeftCorner(dense_, dense_) = Gk_.topLeftCorner(dense_, dense_);
+    G.diagonal().tail(n_ - dense_) = g_diag_.tail(n_ - dense_);
+    return factorize(G, C);
+  }
   matrices_changed();
   info_.factorize_time_us = micros_since(t0);
   info_.status = factorized_ ? Status::NotSolved : Status::NonConvex;
   return info_.status;
+}
+
+namespace {
+
+// 2^-⌊log2(v)/2⌋: about 1/√v, a power of two so that scaling by it is exact.
+double inverse_sqrt_pow2(double v) {
+  if (!(v > 0) || !(v < kInf)) return 1.0;
+  const int e = std::ilogb(v);
+  return std::ldexp(1.0, -static_cast<int>(std::floor(e / 2.0)));
+}
+
+// Ruiz equilibration of [G Cᵀ; C 0] in place by powers of two: variables by D, rows by E, so that
+// every column and row of the scaled matrix has its largest entry near 1 (the iteration halves the
+// exponent of each imbalance), then the objective by σ so that max |G_jj| ∈ [1, 2).
+void equilibrate(Eigen::MatrixXd& G, Eigen::MatrixXd& C, Eigen::VectorXd& D, Eigen::VectorXd& E, double& sigma) {
+  const Eigen::Index n = G.rows(), m = C.rows();
+  D.setOnes(n);
+  E.setOnes(m);
+  Eigen::VectorXd d(n), e(m);
+  for (int iteration = 0; iteration < 40; ++iteration) {
+    bool changed = false;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      double most = G.col(j).cwiseAbs().maxCoeff();
+      if (m > 0) most = std::max(most, C.col(j).cwiseAbs().maxCoeff());
+      d[j] = inverse_sqrt_pow2(most);
+      changed |= d[j] != 1.0;
+    }
+    for (Eigen::Index i = 0; i < m; ++i) {
+      e[i] = inverse_sqrt_pow2(C.row(i).cwiseAbs().maxCoeff());
+      changed |= e[i] != 1.0;
+    }
+    if (!changed) break;
+    G = d.asDiagonal() * G * d.asDiagonal();
+    C = e.asDiagonal() * C * d.asDiagonal();
+    D = D.cwiseProduct(d);
+    E = E.cwiseProduct(e);
+  }
+  const double gmax = G.diagonal().cwiseAbs().maxCoeff();
+  sigma = gmax > 0 && gmax < kInf ? std::ldexp(1.0, -std::ilogb(gmax)) : 1.0;
+  G *= sigma;
+}
+
+}  // namespace
+
+// The transformed path: the separable variables are left out (solved in closed form by each
+// solve), and the others, the core, form a problem of their own, equilibrated when the magnitudes
+// call for it (G̃ = σ D G D, C̃ = E C D, all powers of two), which inner_ factorizes and solves. The
+// user's matrices stay in this solver's copies (Gk_'s dense block, the diagonal, Cᵀ and the tiles)
+// for the final check in the caller's units. This path allocates what it needs on first use.
+bool Solver::factorize_transformed(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C) {
+  transformed_ = true;
+  const int k = dense_;
+  if (Gk_.rows() < k) Gk_.resize(k, k);
+  Gk_.topLeftCorner(k, k) = G.topLeftCorner(k, k);
+  core_var_.clear();
+  core_index_.assign(n_, -1);
+  for (int j = 0; j < n_; ++j)
+    if (j < k || !(g_diag_[j] > 0) || col_used_[j]) {
+      core_index_[j] = static_cast<int>(core_var_.size());
+      core_var_.push_back(j);
+    }
+  const int nc = static_cast<int>(core_var_.size());
+  if (nc == 0) return true;  // every variable separable (then C has no nonzero entry)
+  core_G_.resize(nc, nc);
+  core_C_.resize(m_, nc);
+  for (int b = 0; b < nc; ++b) {
+    for (int a = 0; a < nc; ++a) core_G_(a, b) = G(core_var_[a], core_var_[b]);
+    core_C_.col(b) = C.col(core_var_[b]);
+  }
+  col_scale_.setOnes(nc);
+  row_scale_.setOnes(m_);
+  obj_scale_ = 1.0;
+  if (settings_.equilibrate && matrices_out_of_band()) equilibrate(core_G_, core_C_, col_scale_, row_scale_, obj_scale_);
+  Solver*& inner = inner_.solver;
+  if (!inner) {
+    inner = new Solver;
+    inner->allow_transform_ = false;
+  }
+  if (inner->n() != nc || inner->m() != m_) inner->setup(nc, m_, settings_);
+  else inner->update_settings(settings_);
+  core_a_.resize(nc);
+  core_xl_.resize(nc);
+  core_xu_.resize(nc);
+  core_l_.resize(m_);
+  core_u_.resize(m_);
+  core_warm_.reserve(static_cast<std::size_t>(nc + m_));
+  return inner->factorize(core_G_, core_C_) == Status::NotSolved;
+}
+
+// A solve on the transformed path (see factorize_transformed); st is Infeasible when an all-zero
+// row already decided it.
+Status Solver::solve_transformed(Status st, const std::vector<ActiveConstraint>* warm) {
+  q_ = 0;
+  iterations_ = 0;
+  x_.setZero();
+  const int nc = static_cast<int>(core_var_.size());
+  if (st == Status::Optimal) {
+    // Separable variables: x_j = clamp(−a_j/G_jj, xl_j, xu_j); the gradient there is the multiplier
+    // of the bound that holds it.
+    for (int j = 0; j < n_; ++j) {
+      if (core_index_[j] >= 0) continue;
+      const double g = g_diag_[j], lo = xl_[j], hi = xu_[j];
+      const double xj = (lo == hi ? lo : std::min(std::max(-a_[j] / g, lo), hi)) + 0.0;  // (+0.0: no −0)
+      x_[j] = xj;
+      const double z = g * xj + a_[j];
+      if (lo == hi) place_active(q_++, m_ + j, 1, true, z);
+      else if (xj == lo && z > 0) place_active(q_++, m_ + j, 1, false, z);
+      else if (xj == hi && z < 0) place_active(q_++, m_ + j, -1, false, -z);
+    }
+  }
+  if (st == Status::Optimal && nc > 0) {
+    // Scaling by powers of two as exponent shifts (ldexp), so that only a result outside the
+    // double range, not an intermediate product of scales, can overflow or underflow.
+    const int e_sigma = std::ilogb(obj_scale_);
+    bool representable = true;  // exact unless a value leaves the double range, which would change the problem
+    for (int c = 0; c < nc; ++c) {
+      const int j = core_var_[c];
+      const int e_d = std::ilogb(col_scale_[c]);
+      core_a_[c] = std::ldexp(a_[j], e_sigma + e_d);
+      core_xl_[c] = std::ldexp(xl_[j], -e_d);
+      core_xu_[c] = std::ldexp(xu_[j], -e_d);
+      representable &= std::isfinite(core_a_[c]) && (std::isfinite(core_xl_[c]) || !std::isfinite(xl_[j])) &&
+                       (std::isfinite(core_xu_[c]) || !std::isfinite(xu_[j]));
+    }
+    for (int i = 0; i < m_; ++i) {
+      const int e_e = std::ilogb(row_scale_[i]);
+      core_l_[i] = std::ldexp(l_[i], e_e);
+      core_u_[i] = std::ldexp(u_[i], e_e);
+      representable &= (std::isfinite(core_l_[i]) || !std::isfinite(l_[i])) && (std::isfinite(core_u_[i]) || !std::isfinite(u_[i]));
+    }
+    if (!representable) {
+      st = Status::NumericalFailure;
+    } else {
+      const std::vector<ActiveConstraint>* core_warm = nullptr;
+      if (warm) {
+        core_warm_.clear();
+        for (const ActiveConstraint& c : *warm) {
+          if (c.kind == ActiveConstraint::Kind::Row) {
+            core_warm_.push_back(c);
+            continue;
+          }
+          if (c.index < 0 || c.index >= n_) fail("warm start: constraint index " + std::to_string(c.index) + " out of range");
+          if (core_index_[c.index] >= 0) core_warm_.push_back({c.kind, c.side, core_index_[c.index], c.multiplier});
+        }
+        core_warm = &core_warm_;
+      }
+      Solver& inner = *inner_.solver;
+      st = inner.solve(core_a_, core_l_, core_u_, core_xl_, core_xu_, core_warm);
+      iterations_ = inner.info().iterations;
+      for (int c = 0; c < nc; ++c) x_[core_var_[c]] = std::ldexp(inner.x()[c], std::ilogb(col_scale_[c]));
+      for (const ActiveConstraint& c : inner.active_set()) {
+        const bool row = c.kind == ActiveConstraint::Kind::Row;
+        const int id = row ? c.index : m_ + core_var_[c.index];
+        // y = E ỹ / σ, z = z̃ / (σ D)
+        const int e = row ? std::ilogb(row_scale_[c.index]) - e_sigma : -e_sigma - std::ilogb(col_scale_[c.index]);
+        const double mult = std::ldexp(c.multiplier, e);
+        if (c.side == ActiveConstraint::Side::Equal) place_active(q_++, id, 1, true, mult);
+        else place_active(q_++, id, c.side == ActiveConstraint::Side::Lower ? 1 : -1, false, mult);
+      }
+    }
+  }
+  if (!all_finite(x_.data(), n_)) {
+    x_.setZero();
+    q_ = 0;
+    st = Status::NumericalFailure;
+  }
+  // The check in the caller's units, on the caller's data: the inner solver's own check was in the
+  // equilibrated units.
+  const bool confirmed = kkt_check(a_);
+  if (st == Status::Optimal && !confirmed) st = Status::NumericalFailure;
+  return st;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1359,6 +1643,11 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
   for (int i = 0; i < m_; ++i)
     if (row_norm_[i] == 0 && (l_[i] > settings_.feasibility_tol || u_[i] < -settings_.feasibility_tol)) st = Status::Infeasible;
   if (st == Status::Infeasible) certificate_ok_ = true;
+  if (transformed_) {
+    finish(solve_transformed(st, warm));
+    info_.solve_time_us = micros_since(t0);
+    return info_.status;
+  }
 
   if (st == Status::Optimal) {
     const Start first = warm ? Start::FromList : Start::Cold;
@@ -1604,6 +1893,25 @@ bool Solver::infeasibility_certified(int p, int psign, bool peq) {
 }
 
 // ---------------------------------------------------------------------------------------------
+
+namespace detail {
+InnerSolver::InnerSolver() = default;
+InnerSolver::~InnerSolver() { delete solver; }
+InnerSolver::InnerSolver(const InnerSolver& other) : solver(other.solver ? new Solver(*other.solver) : nullptr) {}
+InnerSolver& InnerSolver::operator=(const InnerSolver& other) {
+  if (this != &other) {
+    Solver* copy = other.solver ? new Solver(*other.solver) : nullptr;
+    delete solver;
+    solver = copy;
+  }
+  return *this;
+}
+InnerSolver::InnerSolver(InnerSolver&& other) noexcept : solver(other.solver) { other.solver = nullptr; }
+InnerSolver& InnerSolver::operator=(InnerSolver&& other) noexcept {
+  std::swap(solver, other.solver);
+  return *this;
+}
+}  // namespace detail
 
 KKTResiduals kkt_residuals(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::VectorXd>& a,
                            const Eigen::Ref<const Eigen::MatrixXd>& C, const Eigen::Ref<const Eigen::VectorXd>& l,

@@ -85,6 +85,12 @@ struct Settings {
   double stationarity_check_tol = 1e-6;  // > 0: for ‖Gx + a − Cᵀy − z‖∞ and the multipliers' signs
   double primal_check_tol = 1e-6;        // > 0: for each constraint's violation beyond feasibility_tol·‖row‖
                                          // and the active constraints' slacks
+  // Equilibration: when a nonzero G_jj or a row norm of C leaves [2^-64, 2^64], the problem is
+  // solved scaled (Ruiz on [G Cᵀ; C 0] for variables and rows, then the objective, by powers of two),
+  // with x, the multipliers, the residuals and the status reported in the caller's units; inside
+  // that range the scaling is the identity and costs nothing. Tolerances then apply to the scaled
+  // problem (feasibility_tol to the scaled variables), the final check to the caller's.
+  bool equilibrate = true;
   // Proximal mode for PSD G: factorizes G + εI and solves by outer iterations
   // x_{k+1} = argmin ½xᵀGx + aᵀx + ε/2‖x − x_k‖² (i.e. a − εx_k with G + εI), x_0 = 0, each warm
   // started from the previous active set. Takes effect at the next factorize/update_G.
@@ -137,8 +143,30 @@ struct Info {
   KKTResiduals kkt_relative;
 };
 
+class Solver;
+namespace detail {
+// Owns the solver of a transformed problem (see Solver::factorize); copied deeply.
+struct InnerSolver {
+  Solver* solver = nullptr;
+  InnerSolver();
+  ~InnerSolver();
+  InnerSolver(const InnerSolver& other);
+  InnerSolver& operator=(const InnerSolver& other);
+  InnerSolver(InnerSolver&& other) noexcept;
+  InnerSolver& operator=(InnerSolver&& other) noexcept;
+};
+}  // namespace detail
+
 class Solver {
  public:
+  // The dense work storage of the dual method (about fourteen n×n matrices of doubles for the n
+  // coupled variables, see factorize) and the copies of C (2·m·n doubles) must each fit this
+  // budget; beyond it setup or factorize throws std::invalid_argument saying so. For example
+  // n ≤ 4378 coupled variables; at m = n, the copies of C alone allow n ≤ 11585.
+  static constexpr std::int64_t kMaxDenseBytes = std::int64_t{2} << 30;
+  // setup allocates the work storage at once when it needs at most this (n ≤ 547), else the first
+  // factorization that uses it does.
+  static constexpr std::int64_t kEagerEngineBytes = std::int64_t{32} << 20;
   Solver() = default;
   // Allocates every buffer for n variables and m general rows. May be called again to resize.
   // Throws std::invalid_argument for a setting out of its range (see Settings).
@@ -227,14 +255,37 @@ class Solver {
   double objective_value(const Eigen::VectorXd& a, double x_inf) const;  // overflow-safe, needs Gx_
   bool infeasibility_certified(int p, int psign, bool peq);  // checks the Farkas certificate of the dual ray
   void finish(Status st);                              // Info and active_out_
-  bool factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G);
+  void decoupled_split(const Eigen::Ref<const Eigen::MatrixXd>& G);  // g_diag_, g_max_, dense_
+  bool factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G);        // the Cholesky with inverses, J0
+  static double engine_bytes(int n);
+  void allocate_engine();
+  void release_engine();
+  bool matrices_out_of_band() const;
+  int count_separable() const;
+  bool transform_needed() const;
+  bool factorize_transformed(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C);
+  Status solve_transformed(Status st, const std::vector<ActiveConstraint>* warm);
   void products_C(const Eigen::Ref<const Eigen::MatrixXd>& C);  // tiles, Cᵀ, row norms
   void row_squares(const double* w, double* out) const;  // out[i] = Σ_j C(i, j)² w_j, from the tiles
   void jt_times(const double* v, double* out) const;  // out = Jᵀv
   void check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, int cols, const char* name) const;
 
-  // All buffers are sized in setup().
+  // Buffers are sized in setup(); the n×n work matrices of the dual method there too when small
+  // (engine_allocated_), else by the first factorize that uses them.
   Settings settings_;
+  bool engine_allocated_ = false;
+  // The transformed path (factorize_transformed): separable variables in closed form, the others
+  // (core_var_, in order; core_index_ maps back, −1 for a separable one) as a problem of their own,
+  // scaled by D = col_scale_ (core variables), E = row_scale_ and σ = obj_scale_, solved by the inner solver.
+  bool allow_transform_ = true;  // false for the inner solver itself
+  bool transformed_ = false;
+  detail::InnerSolver inner_;
+  std::vector<int> core_var_, core_index_;
+  Eigen::VectorXd col_scale_, row_scale_;
+  double obj_scale_ = 1.0;
+  Eigen::MatrixXd core_G_, core_C_;
+  Eigen::VectorXd core_a_, core_l_, core_u_, core_xl_, core_xu_;
+  std::vector<ActiveConstraint> core_warm_;
   int n_ = 0, m_ = 0;
   bool factorized_ = false;
   Eigen::VectorXd x_;
@@ -254,6 +305,7 @@ class Solver {
   int row_blocks() const { return (m_ + kTile - 1) / kTile; }
   std::vector<int> tile_start_, tile_col_, zero_start_, zero_col_;
   std::vector<unsigned char> cx_live_;  // row block b holds a constraint the dual loop may add (see dual_loop)
+  std::vector<unsigned char> col_used_; // column j of C has a nonzero tile (in the last pattern)
   bool cx_partial_ = false;             // the dual loop's last Cx_ skipped the blocks that are not live
   Eigen::VectorXd tile_val_;
   bool tiles_packed_ = false;
