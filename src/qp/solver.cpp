@@ -752,6 +752,10 @@ bool Solver::factorize_transformed(const Eigen::Ref<const Eigen::MatrixXd>& G, c
     for (int a = 0; a < nc; ++a) core_G_(a, b) = G(core_var_[a], core_var_[b]);
     core_C_.col(b) = C.col(core_var_[b]);
   }
+  // Rows skipped as all-zero here (norm below zero_row_tol) stay zero: equilibration must not
+  // bring them back.
+  for (int i = 0; i < m_; ++i)
+    if (row_norm_[i] == 0.0) core_C_.row(i).setZero();
   col_scale_.setOnes(nc);
   row_scale_.setOnes(m_);
   obj_scale_ = 1.0;
@@ -1849,7 +1853,11 @@ bool Solver::kkt_check(const Eigen::VectorXd& a) {
   if (m_ > 0) {
     auto viol = (l_ - Cx_).array().max(Cx_.array() - u_.array());
     kkt.primal = std::max(kkt.primal, viol.maxCoeff());
-    rel.primal = ((viol - allowance * row_norm_.array()).max(0.0) / (row_norm_.array() * x_inf + viol).max(kTiny)).maxCoeff();
+    // (A row skipped as all-zero, norm 0, is held to 0ᵀx within feasibility_tol, as solve does.)
+    rel.primal = ((viol - allowance * row_norm_.array() - (row_norm_.array() == 0.0).cast<double>() * settings_.feasibility_tol)
+                      .max(0.0) /
+                  (row_norm_.array() * x_inf + viol).max(kTiny))
+                     .maxCoeff();
   }
   {
     auto viol = (xl_ - x_).array().max(x_.array() - xu_.array());

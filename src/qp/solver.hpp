@@ -73,7 +73,8 @@ struct Settings {
   int max_iterations = 1000;        // ≥ 1        // active-set changes (adds + drops) per solve, see Info::iterations
   double feasibility_tol = 1e-9;    // ≥ 0: a constraint counts as violated above this (scaled by row norm):
                                     // looser values accept small violations and stop earlier
-  double zero_row_tol = 1e-14;      // ≥ 0: rows of C with a smaller norm are skipped
+  double zero_row_tol = 1e-14;      // ≥ 0: rows of C with a smaller norm (in the caller's units) are skipped
+                                    // as all-zero; 0 keeps every nonzero row (tiny ones are equilibrated)
   double dependency_tol = 1e-12;    // ≥ 0: ‖d₂‖ ≤ this·max(1, ‖d‖) in the add step counts as linear dependence
   double dependent_residual_tol = 1e-7;  // ≥ 0: a constraint dependent on the active set and violated by ≤ this·(size
                                          // of its terms: max(1, |bound|, ‖row‖·‖x‖∞)) is redundant (rounding);
@@ -162,9 +163,9 @@ class Solver {
   // The dense work storage of the dual method (about fourteen n×n matrices of doubles for the n
   // coupled variables, see factorize) and the copies of C (2·m·n doubles) must each fit this
   // budget; beyond it setup or factorize throws std::invalid_argument saying so. For example
-  // n ≤ 4378 coupled variables; at m = n, the copies of C alone allow n ≤ 11585.
+  // n ≤ 4377 coupled variables; at m = n, the copies of C alone allow n ≤ 11239.
   static constexpr std::int64_t kMaxDenseBytes = std::int64_t{2} << 30;
-  // setup allocates the work storage at once when it needs at most this (n ≤ 547), else the first
+  // setup allocates the work storage at once when it needs at most this (n ≤ 546), else the first
   // factorization that uses it does.
   static constexpr std::int64_t kEagerEngineBytes = std::int64_t{32} << 20;
   Solver() = default;
