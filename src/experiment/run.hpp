@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "control/controller.hpp"
+#include "experiment/paper.hpp"   // Table I thresholds
 #include "sim/simulator.hpp"
 
 namespace frugal::experiment {
@@ -28,12 +29,6 @@ struct RunConfig {
 };
 RunConfig run_config_from_json(const nlohmann::json& j);   // throws std::runtime_error naming the bad key
 nlohmann::json to_json(const RunConfig& c);
-
-// Table I thresholds.
-inline constexpr double kHandPositionThreshold_m = 1e-3;
-inline constexpr double kHandOrientationThreshold_rad = 1e-3;
-inline constexpr double kComThreshold_m = 1e-2;
-inline constexpr double kPostureThreshold_m = 1e-2;
 
 struct Stat { double mean = 0, max = 0; };
 struct RunSummary {
@@ -60,9 +55,11 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir = 
 
 // ---- additions to the interface above -----------------------------------------------------------
 
-// Throws std::invalid_argument with a clear message for a configuration run_simulation cannot run:
-// frequency not in (0, 1000] Hz, hand gain ≤ 0, update ratio < 1, noise < 0, duration ≤ 0,
-// square side or lap ≤ 0, physics timestep ≤ 0, a push with negative duration or start.
+// Throws std::invalid_argument listing every problem of a configuration run_simulation cannot run,
+// each as "field: message" with the field's JSON path: the controller's own (control::config_problems,
+// under "controller."), then the run's: duration, square side or lap, physics timestep ≤ 0, a
+// control frequency above the physics rate or a duration shorter than one period, a push that is
+// not finite or starts or lasts less than 0 s.
 void validate(const RunConfig& config);
 
 // Physics steps per control period, N = max(1, round(1 / (f · dt_nominal))), and the physics
