@@ -27,6 +27,14 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "qp/solver.hpp"
 
+// Infinite bounds, the finiteness checks of the input and the ±inf objective need IEEE semantics,
+// which -ffinite-math-only (part of -ffast-math) removes; -fassociative-math would also make the
+// statuses depend on the compiler's reordering. Other flags change rounding only, which the
+// margins of the final check absorb (tests/qp/test_scaling.cpp).
+#if defined(__FAST_MATH__) || defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+#error "frugal::qp needs IEEE floating point: build without -ffast-math / -ffinite-math-only"
+#endif
+
 #include "qp/cholesky.hpp"
 #include "qp/panel.hpp"
 
