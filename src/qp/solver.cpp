@@ -109,6 +109,23 @@ void dots_tail(const double* v, const double* base, Eigen::Index ld, int first, 
   for (; j < count; ++j) out[j] = dot_tail(v, base + (first + j) * ld, r0, n);
 }
 
+// Rows [i0, …) of step_and_reflect by whole blocks of B rows: z = J₂d₂ on the block, x += t·z,
+// J₂ −= (β(z − αJ₂e₁))vᵀ on the block. Returns the first row left over.
+template <int B>
+int step_rows(Eigen::MatrixXd& J, int n, int q, int nq, const double* d2, const double* v, double t, double alpha,
+              double beta, double* x, int i0) {
+  using Block = Eigen::Matrix<double, B, 1>;
+  for (; i0 + B <= n; i0 += B) {
+    Block zb = Block::Zero();
+    for (int j = 0; j < nq; ++j) zb += d2[j] * J.col(q + j).template segment<B>(i0);
+    Eigen::Map<Block>(x + i0) += t * zb;
+    if (beta == 0.0) continue;
+    const Block wb = beta * (zb - alpha * J.col(q).template segment<B>(i0));
+    for (int j = 0; j < nq; ++j) J.col(q + j).template segment<B>(i0) -= v[j] * wb;
+  }
+  return i0;
+}
+
 // b += s·a over rows [0, rows), by whole chunks up to rows rounded up (at most n): a must be zero
 // in the rows between.
 void axpy_head(double s, const double* a, double* b, int rows, int n) {
@@ -288,7 +305,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   // What every mode needs, O(n + m) or of the size of C itself: the copies of C and of G's
   // diagonal that Cx, Cᵀy and the final check read, the problem vectors, the active set.
   g_diag_.setZero(n);
-  Ct_.setZero(n, m);
+  Ct_.setZero(cholesky_padded(n), m);  // columns on whole 8-double blocks, as J's (the pad rows zero)
   tile_start_.assign(row_blocks() + 1, 0);
   zero_start_.assign(row_blocks() + 1, 0);
   cx_live_.assign(row_blocks(), 1);
@@ -341,7 +358,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
 
 double Solver::engine_bytes(int n) {
   const double np = cholesky_padded(n);
-  return 8.0 * (11.0 * double(n) * n + 3.0 * np * np);
+  return 8.0 * (6.0 * double(n) * n + 5.0 * np * n + 3.0 * np * np);  // (see allocate_engine)
 }
 
 void Solver::release_engine() {
@@ -370,14 +387,16 @@ void Solver::allocate_engine() {
   J0_.setZero(np, np);
   Linv_.setZero(np, np);
   j0_dense_ = -1;
-  J_.setZero(n, n);
+  // J's columns start on whole 8-double blocks (rows padded to a multiple of 8, the pad rows zero):
+  // for n not a multiple of 8 its chunked loads would otherwise straddle cache lines.
+  J_.setZero(np, n);
   R_.setZero(n, n);
   Ri_.setZero(n, n);
-  Nb_.setZero(n, n);
-  Bb_.setZero(n, n);
-  V_.setZero(n, n);
+  Nb_.setZero(np, n);  // (padded rows as J's)
+  Bb_.setZero(np, n);
+  V_.setZero(np, n);
   T_.setZero(n, n);
-  eq_J_.setZero(n, n);
+  eq_J_.setZero(np, n);
   eq_R_.setZero(n, n);
   eq_Ri_.setZero(n, n);
   engine_allocated_ = true;
@@ -542,7 +561,7 @@ void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
       // Cᵀ too, from the listed tiles only: its other entries are zeros written at the last rebuild.
       double* val = tile_val_.data();
       double* ct = Ct_.data();
-      const int n = n_;
+      const Eigen::Index n = Ct_.outerStride();
       for (int b = 0; b < full; ++b)
         for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) {
           const int j = tile_col_[t];
@@ -581,7 +600,7 @@ void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   // its column marked: harmless).
   std::fill(col_used_.begin(), col_used_.end(), 0);
   for (int k = 0; k < t; ++k) col_used_[tile_col_[k]] = 1;
-  Ct_ = C.transpose();
+  Ct_.topRows(n_) = C.transpose();
 }
 
 void Solver::selection_scales() {
@@ -607,7 +626,7 @@ void Solver::selection_scales() {
 void Solver::reduced_selection_scales() {
   Eigen::VectorXd& P = tmp_;
   P.setZero();
-  for (int c = q_; c < n_; ++c) P += J_.col(c).cwiseAbs2();
+  for (int c = q_; c < n_; ++c) P += J_.col(c).head(n_).cwiseAbs2();
   constexpr double kFloor = 1e-300;  // a variable the equalities fix: its bound comes first, and the
                                      // dual loop's dependence test then decides
   for (int j = 0; j < n_; ++j) pick_reduced_[m_ + j] = 1.0 / std::sqrt(std::max(P[j], kFloor));
@@ -666,7 +685,7 @@ Status Solver::update_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   state_valid_ = false;
   decoupled_split(G);
   if (transformed_ || transform_needed()) {
-    const Eigen::MatrixXd C = Ct_.transpose();  // (the transformed path is allowed to allocate)
+    const Eigen::MatrixXd C = Ct_.topRows(n_).transpose();  // (the transformed path is allowed to allocate)
     return factorize(G, C);
   }
   factorized_ = factorize_G(G);
@@ -872,7 +891,7 @@ Status Solver::solve_transformed(Status st, const std::vector<ActiveConstraint>*
 // Constraint helpers
 
 double Solver::normal_dot(int id, int sign, const Eigen::VectorXd& v) const {
-  const double dot = id < m_ ? Ct_.col(id).dot(v) : v[id - m_];
+  const double dot = id < m_ ? Ct_.col(id).head(n_).dot(v) : v[id - m_];
   return sign > 0 ? dot : -dot;
 }
 
@@ -934,7 +953,7 @@ void Solver::reset_state() {
 
 void Solver::materialize_J() {
   if (!j_is_j0_pending_) return;
-  J_ = J0_.topLeftCorner(n_, n_);
+  J_.topRows(n_) = J0_.topLeftCorner(n_, n_);
   j_is_j0_pending_ = false;
 }
 
@@ -976,7 +995,7 @@ bool Solver::add_constraint(int id, int sign, bool eq, double multiplier) {
   double alpha, beta;
   reflector(nq, d2n, alpha, beta);
   if (beta != 0.0) {
-    auto J2 = J_.rightCols(nq);
+    auto J2 = J_.topRows(n_).rightCols(nq);
     const auto v = tmp_.head(nq);
     w_.noalias() = J2 * v;
     J2.noalias() -= (beta * w_) * v.transpose();
@@ -1013,30 +1032,14 @@ void Solver::record_added(int id, int sign, bool eq, double multiplier, double a
 // read once instead of three times (two products and the rank-1 update).
 void Solver::step_and_reflect(int q, double t, double alpha, double beta) {
   const int nq = n_ - q;
-  const auto d2 = d_.tail(nq);
-  const auto v = tmp_.head(nq);
+  const double* d2 = d_.data() + q;
+  const double* v = tmp_.data();
   // 24 rows (three AVX-512 registers) per block: enough independent sums to hide the FMA latency
-  // of the z accumulation, few enough to stay in registers.
-  constexpr int kB = 24;
-  using Block = Eigen::Matrix<double, kB, 1>;
-  int i0 = 0;
-  for (; i0 + kB <= n_; i0 += kB) {
-    Block zb = Block::Zero();
-    for (int j = 0; j < nq; ++j) zb += d2[j] * J_.col(q + j).segment<kB>(i0);
-    x_.segment<kB>(i0) += t * zb;
-    if (beta == 0.0) continue;
-    const Block wb = beta * (zb - alpha * J_.col(q).segment<kB>(i0));
-    for (int j = 0; j < nq; ++j) J_.col(q + j).segment<kB>(i0) -= v[j] * wb;
-  }
-  const int h = n_ - i0;  // the rows left over
-  if (h == 0) return;
-  auto zr = w_.head(h);
-  zr.noalias() = J_.block(i0, q, h, nq) * d2;
-  x_.segment(i0, h) += t * zr;
-  if (beta == 0.0) return;
-  auto wr = rowbuf_.head(h);
-  wr = beta * (zr - alpha * J_.col(q).segment(i0, h));
-  J_.block(i0, q, h, nq).noalias() -= wr * v.transpose();
+  // of the z accumulation, few enough to stay in registers; the rows left over by blocks of 8,
+  // then one by one (n not a multiple of 8), so that every n stays on fixed-size code.
+  int i0 = step_rows<24>(J_, n_, q, nq, d2, v, t, alpha, beta, x_.data(), 0);
+  i0 = step_rows<8>(J_, n_, q, nq, d2, v, t, alpha, beta, x_.data(), i0);
+  step_rows<1>(J_, n_, q, nq, d2, v, t, alpha, beta, x_.data(), i0);
 }
 
 // With rotate_d, the rotations are applied to d_ too, which keeps d_ = Jᵀn valid for the new J.
@@ -1104,9 +1107,11 @@ void Solver::drop_constraint(int k, bool rotate_d) {
 // out = J0ᵀM and out = J0·M with J0 = [U 0; 0 D] (U upper triangular of size dense_, D diagonal),
 // by panel products on the padded blocks of the factorization (J0_ and Linv_ = J0ᵀ's block): their
 // pad rows come out as the identity's and are then overwritten by D's rows.
+// When the padded block does not fit in n rows, the product runs over the k rows themselves (the
+// panel's tail serves the rows past the last whole block).
 void Solver::j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
-  const int k = dense_, rest = n_ - dense_, kp = cholesky_padded(k);
-  if (k > 0 && kp <= n_ && kp <= kMaxPanelRows) {
+  const int k = dense_, rest = n_ - dense_, kp = cholesky_padded(k) <= n_ ? cholesky_padded(k) : k;
+  if (k > 0 && kp <= kMaxPanelRows) {
     panel_product(kp, kp, static_cast<int>(M.cols()), Linv_.data(), Linv_.outerStride(),
                   {M.data(), 1, M.outerStride()}, KRange::All, 1.0, nullptr, 0, out.data(), out.outerStride());
   } else if (k > 0) {
@@ -1116,8 +1121,8 @@ void Solver::j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Ei
 }
 
 void Solver::j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
-  const int k = dense_, rest = n_ - dense_, kp = cholesky_padded(k);
-  if (k > 0 && kp <= n_ && kp <= kMaxPanelRows) {
+  const int k = dense_, rest = n_ - dense_, kp = cholesky_padded(k) <= n_ ? cholesky_padded(k) : k;
+  if (k > 0 && kp <= kMaxPanelRows) {
     // M = V (Householder vectors): column c has entries in rows j ≥ c only.
     panel_product(kp, kp, static_cast<int>(M.cols()), J0_.data(), J0_.outerStride(),
                   {M.data(), 1, M.outerStride()}, KRange::From, 1.0, nullptr, 0, out.data(), out.outerStride());
@@ -1136,13 +1141,13 @@ int Solver::add_block(int k) {
   for (int c = 0; c < k; ++c) {
     const int id = cand_[c];
     const double sign = target_[id] == kEq ? 1.0 : target_[id];
-    if (id < m_) Nb_.col(c) = sign * Ct_.col(id);
+    if (id < m_) Nb_.col(c).head(n_) = sign * Ct_.col(id).head(n_);
     else {
       Nb_.col(c).setZero();
       Nb_(id - m_, c) = sign;
     }
   }
-  j0t_times(Nb_.leftCols(k), Bb_.leftCols(k));
+  j0t_times(Nb_.topRows(n_).leftCols(k), Bb_.topRows(n_).leftCols(k));
   int p = 0;
   for (int c = 0; c < k && p < n; ++c) {
     const int id = cand_[c];
@@ -1189,8 +1194,8 @@ int Solver::add_block(int k) {
   for (int c = 0; c < p; ++c) extend_inverse(c, false);
   // Q = H₀H₁…H_{p−1} = I − V T Vᵀ, so J = J0 Q = J0 − (J0 V T) Vᵀ: two panel products and
   // one with the small triangular T (a skipped reflector has β = 0, v = 0: a zero column of T).
-  j0_times(V_.leftCols(p), Nb_.leftCols(p));
-  if (n % 8 == 0 && n <= kMaxPanelRows) {
+  j0_times(V_.topRows(n_).leftCols(p), Nb_.topRows(n_).leftCols(p));
+  if (n <= kMaxPanelRows) {
     // Bb = (J0 V) T, then J = J0 − Bb Vᵀ; Vᵀ's column c has entries in rows k ≤ c only.
     panel_product(n, p, p, Nb_.data(), Nb_.outerStride(), {T_.data(), 1, T_.outerStride()}, KRange::UpTo, 1.0,
                   nullptr, 0, Bb_.data(), Bb_.outerStride());
@@ -1198,9 +1203,9 @@ int Solver::add_block(int k) {
                   J0_.data(), J0_.outerStride(), J_.data(), J_.outerStride());
   } else {
     // T's strict lower triangle is zero (only columns' heads are ever written).
-    Bb_.leftCols(p).noalias() = Nb_.leftCols(p) * T_.topLeftCorner(p, p);
-    J_ = J0_.topLeftCorner(n, n);
-    J_.noalias() -= Bb_.leftCols(p) * V_.leftCols(p).transpose();
+    Bb_.topRows(n).leftCols(p).noalias() = Nb_.topRows(n).leftCols(p) * T_.topLeftCorner(p, p);
+    J_.topRows(n) = J0_.topLeftCorner(n, n);
+    J_.topRows(n).noalias() -= Bb_.topRows(n).leftCols(p) * V_.topRows(n).leftCols(p).transpose();
   }
   j_is_j0_pending_ = false;
   q_ = p;
@@ -1241,11 +1246,11 @@ void Solver::solve_on_active_set(const Eigen::VectorXd& a_in) {
     y_.head(q).noalias() += Ri.transpose() * rowbuf_.head(q);
   }
   y_.tail(nq) = -w_.tail(nq);
-  if (n_ % 8 == 0 && n_ <= kMaxPanelRows)  // x = J y, register-blocked (no set-up cost)
+  if (n_ <= kMaxPanelRows)  // x = J y, register-blocked (no set-up cost)
     panel_product(n_, n_, 1, J_.data(), J_.outerStride(), {y_.data(), 1, 0}, KRange::All, 1.0, nullptr, 0, x_.data(),
                   n_);
   else
-    x_.noalias() = J_ * y_;
+    x_.noalias() = J_.topRows(n_) * y_;
   tmp_.head(q) = y_.head(q) + w_.head(q);
   upper_times(Ri_, q, tmp_.data(), mult_.data());
   if (exact_bounds_) {
@@ -1572,7 +1577,7 @@ Status Solver::dual_loop() {
           reflector(nq, d2n, alpha, beta);
           step_and_reflect(q, t, alpha, beta);
         } else {
-          z_.noalias() = J_.rightCols(nq) * d_.tail(nq);
+          z_.noalias() = J_.topRows(n_).rightCols(nq) * d_.tail(nq);
           x_.noalias() += t * z_;
         }
         if (!all_finite(x_.data(), n_)) {  // (Eigen's allFinite is a scalar loop with a branch per entry)
@@ -1888,7 +1893,7 @@ bool Solver::infeasibility_certified(int p, int psign, bool peq) {
   constexpr double kCertificateTol = 1e-9;
   Eigen::VectorXd& v = z_;  // Σ yᵢnᵢ
   auto add_normal = [&](int id, double coef) {
-    if (id < m_) v.noalias() += coef * Ct_.col(id);
+    if (id < m_) v.noalias() += coef * Ct_.col(id).head(n_);
     else v[id - m_] += coef;
   };
   auto normal_inf = [&](int id) { return id < m_ ? Ct_.col(id).lpNorm<Eigen::Infinity>() : 1.0; };

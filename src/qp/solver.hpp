@@ -163,9 +163,9 @@ class Solver {
   // The dense work storage of the dual method (about fourteen n×n matrices of doubles for the n
   // coupled variables, see factorize) and the copies of C (2·m·n doubles) must each fit this
   // budget; beyond it setup or factorize throws std::invalid_argument saying so. For example
-  // n ≤ 4377 coupled variables; at m = n, the copies of C alone allow n ≤ 11239.
+  // n ≤ 4376 coupled variables; at m = n, the copies of C alone allow n ≤ 11239.
   static constexpr std::int64_t kMaxDenseBytes = std::int64_t{2} << 30;
-  // setup allocates the work storage at once when it needs at most this (n ≤ 546), else the first
+  // setup allocates the work storage at once when it needs at most this (n ≤ 544), else the first
   // factorization that uses it does.
   static constexpr std::int64_t kEagerEngineBytes = std::int64_t{32} << 20;
   Solver() = default;

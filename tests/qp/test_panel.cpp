@@ -18,7 +18,8 @@ Eigen::MatrixXd random(int r, int c, std::mt19937& rng) {
 
 TEST(Panel, MatchesEigenForEveryRangeAndLayout) {
   std::mt19937 rng(11);
-  for (int rows : {8, 48, 72, 96})
+  // Every row count: whole 8-row blocks and tails of 1 to 7 rows (n not a multiple of 8).
+  for (int rows = 1; rows <= kMaxPanelRows; ++rows)
     for (int depth : {1, 7, 18})
       for (int cols : {1, 5, 18}) {
         const Eigen::MatrixXd A = random(rows, depth, rng), init = random(rows, cols, rng);
@@ -52,14 +53,29 @@ TEST(Panel, MatchesEigenForEveryRangeAndLayout) {
       }
 }
 
-TEST(Panel, RejectsRowsThatAreNotWholeBlocks) {
-  Eigen::MatrixXd A = Eigen::MatrixXd::Ones(12, 2), B = Eigen::MatrixXd::Ones(2, 2), out(12, 2);
-  EXPECT_THROW(panel_product(12, 2, 2, A.data(), 12, {B.data(), 1, 2}, KRange::All, 1.0, nullptr, 0, out.data(), 12),
-               std::invalid_argument);
+// A tail writes its rows and nothing past them: out's rows beyond `rows` (here the next column's
+// storage, ld = rows + 3) keep their values.
+TEST(Panel, TailWritesOnlyItsRows) {
+  std::mt19937 rng(12);
+  for (int rows : {1, 3, 74, 77, 95}) {
+    const int ld = rows + 3, depth = 9, cols = 4;
+    Eigen::MatrixXd A = random(ld, depth, rng), B = random(depth, cols, rng);
+    Eigen::MatrixXd out = Eigen::MatrixXd::Constant(ld, cols, 7.0);
+    panel_product(rows, depth, cols, A.data(), ld, {B.data(), 1, depth}, KRange::All, 1.0, nullptr, 0, out.data(), ld);
+    const Eigen::MatrixXd want = A.topRows(rows) * B;
+    EXPECT_LE((out.topRows(rows) - want).norm(), 1e-12 * (1 + want.norm())) << rows;
+    EXPECT_TRUE((out.bottomRows(3).array() == 7.0).all()) << rows;
+  }
+}
+
+TEST(Panel, RejectsRowsOutOfRange) {
+  Eigen::MatrixXd B = Eigen::MatrixXd::Ones(2, 2);
   Eigen::MatrixXd A2 = Eigen::MatrixXd::Ones(104, 2), out2(104, 2);
   EXPECT_THROW(
       panel_product(104, 2, 2, A2.data(), 104, {B.data(), 1, 2}, KRange::All, 1.0, nullptr, 0, out2.data(), 104),
       std::invalid_argument);
+  EXPECT_THROW(panel_product(0, 2, 2, A2.data(), 104, {B.data(), 1, 2}, KRange::All, 1.0, nullptr, 0, out2.data(), 104),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -278,7 +278,7 @@ TEST(Transform, BeyondTheDenseBudgetIsAClearError) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("4400 coupled variables need 2067 MiB of dense work storage"), std::string::npos)
         << e.what();
-    EXPECT_NE(std::string(e.what()).find("above the limit of 2048 MiB (n ≤ 4377"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("above the limit of 2048 MiB (n ≤ 4376"), std::string::npos) << e.what();
   }
   std::free(storage);
 }
