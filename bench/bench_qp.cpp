@@ -11,6 +11,14 @@
 //                   the solver then reads its matrices from the outer caches or memory
 //   WarmFrozenEvictedToMemory/R  the same with 64 MiB, more than the last-level cache: everything
 //                   the solve reads comes from memory, as in the closed loop's slow phases
+//   ColdNoEquilibration  Cold with Settings::equilibrate off: on these QPs (every G_jj and row norm
+//                   inside [2^-64, 2^64]) the scaling is the identity, so this must match Cold
+//   ColdRescaled/e  Cold on the same sequence in other units: the torque rows (and their bounds)
+//                   times 2^e, G and a times 2^-e, so that equilibration triggers (e = 70) and
+//                   solves the equivalent scaled problem; e = 0 is Cold itself, for the ratio
+//   SizeCold/n, SizeWarm/n  Cold and Warm on the family for another joint count, n = 30 + joints
+//                   variables (n = 72, 74, 77, 80): what sizes that are not multiples of 8 cost
+//                   against the n³ scaling from 72
 //
 // One benchmark iteration is one problem of the sequence (cycling). Each solve is also timed
 // with a steady clock, so the counters give the median and p99 per solve — the figures the
@@ -21,6 +29,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
 #include <vector>
 
 #include "qp/replay.hpp"
@@ -37,13 +48,48 @@ const std::vector<frugal::qp::Problem>& sequence() {
   return seq;
 }
 
-void run(benchmark::State& state, int update_ratio, bool warm_start, std::size_t evict_bytes = 0) {
+// The family for a joint count and its sequence, built once per size.
+struct Sized {
+  QpFamily family;
+  std::vector<frugal::qp::Problem> seq;
+  explicit Sized(int joints) : family(20240613, {}, joints), seq(family.sequence(1000)) {}
+};
+const Sized& sized(int joints) {
+  static std::map<int, std::unique_ptr<Sized>> cache;
+  auto& s = cache[joints];
+  if (!s) s = std::make_unique<Sized>(joints);
+  return *s;
+}
+
+// The default sequence in other units (see ColdRescaled): the same solutions.
+const std::vector<frugal::qp::Problem>& rescaled_sequence(int e) {
+  static std::map<int, std::vector<frugal::qp::Problem>> cache;
+  auto& seq = cache[e];
+  if (seq.empty()) {
+    seq = sequence();
+    const double up = std::ldexp(1.0, e), down = std::ldexp(1.0, -e);
+    for (frugal::qp::Problem& p : seq) {
+      p.C.middleRows(QpFamily::kEqualities, QpFamily::kTorqueRows) *= up;
+      p.l.segment(QpFamily::kEqualities, QpFamily::kTorqueRows) *= up;
+      p.u.segment(QpFamily::kEqualities, QpFamily::kTorqueRows) *= up;
+      p.G *= down;
+      p.a *= down;
+    }
+  }
+  return seq;
+}
+
+void run(benchmark::State& state, int update_ratio, bool warm_start, std::size_t evict_bytes = 0,
+         const std::vector<frugal::qp::Problem>* sequence_in = nullptr, const QpFamily* family_in = nullptr,
+         const frugal::qp::Settings& settings = {}) {
   std::vector<double> other(evict_bytes / sizeof(double), 1.0);
-  const auto& seq = sequence();
+  static const QpFamily default_family;
+  const QpFamily& family = family_in ? *family_in : default_family;
+  const auto& seq = sequence_in ? *sequence_in : sequence();
   frugal::qp::Solver solver;
-  solver.setup(QpFamily::kN, QpFamily::kM);
+  solver.setup(family.n(), family.m(), settings);
   std::vector<frugal::qp::ActiveConstraint> warm;
-  warm.reserve(QpFamily::kN + QpFamily::kM);
+  warm.reserve(std::size_t(family.n() + family.m()));
   bool have_warm = false;
   std::vector<double> total_us, solve_us;
   total_us.reserve(1 << 20);
@@ -74,7 +120,7 @@ void run(benchmark::State& state, int update_ratio, bool warm_start, std::size_t
     total_us.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
     solve_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
     iterations += solver.info().iterations;
-    active += QpFamily::active_fraction(solver.active_set());
+    active += family.active_fraction(solver.active_set());
     have_warm = status == frugal::qp::Status::Optimal;
     not_optimal += !have_warm;
     if (have_warm) warm.assign(solver.active_set().begin(), solver.active_set().end());
@@ -91,6 +137,7 @@ void run(benchmark::State& state, int update_ratio, bool warm_start, std::size_t
   frugal::qp::ReplayOptions options;
   options.update_ratio = update_ratio;
   options.warm_start = warm_start;
+  options.settings = settings;
   const frugal::qp::ReplayResult r = frugal::qp::replay(seq, options);
   std::vector<double> dev;
   for (const auto& s : r.steps)
@@ -105,6 +152,20 @@ void Frozen(benchmark::State& state) { run(state, int(state.range(0)), false); }
 void WarmFrozen(benchmark::State& state) { run(state, int(state.range(0)), true); }
 void WarmFrozenEvicted(benchmark::State& state) { run(state, int(state.range(0)), true, std::size_t(8) << 20); }
 void WarmFrozenEvictedToMemory(benchmark::State& state) { run(state, int(state.range(0)), true, std::size_t(64) << 20); }
+void ColdNoEquilibration(benchmark::State& state) {
+  frugal::qp::Settings off;
+  off.equilibrate = false;
+  run(state, 1, false, 0, nullptr, nullptr, off);
+}
+void ColdRescaled(benchmark::State& state) { run(state, 1, false, 0, &rescaled_sequence(int(state.range(0)))); }
+void SizeCold(benchmark::State& state) {
+  const Sized& s = sized(int(state.range(0)) - 30);
+  run(state, 1, false, 0, &s.seq, &s.family);
+}
+void SizeWarm(benchmark::State& state) {
+  const Sized& s = sized(int(state.range(0)) - 30);
+  run(state, 1, true, 0, &s.seq, &s.family);
+}
 
 // Two passes over the sequence each, so that every benchmark averages over the same problems.
 constexpr benchmark::IterationCount kPasses = 2 * 1000;
@@ -114,6 +175,10 @@ BENCHMARK(Frozen)->ArgName("R")->Arg(1)->Arg(5)->Arg(10)->Arg(20)->Iterations(kP
 BENCHMARK(WarmFrozen)->ArgName("R")->Arg(5)->Arg(10)->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 BENCHMARK(WarmFrozenEvicted)->ArgName("R")->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 BENCHMARK(WarmFrozenEvictedToMemory)->ArgName("R")->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(ColdNoEquilibration)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(ColdRescaled)->ArgName("e")->Arg(0)->Arg(70)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(SizeCold)->ArgName("n")->Arg(72)->Arg(74)->Arg(77)->Arg(80)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(SizeWarm)->ArgName("n")->Arg(72)->Arg(74)->Arg(77)->Arg(80)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -136,8 +136,18 @@ int main(int argc, char** argv) {
   rows.push_back(memory(problems, 500, memory_passes, 5, true, "warm + frozen R = 5, from memory"));
   rows.push_back(memory(problems, 500, memory_passes, 5, false, "cold + frozen R = 5, from memory"));
   rows.push_back(evicted(problems, std::size_t(8) << 20, 2, 20, true, "warm + frozen R = 20, 8 MiB evicted"));
+  // The family for robots of 44, 47 and 50 joints: sizes that are not multiples of 8 (n = 74, 77) and
+  // the next one that is (80), against the n³ scaling from the first row.
+  for (const int joints : {44, 47, 50}) {
+    std::vector<AbProblem> sized;
+    for (const frugal::qp::Problem& p : frugal::bench::QpFamily(20240613, {}, joints).sequence(100))
+      sized.push_back({p.G, p.C, p.a, p.l, p.u, p.xl, p.xu});
+    const std::string what = "cold, n = " + std::to_string(30 + joints) + ", 100 cached";
+    rows.push_back(cached(sized, 100, cached_passes, 1, false, what.c_str()));
+  }
 
-  std::printf("A = %s, B = %s; bench/qp_family.hpp (n = 72, m = 92); medians per solve, factorize included\n",
+  std::printf("A = %s, B = %s; bench/qp_family.hpp (n = 72, m = 92 unless a row says n); medians per solve, "
+              "factorize included\n",
               argv[1], argv[2]);
   std::printf("%-34s %9s %9s %7s %11s %11s %15s\n", "", "A µs", "B µs", "B/A", "factorize A", "factorize B",
               "iterations A/B");

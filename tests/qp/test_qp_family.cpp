@@ -53,7 +53,7 @@ TEST(QpFamily, SolvedOptimallyWith10To30PercentActive) {
     EXPECT_LE(kkt.primal, 1e-7) << k;
     EXPECT_LE(kkt.dual_sign, 1e-7) << k;
     EXPECT_LE(kkt.stationarity, 1e-6 * (1 + p.a.lpNorm<Eigen::Infinity>())) << k;
-    const double f = QpFamily::active_fraction(s.active_set());
+    const double f = family.active_fraction(s.active_set());
     EXPECT_GE(f, 0.10) << "problem " << k;
     EXPECT_LE(f, 0.30) << "problem " << k;
     lo = std::min(lo, f);
