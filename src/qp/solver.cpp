@@ -1504,7 +1504,6 @@ Status Solver::dual_loop() {
         strict_dependent_ = true;
         continue;
       }
-      cx_fresh_ = true;
       return Status::Optimal;
     }
     if (!cx_partial_) {
@@ -1654,7 +1653,6 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
   xl_ = xl;
   xu_ = xu;
   iterations_ = 0;
-  cx_fresh_ = false;
 
   Status st = Status::Optimal;
   certificate_ok_ = false;
@@ -1725,18 +1723,8 @@ Status Solver::conclude(Status st, const Eigen::VectorXd& a) {
     }
     // An active bound holds exactly (the steps of the dual loop leave it off by rounding, which a
     // linear term of 1e308 on that variable would turn into an objective off by 1e292).
-    // Moves at the rounding level of x (≤ 64ε‖x‖∞, the usual case) keep the dual loop's Cx for the
-    // check instead of computing it again: they change a row's Cx by at most 64ε√n‖x‖∞‖row‖₂
-    // (≤ 1024ε for n ≤ 256), some 1e-13 relative, far below the check's 1e-6.
-    const double still =
-        n_ <= 256 ? kRoundingUlps * std::numeric_limits<double>::epsilon() * x_.lpNorm<Eigen::Infinity>() : -1.0;
     for (int k = 0; k < q_; ++k)
-      if (act_id_[k] >= m_) {
-        double& xj = x_[act_id_[k] - m_];
-        const double bound = act_sign_[k] * rhs(act_id_[k], act_sign_[k], act_eq_[k] != 0);
-        if (!(std::abs(xj - bound) <= still)) cx_fresh_ = false;
-        xj = bound;
-      }
+      if (act_id_[k] >= m_) x_[act_id_[k] - m_] = act_sign_[k] * rhs(act_id_[k], act_sign_[k], act_eq_[k] != 0);
     const bool confirmed = kkt_check(a);
     if (st == Status::Optimal && confirmed) return st;
     if (st == Status::Infeasible && certificate_ok_) return st;
@@ -1800,11 +1788,7 @@ double Solver::objective_value(const Eigen::VectorXd& a, double x_inf) const {
 // i, k). Cheap next to a solve: the products are those the absolute residuals need anyway, the
 // rest is O(m + n) vectorized.
 bool Solver::kkt_check(const Eigen::VectorXd& a) {
-  // Right after an Optimal dual loop, Cx is that of x except, when cx_partial_, in the blocks the
-  // loop skipped; else all of it is computed.
-  if (!cx_fresh_) compute_Cx();
-  else if (cx_partial_) compute_Cx(CxBlocks::Dead);
-  cx_fresh_ = false;
+  compute_Cx();  // (after a cx_partial_ dual loop only the dead blocks would be missing; all is simpler)
   // Gx with the user's G (no ε): one product with the dense block, the diagonal past it.
   {
     const int k = dense_, rest = n_ - dense_;

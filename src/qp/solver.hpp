@@ -308,8 +308,6 @@ class Solver {
   std::vector<unsigned char> cx_live_;  // row block b holds a constraint the dual loop may add (see dual_loop)
   std::vector<unsigned char> col_used_; // column j of C has a nonzero tile (in the last pattern)
   bool cx_partial_ = false;             // the dual loop's last Cx_ skipped the blocks that are not live
-  bool cx_fresh_ = false;               // Cx_ is that of x_ (in the live blocks when cx_partial_): the dual
-                                        // loop just ended Optimal and x_ has not changed since
   Eigen::VectorXd tile_val_;
   bool tiles_packed_ = false;
   Eigen::MatrixXd Lp_;       // Cholesky factor of G's dense block (+εI) in its lower triangle, padded (cholesky.hpp)
