@@ -198,6 +198,7 @@ TEST(FuzzFindings, TheCliHandlesEachFindingCheaply) {
     const ProcessRun r = run_process(argv);
     SCOPED_TRACE(f.filename().string());
     std::printf("  %-40s exit %d, %.3f s, peak RSS %.1f MB\n", f.filename().c_str(), r.code, r.seconds, r.max_rss_kb / 1024.0);
+    std::fflush(stdout);  // (else the next fork's child writes the buffer again)
     EXPECT_LT(r.seconds, 10.0);
     EXPECT_LT(r.max_rss_kb, 96 * 1024);
     if (r.code == 0) {
