@@ -18,7 +18,7 @@ void QpProblem::resize(int n, int m) {
 QpOutcome solve(qp::Solver& solver, const QpProblem& p, bool refresh, const std::vector<qp::ActiveConstraint>* warm) {
   QpOutcome out;
   out.factorized = solver.factorized() && !refresh;
-  if (refresh) out.factorized = solver.factorize(p.G, p.C);
+  if (refresh) out.factorized = solver.factorize(p.G, p.C) == qp::Status::NotSolved;
   if (out.factorized) {
     out.status = solver.solve(p.a, p.l, p.u, p.xl, p.xu, warm);
     out.iterations = solver.info().iterations;

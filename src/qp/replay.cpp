@@ -70,7 +70,7 @@ ReplayResult replay(const std::vector<Problem>& problems, const ReplayOptions& o
     if (k % std::size_t(options.update_ratio) == 0) {
       s.refactorized = true;
       const auto t0 = Clock::now();
-      factorized = solver.factorize(p.G, p.C);
+      factorized = solver.factorize(p.G, p.C) == Status::NotSolved;
       s.factorize_us = microseconds(t0, Clock::now());
     }
     if (!factorized) {  // G of this block's first problem is not positive definite
@@ -88,7 +88,8 @@ ReplayResult replay(const std::vector<Problem>& problems, const ReplayOptions& o
     ++r.status_counts[static_cast<int>(s.status)];
 
     if (options.compare_exact) {
-      s.exact_status = exact.factorize(p.G, p.C) ? exact.solve(p.a, p.l, p.u, p.xl, p.xu) : Status::NonConvex;
+      s.exact_status = exact.factorize(p.G, p.C) == Status::NotSolved ? exact.solve(p.a, p.l, p.u, p.xl, p.xu)
+                                                                      : Status::NonConvex;
       if (s.exact_status != Status::Optimal) ++r.exact_not_optimal;
       if (s.exact_status == Status::Optimal && s.status == Status::Optimal) {
         s.deviation_inf = (solver.x() - exact.x()).lpNorm<Eigen::Infinity>();
@@ -135,7 +136,23 @@ std::vector<std::string> list_qp_files(const std::string& dir) {
 
 ReplayResult replay_directory(const std::string& dir, const ReplayOptions& options) {
   std::vector<Problem> problems;
-  for (const std::string& f : list_qp_files(dir)) problems.push_back(read_qp_file(f));
+  QpDims first;
+  std::string first_name;
+  for (const std::string& f : list_qp_files(dir)) {
+    // Each file's header is compared with the first file's before the file is parsed, so that a
+    // wrong header costs nothing beyond its own text.
+    const std::string text = read_text_file(f);
+    const QpDims dims = parse_qp_dims(text, f);
+    if (problems.empty()) {
+      first = dims;
+      first_name = std::filesystem::path(f).filename().string();
+    } else if (dims.n != first.n || dims.m != first.m) {
+      throw ParseError(f + ":" + std::to_string(dims.line) + ": expected dimensions '" + std::to_string(first.n) + " " +
+                       std::to_string(first.m) + "' as in " + first_name + " (a replayed sequence has one size), found '" +
+                       std::to_string(dims.n) + " " + std::to_string(dims.m) + "'");
+    }
+    problems.push_back(parse_qp(text, f));
+  }
   return replay(problems, options);
 }
 

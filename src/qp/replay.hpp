@@ -27,17 +27,15 @@ struct ReplayOptions {
 struct ReplayStep {
   std::string name;
   bool refactorized = false;      // this problem started a block: its G and C were factorized
-  Status status = Status::Optimal;
+  Status status = Status::NotSolved;
   int iterations = 0;
   double factorize_us = 0;        // steady-clock time of factorize() (0 when frozen)
   double solve_us = 0;            // steady-clock time of solve()
   double total_us() const { return factorize_us + solve_us; }
-  Status exact_status = Status::Optimal;
+  Status exact_status = Status::NotSolved;
   double deviation_inf;           // ‖x − x_exact‖∞; NaN unless both solves are Optimal
   Eigen::VectorXd x;              // the replayed solution, with ReplayOptions::keep_solutions
 };
-
-inline constexpr int kStatusCount = 5;  // the number of Status values
 
 struct ReplayResult {
   int update_ratio = 1;
@@ -62,6 +60,8 @@ ReplayResult replay(const std::vector<Problem>& problems, const ReplayOptions& o
 std::vector<std::string> list_qp_files(const std::string& dir);
 
 // Reads every `.qp` file of dir (list_qp_files order; parse time not measured) and replays them.
+// Each file's header must give the first file's n and m (ParseError "FILE:LINE: expected
+// dimensions …" otherwise, raised before that file is parsed).
 ReplayResult replay_directory(const std::string& dir, const ReplayOptions& options = {});
 
 // Quantile q ∈ [0, 1] of values by the nearest-rank rule (median: mean of the two middle values).

@@ -27,6 +27,14 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "qp/solver.hpp"
 
+// Infinite bounds, the finiteness checks of the input and the ±inf objective need IEEE semantics,
+// which -ffinite-math-only (part of -ffast-math) removes; -fassociative-math would also make the
+// statuses depend on the compiler's reordering. Other flags change rounding only, which the
+// margins of the final check absorb (tests/qp/test_scaling.cpp).
+#if defined(__FAST_MATH__) || defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+#error "frugal::qp needs IEEE floating point: build without -ffast-math / -ffinite-math-only"
+#endif
+
 #include "qp/cholesky.hpp"
 #include "qp/panel.hpp"
 
@@ -34,6 +42,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -45,6 +54,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr signed char kEq = 2;
 constexpr signed char kIgnored = 3;  // a redundant (dependent, satisfied to rounding) constraint, for one run
 constexpr double kRoundingResidual = 1e-12;  // relative to a row's terms: a violation this small is rounding
+constexpr double kTiny = std::numeric_limits<double>::min();  // guards a ratio whose numerator is 0
+constexpr double kRoundingUlps = 64;  // kkt_check: the rounding of x, in units of ε·‖x‖∞
 
 using Clock = std::chrono::steady_clock;
 double micros_since(Clock::time_point t0) {
@@ -104,6 +115,23 @@ void dots_tail(const double* v, const double* base, Eigen::Index ld, int first, 
     out[j] = ra, out[j + 1] = rb, out[j + 2] = rc, out[j + 3] = rd;
   }
   for (; j < count; ++j) out[j] = dot_tail(v, base + (first + j) * ld, r0, n);
+}
+
+// Rows [i0, …) of step_and_reflect by whole blocks of B rows: z = J₂d₂ on the block, x += t·z,
+// J₂ −= (β(z − αJ₂e₁))vᵀ on the block. Returns the first row left over.
+template <int B>
+int step_rows(Eigen::MatrixXd& J, int n, int q, int nq, const double* d2, const double* v, double t, double alpha,
+              double beta, double* x, int i0) {
+  using Block = Eigen::Matrix<double, B, 1>;
+  for (; i0 + B <= n; i0 += B) {
+    Block zb = Block::Zero();
+    for (int j = 0; j < nq; ++j) zb += d2[j] * J.col(q + j).template segment<B>(i0);
+    Eigen::Map<Block>(x + i0) += t * zb;
+    if (beta == 0.0) continue;
+    const Block wb = beta * (zb - alpha * J.col(q).template segment<B>(i0));
+    for (int j = 0; j < nq; ++j) J.col(q + j).template segment<B>(i0) -= v[j] * wb;
+  }
+  return i0;
 }
 
 // b += s·a over rows [0, rows), by whole chunks up to rows rounded up (at most n): a must be zero
@@ -210,6 +238,7 @@ std::string_view to_string(Status s) {
     case Status::MaxIterations: return "max_iterations";
     case Status::NonConvex: return "non_convex";
     case Status::NumericalFailure: return "numerical_failure";
+    case Status::NotSolved: return "not_solved";
   }
   return "unknown";
 }
@@ -217,9 +246,59 @@ std::string_view to_string(Status s) {
 // ---------------------------------------------------------------------------------------------
 // Lifecycle
 
+namespace {
+
+// The valid ranges of Settings (solver.hpp), with a message naming the field, its value and the range.
+void validate(const Settings& s) {
+  auto bad = [](const char* field, const std::string& value, const char* range) {
+    throw std::invalid_argument(std::string("frugal::qp::Settings: ") + field + " = " + value + " is out of range (valid: " +
+                                range + ")");
+  };
+  auto number = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return std::string(buf);
+  };
+  auto at_least_zero = [&](const char* field, double v) {
+    if (!(v >= 0 && v < kInf)) bad(field, number(v), "a finite number ≥ 0");
+  };
+  auto positive = [&](const char* field, double v) {
+    if (!(v > 0 && v < kInf)) bad(field, number(v), "a finite number > 0");
+  };
+  if (s.max_iterations < 1) bad("max_iterations", std::to_string(s.max_iterations), "an integer ≥ 1");
+  at_least_zero("feasibility_tol", s.feasibility_tol);
+  at_least_zero("zero_row_tol", s.zero_row_tol);
+  at_least_zero("dependency_tol", s.dependency_tol);
+  at_least_zero("dependent_residual_tol", s.dependent_residual_tol);
+  positive("stationarity_check_tol", s.stationarity_check_tol);
+  positive("primal_check_tol", s.primal_check_tol);
+  positive("proximal_epsilon", s.proximal_epsilon);
+  if (s.proximal_max_outer < 1) bad("proximal_max_outer", std::to_string(s.proximal_max_outer), "an integer ≥ 1");
+  at_least_zero("proximal_tol", s.proximal_tol);
+  at_least_zero("proximal_stationarity_tol", s.proximal_stationarity_tol);
+}
+
+}  // namespace
+
+void Solver::update_settings(const Settings& settings) {
+  validate(settings);
+  settings_ = settings;
+  if (inner_.solver) inner_.solver->update_settings(settings);
+}
+
 void Solver::setup(int n, int m, const Settings& settings) {
   if (n <= 0) fail("setup: n must be positive, got " + std::to_string(n));
   if (m < 0) fail("setup: m must be non-negative, got " + std::to_string(m));
+  validate(settings);
+  {
+    // The copies of C (Cᵀ and the tiles) are of the size of C itself; beyond the budget, a clear error.
+    const double blocks = double((m + kTile - 1) / kTile);
+    const double bytes = 8.0 * (2.0 * double(m) * n) + 2.0 * sizeof(int) * blocks * n;
+    if (bytes > double(kMaxDenseBytes))
+      fail("setup: n = " + std::to_string(n) + ", m = " + std::to_string(m) + " needs " +
+           std::to_string(static_cast<long long>(bytes / (1 << 20))) + " MiB for the copies of C, above the limit of " +
+           std::to_string(kMaxDenseBytes >> 20) + " MiB");
+  }
   settings_ = settings;
   n_ = n;
   m_ = m;
@@ -231,22 +310,18 @@ void Solver::setup(int n, int m, const Settings& settings) {
   info_ = Info{};
   active_out_.clear();
   active_out_.reserve(n);
+  // What every mode needs, O(n + m) or of the size of C itself: the copies of C and of G's
+  // diagonal that Cx, Cᵀy and the final check read, the problem vectors, the active set.
   g_diag_.setZero(n);
-  Ct_.setZero(n, m);
+  Ct_.setZero(cholesky_padded(n), m);  // columns on whole 8-double blocks, as J's (the pad rows zero)
   tile_start_.assign(row_blocks() + 1, 0);
   zero_start_.assign(row_blocks() + 1, 0);
   cx_live_.assign(row_blocks(), 1);
   tile_col_.assign(static_cast<std::size_t>(row_blocks()) * n, 0);
   zero_col_.assign(static_cast<std::size_t>(row_blocks()) * n, 0);
+  col_used_.assign(n, 1);
   tiles_packed_ = false;
   tile_val_.setZero(static_cast<Eigen::Index>(row_blocks()) * n * kTile);
-  // The dense block is factorized padded to a multiple of the kernel's block (cholesky.hpp).
-  const int np = cholesky_padded(n);
-  Lp_.setZero(np, np);
-  Gk_.setZero(n, n);
-  J0_.setZero(np, np);
-  Linv_.setZero(np, np);
-  j0_dense_ = -1;
   row_norm_.setZero(m);
   pick_scale_.setZero(m + n);
   pick_reduced_.setZero(m + n);
@@ -259,9 +334,6 @@ void Solver::setup(int n, int m, const Settings& settings) {
   xu_.setZero(n);
   a_eff_.setZero(n);
   xk_.setZero(n);
-  J_.setZero(n, n);
-  R_.setZero(n, n);
-  Ri_.setZero(n, n);
   mult_.setZero(n);
   act_id_.assign(n, -1);
   act_sign_.assign(n, 0);
@@ -279,18 +351,63 @@ void Solver::setup(int n, int m, const Settings& settings) {
   Gx_.setZero(n);
   bA_.setZero(n);
   tmp_.setZero(n);
-  Nb_.setZero(n, n);
-  Bb_.setZero(n, n);
-  V_.setZero(n, n);
-  T_.setZero(n, n);
-  eq_J_.setZero(n, n);
-  eq_R_.setZero(n, n);
-  eq_Ri_.setZero(n, n);
   eq_pick_.setZero(m + n);
   eq_ids_.assign(n + m, -1);
   eq_act_.assign(n, -1);
   rowbuf_.setZero(n);
   cand_.assign(n + m, 0);
+  transformed_ = false;
+  // The n×n work matrices of the dual method: now when they are small (the controller's QPs: no
+  // allocation in factorize or solve after setup), else when a factorization needs them (a problem
+  // whose variables are mostly separable never does).
+  release_engine();
+  if (engine_bytes(n) <= kEagerEngineBytes) allocate_engine();
+}
+
+double Solver::engine_bytes(int n) {
+  const double np = cholesky_padded(n);
+  return 8.0 * (6.0 * double(n) * n + 5.0 * np * n + 3.0 * np * np);  // (see allocate_engine)
+}
+
+void Solver::release_engine() {
+  for (Eigen::MatrixXd* M : {&Lp_, &Gk_, &J0_, &Linv_, &J_, &R_, &Ri_, &Nb_, &Bb_, &V_, &T_, &eq_J_, &eq_R_, &eq_Ri_})
+    M->resize(0, 0);
+  engine_allocated_ = false;
+}
+
+void Solver::allocate_engine() {
+  const int n = n_;
+  if (engine_bytes(n) > double(kMaxDenseBytes)) {
+    // The largest n within the budget, for the message.
+    int fit = 1;
+    while (engine_bytes(2 * fit) <= double(kMaxDenseBytes)) fit *= 2;
+    for (int step = fit / 2; step > 0; step /= 2)
+      if (engine_bytes(fit + step) <= double(kMaxDenseBytes)) fit += step;
+    fail("factorize: " + std::to_string(n) + " coupled variables need " +
+         std::to_string(static_cast<long long>(engine_bytes(n) / (1 << 20))) +
+         " MiB of dense work storage (fourteen n×n matrices), above the limit of " + std::to_string(kMaxDenseBytes >> 20) +
+         " MiB (n ≤ " + std::to_string(fit) + "; variables with a diagonal row of G that appear in no row of C do not count)");
+  }
+  // The dense block is factorized padded to a multiple of the kernel's block (cholesky.hpp).
+  const int np = cholesky_padded(n);
+  Lp_.setZero(np, np);
+  Gk_.setZero(n, n);
+  J0_.setZero(np, np);
+  Linv_.setZero(np, np);
+  j0_dense_ = -1;
+  // J's columns start on whole 8-double blocks (rows padded to a multiple of 8, the pad rows zero):
+  // for n not a multiple of 8 its chunked loads would otherwise straddle cache lines.
+  J_.setZero(np, n);
+  R_.setZero(n, n);
+  Ri_.setZero(n, n);
+  Nb_.setZero(np, n);  // (padded rows as J's)
+  Bb_.setZero(np, n);
+  V_.setZero(np, n);
+  T_.setZero(n, n);
+  eq_J_.setZero(np, n);
+  eq_R_.setZero(n, n);
+  eq_Ri_.setZero(n, n);
+  engine_allocated_ = true;
 }
 
 void Solver::check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, int cols, const char* name) const {
@@ -305,10 +422,10 @@ void Solver::check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, 
         fail(std::string(name) + "(" + std::to_string(i) + "," + std::to_string(j) + ") is not finite");
 }
 
-bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
+void Solver::decoupled_split(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   const int n = n_;
   g_diag_ = G.diagonal();
-  eps_factorized_ = settings_.proximal ? settings_.proximal_epsilon : 0.0;
+  g_max_ = g_diag_.cwiseAbs().maxCoeff();  // bounds every |G_jk| of a positive semidefinite G
   // Trailing variables whose rows of G (lower triangle, the part the Cholesky reads) are zero off
   // the diagonal are decoupled: their block of L is diagonal, so only the leading block needs the
   // O(k³) work. In a whole-body controller these are the contact forces with their ε‖f‖² cost
@@ -329,6 +446,11 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   // A leading block of size 1 is diagonal too; treat it so (k = 0: G diagonal).
   if (k == 1) k = 0;
   dense_ = k;
+}
+
+bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
+  const int n = n_, k = dense_;
+  eps_factorized_ = settings_.proximal ? settings_.proximal_epsilon : 0.0;
   // J0 = [U 0; 0 D]: the kernel writes U's upper triangle (and the pad), the loop below D; the
   // zeros elsewhere stay from the last clear, which is needed only when the layout changes.
   if (k != j0_dense_) {
@@ -380,10 +502,28 @@ bool Solver::factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
 void Solver::products_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   pack_tiles(C);
   row_squares(nullptr, row_norm_.data());
+  // A sum of squares beyond 2^±1000 may have overflowed (a row of 1e155 would get an infinite norm
+  // and be ignored) or underflowed (a row of 1e-170 would look empty): those rows, and the empty
+  // ones, get their norm again scaled by their largest entry.
+  constexpr double kSquaresLow = 0x1p-1000, kSquaresHigh = 0x1p1000;
+  const bool redo = m_ > 0 && !(row_norm_.minCoeff() >= kSquaresLow && row_norm_.maxCoeff() <= kSquaresHigh);
+  const double* val = tile_val_.data();
   for (int i = 0; i < m_; ++i) {
-    const double nrm = std::sqrt(row_norm_[i]);
+    double nrm = std::sqrt(row_norm_[i]);
+    if (redo && !(row_norm_[i] >= kSquaresLow && row_norm_[i] <= kSquaresHigh)) {
+      const int b = i / kTile, r = i % kTile;
+      double most = 0.0, sum = 0.0;
+      for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) most = std::max(most, std::abs(val[kTile * t + r]));
+      if (most > 0)
+        for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) {
+          const double v = val[kTile * t + r] / most;
+          sum += v * v;
+        }
+      nrm = most * std::sqrt(sum);  // (inf only when the norm itself exceeds the double range)
+    }
     row_norm_[i] = nrm > settings_.zero_row_tol ? nrm : 0.0;
   }
+  c_max_ = m_ > 0 ? row_norm_.maxCoeff() : 0.0;
 }
 
 // out[i] = Σ_j C(i, j)² w_j (w_j = 1 without w) from the tiles, eight rows at a time.
@@ -429,7 +569,7 @@ void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
       // Cᵀ too, from the listed tiles only: its other entries are zeros written at the last rebuild.
       double* val = tile_val_.data();
       double* ct = Ct_.data();
-      const int n = n_;
+      const Eigen::Index n = Ct_.outerStride();
       for (int b = 0; b < full; ++b)
         for (int t = tile_start_[b]; t < tile_start_[b + 1]; ++t) {
           const int j = tile_col_[t];
@@ -464,7 +604,11 @@ void Solver::pack_tiles(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   tile_start_[blocks] = t;
   zero_start_[blocks] = z;
   tiles_packed_ = true;
-  Ct_ = C.transpose();
+  // The columns of C with a nonzero tile (a tile listed in the kept pattern that became zero keeps
+  // its column marked: harmless).
+  std::fill(col_used_.begin(), col_used_.end(), 0);
+  for (int k = 0; k < t; ++k) col_used_[tile_col_[k]] = 1;
+  Ct_.topRows(n_) = C.transpose();
 }
 
 void Solver::selection_scales() {
@@ -490,7 +634,7 @@ void Solver::selection_scales() {
 void Solver::reduced_selection_scales() {
   Eigen::VectorXd& P = tmp_;
   P.setZero();
-  for (int c = q_; c < n_; ++c) P += J_.col(c).cwiseAbs2();
+  for (int c = q_; c < n_; ++c) P += J_.col(c).head(n_).cwiseAbs2();
   constexpr double kFloor = 1e-300;  // a variable the equalities fix: its bound comes first, and the
                                      // dual loop's dependence test then decides
   for (int j = 0; j < n_; ++j) pick_reduced_[m_ + j] = 1.0 / std::sqrt(std::max(P[j], kFloor));
@@ -499,44 +643,263 @@ void Solver::reduced_selection_scales() {
     pick_reduced_[i] = row_norm_[i] == 0 ? 0.0 : 1.0 / std::sqrt(std::max(pick_reduced_[i], kFloor));
 }
 
-bool Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C) {
+// Whether the magnitudes of G and C call for equilibration: a nonzero diagonal entry of G or row
+// norm of C outside [2^-64, 2^64] (an infinite norm included). Inside, the dual method's
+// products stay far from overflow and underflow and the scaling is the identity.
+bool Solver::matrices_out_of_band() const {
+  constexpr double kLow = 0x1p-64, kHigh = 0x1p64;
+  auto out = [&](const Eigen::VectorXd& v) {
+    const auto mag = v.array().abs();
+    return ((mag > 0.0) && (mag < kLow)).any() || (mag > kHigh).any();
+  };
+  return out(g_diag_) || (m_ > 0 && out(row_norm_));
+}
+
+// Separable variables: decoupled (a diagonal row of G) with G_jj > 0 and in no row of C. Each is
+// min ½G_jj x_j² + a_j x_j over [xl_j, xu_j], solved in closed form.
+int Solver::count_separable() const {
+  int count = 0;
+  for (int j = dense_; j < n_; ++j) count += (g_diag_[j] > 0) & (col_used_[j] == 0);
+  return count;
+}
+
+bool Solver::transform_needed() const {
+  return allow_transform_ && ((settings_.equilibrate && matrices_out_of_band()) || count_separable() > 0);
+}
+
+Status Solver::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C) {
   check_matrix(G, n_, n_, "G");
   check_matrix(C, m_, n_, "C");
   const auto t0 = Clock::now();
   state_valid_ = false;
-  factorized_ = factorize_G(G);
   products_C(C);
+  decoupled_split(G);
+  if (transform_needed()) {
+    factorized_ = factorize_transformed(G, C);
+  } else {
+    transformed_ = false;
+    if (!engine_allocated_) allocate_engine();
+    factorized_ = factorize_G(G);
+  }
   matrices_changed();
   info_.factorize_time_us = micros_since(t0);
-  if (!factorized_) info_.status = Status::NonConvex;
-  return factorized_;
+  info_.status = factorized_ ? Status::NotSolved : Status::NonConvex;
+  return info_.status;
 }
 
-bool Solver::update_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
+Status Solver::update_G(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   check_matrix(G, n_, n_, "G");
   const auto t0 = Clock::now();
   state_valid_ = false;
+  decoupled_split(G);
+  if (transformed_ || transform_needed()) {
+    const Eigen::MatrixXd C = Ct_.topRows(n_).transpose();  // (the transformed path is allowed to allocate)
+    return factorize(G, C);
+  }
   factorized_ = factorize_G(G);
   matrices_changed();
   info_.factorize_time_us = micros_since(t0);
-  if (!factorized_) info_.status = Status::NonConvex;
-  return factorized_;
+  info_.status = factorized_ ? Status::NotSolved : Status::NonConvex;
+  return info_.status;
 }
 
-void Solver::update_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
+Status Solver::update_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
   check_matrix(C, m_, n_, "C");
   const auto t0 = Clock::now();
   state_valid_ = false;
   products_C(C);
+  if (transformed_ || transform_needed()) {
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n_, n_);  // the user's G again: its dense block and diagonal
+    G.topLeftCorner(dense_, dense_) = Gk_.topLeftCorner(dense_, dense_);
+    G.diagonal().tail(n_ - dense_) = g_diag_.tail(n_ - dense_);
+    return factorize(G, C);
+  }
   matrices_changed();
   info_.factorize_time_us = micros_since(t0);
+  info_.status = factorized_ ? Status::NotSolved : Status::NonConvex;
+  return info_.status;
+}
+
+namespace {
+
+// 2^-⌊log2(v)/2⌋: about 1/√v, a power of two so that scaling by it is exact.
+double inverse_sqrt_pow2(double v) {
+  if (!(v > 0) || !(v < kInf)) return 1.0;
+  const int e = std::ilogb(v);
+  return std::ldexp(1.0, -static_cast<int>(std::floor(e / 2.0)));
+}
+
+// Ruiz equilibration of [G Cᵀ; C 0] in place by powers of two: variables by D, rows by E, so that
+// every column and row of the scaled matrix has its largest entry near 1 (the iteration halves the
+// exponent of each imbalance), then the objective by σ so that max |G_jj| ∈ [1, 2).
+void equilibrate(Eigen::MatrixXd& G, Eigen::MatrixXd& C, Eigen::VectorXd& D, Eigen::VectorXd& E, double& sigma) {
+  const Eigen::Index n = G.rows(), m = C.rows();
+  D.setOnes(n);
+  E.setOnes(m);
+  Eigen::VectorXd d(n), e(m);
+  for (int iteration = 0; iteration < 40; ++iteration) {
+    bool changed = false;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      double most = G.col(j).cwiseAbs().maxCoeff();
+      if (m > 0) most = std::max(most, C.col(j).cwiseAbs().maxCoeff());
+      d[j] = inverse_sqrt_pow2(most);
+      changed |= d[j] != 1.0;
+    }
+    for (Eigen::Index i = 0; i < m; ++i) {
+      e[i] = inverse_sqrt_pow2(C.row(i).cwiseAbs().maxCoeff());
+      changed |= e[i] != 1.0;
+    }
+    if (!changed) break;
+    G = d.asDiagonal() * G * d.asDiagonal();
+    C = e.asDiagonal() * C * d.asDiagonal();
+    D = D.cwiseProduct(d);
+    E = E.cwiseProduct(e);
+  }
+  const double gmax = G.diagonal().cwiseAbs().maxCoeff();
+  sigma = gmax > 0 && gmax < kInf ? std::ldexp(1.0, -std::ilogb(gmax)) : 1.0;
+  G *= sigma;
+}
+
+}  // namespace
+
+// The transformed path: the separable variables are left out (solved in closed form by each
+// solve), and the others, the core, form a problem of their own, equilibrated when the magnitudes
+// call for it (G̃ = σ D G D, C̃ = E C D, all powers of two), which inner_ factorizes and solves. The
+// user's matrices stay in this solver's copies (Gk_'s dense block, the diagonal, Cᵀ and the tiles)
+// for the final check in the caller's units. This path allocates what it needs on first use.
+bool Solver::factorize_transformed(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C) {
+  transformed_ = true;
+  const int k = dense_;
+  if (Gk_.rows() < k) Gk_.resize(k, k);
+  Gk_.topLeftCorner(k, k) = G.topLeftCorner(k, k);
+  core_var_.clear();
+  core_index_.assign(n_, -1);
+  for (int j = 0; j < n_; ++j)
+    if (j < k || !(g_diag_[j] > 0) || col_used_[j]) {
+      core_index_[j] = static_cast<int>(core_var_.size());
+      core_var_.push_back(j);
+    }
+  const int nc = static_cast<int>(core_var_.size());
+  if (nc == 0) return true;  // every variable separable (then C has no nonzero entry)
+  core_G_.resize(nc, nc);
+  core_C_.resize(m_, nc);
+  for (int b = 0; b < nc; ++b) {
+    for (int a = 0; a < nc; ++a) core_G_(a, b) = G(core_var_[a], core_var_[b]);
+    core_C_.col(b) = C.col(core_var_[b]);
+  }
+  // Rows skipped as all-zero here (norm below zero_row_tol) stay zero: equilibration must not
+  // bring them back.
+  for (int i = 0; i < m_; ++i)
+    if (row_norm_[i] == 0.0) core_C_.row(i).setZero();
+  col_scale_.setOnes(nc);
+  row_scale_.setOnes(m_);
+  obj_scale_ = 1.0;
+  if (settings_.equilibrate && matrices_out_of_band()) equilibrate(core_G_, core_C_, col_scale_, row_scale_, obj_scale_);
+  Solver*& inner = inner_.solver;
+  if (!inner) {
+    inner = new Solver;
+    inner->allow_transform_ = false;
+  }
+  if (inner->n() != nc || inner->m() != m_) inner->setup(nc, m_, settings_);
+  else inner->update_settings(settings_);
+  core_a_.resize(nc);
+  core_xl_.resize(nc);
+  core_xu_.resize(nc);
+  core_l_.resize(m_);
+  core_u_.resize(m_);
+  core_warm_.reserve(static_cast<std::size_t>(nc + m_));
+  return inner->factorize(core_G_, core_C_) == Status::NotSolved;
+}
+
+// A solve on the transformed path (see factorize_transformed); st is Infeasible when an all-zero
+// row already decided it.
+Status Solver::solve_transformed(Status st, const std::vector<ActiveConstraint>* warm) {
+  q_ = 0;
+  iterations_ = 0;
+  x_.setZero();
+  const int nc = static_cast<int>(core_var_.size());
+  if (st == Status::Optimal) {
+    // Separable variables: x_j = clamp(−a_j/G_jj, xl_j, xu_j); the gradient there is the multiplier
+    // of the bound that holds it.
+    for (int j = 0; j < n_; ++j) {
+      if (core_index_[j] >= 0) continue;
+      const double g = g_diag_[j], lo = xl_[j], hi = xu_[j];
+      const double xj = (lo == hi ? lo : std::min(std::max(-a_[j] / g, lo), hi)) + 0.0;  // (+0.0: no −0)
+      x_[j] = xj;
+      const double z = g * xj + a_[j];
+      if (lo == hi) place_active(q_++, m_ + j, 1, true, z);
+      else if (xj == lo && z > 0) place_active(q_++, m_ + j, 1, false, z);
+      else if (xj == hi && z < 0) place_active(q_++, m_ + j, -1, false, -z);
+    }
+  }
+  if (st == Status::Optimal && nc > 0) {
+    // Scaling by powers of two as exponent shifts (ldexp), so that only a result outside the
+    // double range, not an intermediate product of scales, can overflow or underflow.
+    const int e_sigma = std::ilogb(obj_scale_);
+    bool representable = true;  // exact unless a value leaves the double range, which would change the problem
+    for (int c = 0; c < nc; ++c) {
+      const int j = core_var_[c];
+      const int e_d = std::ilogb(col_scale_[c]);
+      core_a_[c] = std::ldexp(a_[j], e_sigma + e_d);
+      core_xl_[c] = std::ldexp(xl_[j], -e_d);
+      core_xu_[c] = std::ldexp(xu_[j], -e_d);
+      representable &= std::isfinite(core_a_[c]) && (std::isfinite(core_xl_[c]) || !std::isfinite(xl_[j])) &&
+                       (std::isfinite(core_xu_[c]) || !std::isfinite(xu_[j]));
+    }
+    for (int i = 0; i < m_; ++i) {
+      const int e_e = std::ilogb(row_scale_[i]);
+      core_l_[i] = std::ldexp(l_[i], e_e);
+      core_u_[i] = std::ldexp(u_[i], e_e);
+      representable &= (std::isfinite(core_l_[i]) || !std::isfinite(l_[i])) && (std::isfinite(core_u_[i]) || !std::isfinite(u_[i]));
+    }
+    if (!representable) {
+      st = Status::NumericalFailure;
+    } else {
+      const std::vector<ActiveConstraint>* core_warm = nullptr;
+      if (warm) {
+        core_warm_.clear();
+        for (const ActiveConstraint& c : *warm) {
+          if (c.kind == ActiveConstraint::Kind::Row) {
+            core_warm_.push_back(c);
+            continue;
+          }
+          if (c.index < 0 || c.index >= n_) fail("warm start: constraint index " + std::to_string(c.index) + " out of range");
+          if (core_index_[c.index] >= 0) core_warm_.push_back({c.kind, c.side, core_index_[c.index], c.multiplier});
+        }
+        core_warm = &core_warm_;
+      }
+      Solver& inner = *inner_.solver;
+      st = inner.solve(core_a_, core_l_, core_u_, core_xl_, core_xu_, core_warm);
+      iterations_ = inner.info().iterations;
+      for (int c = 0; c < nc; ++c) x_[core_var_[c]] = std::ldexp(inner.x()[c], std::ilogb(col_scale_[c]));
+      for (const ActiveConstraint& c : inner.active_set()) {
+        const bool row = c.kind == ActiveConstraint::Kind::Row;
+        const int id = row ? c.index : m_ + core_var_[c.index];
+        // y = E ỹ / σ, z = z̃ / (σ D)
+        const int e = row ? std::ilogb(row_scale_[c.index]) - e_sigma : -e_sigma - std::ilogb(col_scale_[c.index]);
+        const double mult = std::ldexp(c.multiplier, e);
+        if (c.side == ActiveConstraint::Side::Equal) place_active(q_++, id, 1, true, mult);
+        else place_active(q_++, id, c.side == ActiveConstraint::Side::Lower ? 1 : -1, false, mult);
+      }
+    }
+  }
+  if (!all_finite(x_.data(), n_)) {
+    x_.setZero();
+    q_ = 0;
+    st = Status::NumericalFailure;
+  }
+  // The check in the caller's units, on the caller's data: the inner solver's own check was in the
+  // equilibrated units.
+  const bool confirmed = kkt_check(a_);
+  if (st == Status::Optimal && !confirmed) st = Status::NumericalFailure;
+  return st;
 }
 
 // ---------------------------------------------------------------------------------------------
 // Constraint helpers
 
 double Solver::normal_dot(int id, int sign, const Eigen::VectorXd& v) const {
-  const double dot = id < m_ ? Ct_.col(id).dot(v) : v[id - m_];
+  const double dot = id < m_ ? Ct_.col(id).head(n_).dot(v) : v[id - m_];
   return sign > 0 ? dot : -dot;
 }
 
@@ -598,7 +961,7 @@ void Solver::reset_state() {
 
 void Solver::materialize_J() {
   if (!j_is_j0_pending_) return;
-  J_ = J0_.topLeftCorner(n_, n_);
+  J_.topRows(n_) = J0_.topLeftCorner(n_, n_);
   j_is_j0_pending_ = false;
 }
 
@@ -640,7 +1003,7 @@ bool Solver::add_constraint(int id, int sign, bool eq, double multiplier) {
   double alpha, beta;
   reflector(nq, d2n, alpha, beta);
   if (beta != 0.0) {
-    auto J2 = J_.rightCols(nq);
+    auto J2 = J_.topRows(n_).rightCols(nq);
     const auto v = tmp_.head(nq);
     w_.noalias() = J2 * v;
     J2.noalias() -= (beta * w_) * v.transpose();
@@ -677,30 +1040,14 @@ void Solver::record_added(int id, int sign, bool eq, double multiplier, double a
 // read once instead of three times (two products and the rank-1 update).
 void Solver::step_and_reflect(int q, double t, double alpha, double beta) {
   const int nq = n_ - q;
-  const auto d2 = d_.tail(nq);
-  const auto v = tmp_.head(nq);
+  const double* d2 = d_.data() + q;
+  const double* v = tmp_.data();
   // 24 rows (three AVX-512 registers) per block: enough independent sums to hide the FMA latency
-  // of the z accumulation, few enough to stay in registers.
-  constexpr int kB = 24;
-  using Block = Eigen::Matrix<double, kB, 1>;
-  int i0 = 0;
-  for (; i0 + kB <= n_; i0 += kB) {
-    Block zb = Block::Zero();
-    for (int j = 0; j < nq; ++j) zb += d2[j] * J_.col(q + j).segment<kB>(i0);
-    x_.segment<kB>(i0) += t * zb;
-    if (beta == 0.0) continue;
-    const Block wb = beta * (zb - alpha * J_.col(q).segment<kB>(i0));
-    for (int j = 0; j < nq; ++j) J_.col(q + j).segment<kB>(i0) -= v[j] * wb;
-  }
-  const int h = n_ - i0;  // the rows left over
-  if (h == 0) return;
-  auto zr = w_.head(h);
-  zr.noalias() = J_.block(i0, q, h, nq) * d2;
-  x_.segment(i0, h) += t * zr;
-  if (beta == 0.0) return;
-  auto wr = rowbuf_.head(h);
-  wr = beta * (zr - alpha * J_.col(q).segment(i0, h));
-  J_.block(i0, q, h, nq).noalias() -= wr * v.transpose();
+  // of the z accumulation, few enough to stay in registers; the rows left over by blocks of 8,
+  // then one by one (n not a multiple of 8), so that every n stays on fixed-size code.
+  int i0 = step_rows<24>(J_, n_, q, nq, d2, v, t, alpha, beta, x_.data(), 0);
+  i0 = step_rows<8>(J_, n_, q, nq, d2, v, t, alpha, beta, x_.data(), i0);
+  step_rows<1>(J_, n_, q, nq, d2, v, t, alpha, beta, x_.data(), i0);
 }
 
 // With rotate_d, the rotations are applied to d_ too, which keeps d_ = Jᵀn valid for the new J.
@@ -768,9 +1115,11 @@ void Solver::drop_constraint(int k, bool rotate_d) {
 // out = J0ᵀM and out = J0·M with J0 = [U 0; 0 D] (U upper triangular of size dense_, D diagonal),
 // by panel products on the padded blocks of the factorization (J0_ and Linv_ = J0ᵀ's block): their
 // pad rows come out as the identity's and are then overwritten by D's rows.
+// When the padded block does not fit in n rows, the product runs over the k rows themselves (the
+// panel's tail serves the rows past the last whole block).
 void Solver::j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
-  const int k = dense_, rest = n_ - dense_, kp = cholesky_padded(k);
-  if (k > 0 && kp <= n_ && kp <= kMaxPanelRows) {
+  const int k = dense_, rest = n_ - dense_, kp = cholesky_padded(k) <= n_ ? cholesky_padded(k) : k;
+  if (k > 0 && kp <= kMaxPanelRows) {
     panel_product(kp, kp, static_cast<int>(M.cols()), Linv_.data(), Linv_.outerStride(),
                   {M.data(), 1, M.outerStride()}, KRange::All, 1.0, nullptr, 0, out.data(), out.outerStride());
   } else if (k > 0) {
@@ -780,8 +1129,8 @@ void Solver::j0t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Ei
 }
 
 void Solver::j0_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
-  const int k = dense_, rest = n_ - dense_, kp = cholesky_padded(k);
-  if (k > 0 && kp <= n_ && kp <= kMaxPanelRows) {
+  const int k = dense_, rest = n_ - dense_, kp = cholesky_padded(k) <= n_ ? cholesky_padded(k) : k;
+  if (k > 0 && kp <= kMaxPanelRows) {
     // M = V (Householder vectors): column c has entries in rows j ≥ c only.
     panel_product(kp, kp, static_cast<int>(M.cols()), J0_.data(), J0_.outerStride(),
                   {M.data(), 1, M.outerStride()}, KRange::From, 1.0, nullptr, 0, out.data(), out.outerStride());
@@ -800,13 +1149,13 @@ int Solver::add_block(int k) {
   for (int c = 0; c < k; ++c) {
     const int id = cand_[c];
     const double sign = target_[id] == kEq ? 1.0 : target_[id];
-    if (id < m_) Nb_.col(c) = sign * Ct_.col(id);
+    if (id < m_) Nb_.col(c).head(n_) = sign * Ct_.col(id).head(n_);
     else {
       Nb_.col(c).setZero();
       Nb_(id - m_, c) = sign;
     }
   }
-  j0t_times(Nb_.leftCols(k), Bb_.leftCols(k));
+  j0t_times(Nb_.topRows(n_).leftCols(k), Bb_.topRows(n_).leftCols(k));
   int p = 0;
   for (int c = 0; c < k && p < n; ++c) {
     const int id = cand_[c];
@@ -853,8 +1202,8 @@ int Solver::add_block(int k) {
   for (int c = 0; c < p; ++c) extend_inverse(c, false);
   // Q = H₀H₁…H_{p−1} = I − V T Vᵀ, so J = J0 Q = J0 − (J0 V T) Vᵀ: two panel products and
   // one with the small triangular T (a skipped reflector has β = 0, v = 0: a zero column of T).
-  j0_times(V_.leftCols(p), Nb_.leftCols(p));
-  if (n % 8 == 0 && n <= kMaxPanelRows) {
+  j0_times(V_.topRows(n_).leftCols(p), Nb_.topRows(n_).leftCols(p));
+  if (n <= kMaxPanelRows) {
     // Bb = (J0 V) T, then J = J0 − Bb Vᵀ; Vᵀ's column c has entries in rows k ≤ c only.
     panel_product(n, p, p, Nb_.data(), Nb_.outerStride(), {T_.data(), 1, T_.outerStride()}, KRange::UpTo, 1.0,
                   nullptr, 0, Bb_.data(), Bb_.outerStride());
@@ -862,9 +1211,9 @@ int Solver::add_block(int k) {
                   J0_.data(), J0_.outerStride(), J_.data(), J_.outerStride());
   } else {
     // T's strict lower triangle is zero (only columns' heads are ever written).
-    Bb_.leftCols(p).noalias() = Nb_.leftCols(p) * T_.topLeftCorner(p, p);
-    J_ = J0_.topLeftCorner(n, n);
-    J_.noalias() -= Bb_.leftCols(p) * V_.leftCols(p).transpose();
+    Bb_.topRows(n).leftCols(p).noalias() = Nb_.topRows(n).leftCols(p) * T_.topLeftCorner(p, p);
+    J_.topRows(n) = J0_.topLeftCorner(n, n);
+    J_.topRows(n).noalias() -= Bb_.topRows(n).leftCols(p) * V_.topRows(n).leftCols(p).transpose();
   }
   j_is_j0_pending_ = false;
   q_ = p;
@@ -875,9 +1224,22 @@ int Solver::add_block(int k) {
 // ---------------------------------------------------------------------------------------------
 // Solve
 
-void Solver::solve_on_active_set(const Eigen::VectorXd& a) {
+void Solver::solve_on_active_set(const Eigen::VectorXd& a_in) {
   materialize_J();
   const int q = q_, nq = n_ - q;
+  // In a second look (exact_bounds_), a_j of every active bound j is left out and added to that
+  // bound's multiplier afterwards: the same solution in exact arithmetic (e_j is the bound's normal),
+  // but J₂'s row j and the combinations behind the other multipliers are ε-small instead of 0 once
+  // computed, which matters when |a_j| dwarfs the rest of a (a linear term of 1e308 on a variable
+  // held at its bound otherwise swamps every other x_i and multiplier).
+  const Eigen::VectorXd* ap = &a_in;
+  if (exact_bounds_) {
+    r_ = a_in;
+    for (int k = 0; k < q; ++k)
+      if (act_id_[k] >= m_) r_[act_id_[k] - m_] = 0.0;
+    ap = &r_;
+  }
+  const Eigen::VectorXd& a = *ap;
   for (int k = 0; k < q; ++k) bA_[k] = rhs(act_id_[k], act_sign_[k], act_eq_[k] != 0);
   jt_times(a.data(), w_.data());
   // Products with the maintained R⁻¹ instead of substitutions (whose sequential chains cost more).
@@ -892,13 +1254,22 @@ void Solver::solve_on_active_set(const Eigen::VectorXd& a) {
     y_.head(q).noalias() += Ri.transpose() * rowbuf_.head(q);
   }
   y_.tail(nq) = -w_.tail(nq);
-  if (n_ % 8 == 0 && n_ <= kMaxPanelRows)  // x = J y, register-blocked (no set-up cost)
+  if (n_ <= kMaxPanelRows)  // x = J y, register-blocked (no set-up cost)
     panel_product(n_, n_, 1, J_.data(), J_.outerStride(), {y_.data(), 1, 0}, KRange::All, 1.0, nullptr, 0, x_.data(),
                   n_);
   else
-    x_.noalias() = J_ * y_;
+    x_.noalias() = J_.topRows(n_) * y_;
   tmp_.head(q) = y_.head(q) + w_.head(q);
   upper_times(Ri_, q, tmp_.data(), mult_.data());
+  if (exact_bounds_) {
+    masked_scale_ = q > 0 ? mult_.head(q).cwiseAbs().maxCoeff() : 0.0;
+    for (int k = 0; k < q; ++k) {
+      const int id = act_id_[k];
+      if (id < m_) continue;
+      x_[id - m_] = act_sign_[k] * bA_[k];  // exactly on its bound
+      mult_[k] += act_sign_[k] * a_in[id - m_];
+    }
+  }
 }
 
 void Solver::mark_targets(Start start, const std::vector<ActiveConstraint>* warm) {
@@ -1078,6 +1449,9 @@ bool Solver::restore_dual_feasibility(const Eigen::VectorXd& a) {
     double most = 0;
     double scale = 1.0;
     for (int k = 0; k < q_; ++k) scale = std::max(scale, std::abs(mult_[k]));
+    // (In a second look, against the multipliers before the active bounds' a_j came back: those
+    // can dwarf the others, whose signs they must not blur.)
+    if (exact_bounds_) scale = std::max(1.0, masked_scale_);
     for (int k = 0; k < q_; ++k) {
       if (act_eq_[k]) continue;
       if (mult_[k] < most) {
@@ -1195,7 +1569,10 @@ Status Solver::dual_loop() {
           break;
         }
       }
-      if (t1 == kInf && t2 == kInf) return Status::Infeasible;
+      if (t1 == kInf && t2 == kInf) {
+        certificate_ok_ = infeasibility_certified(p, psign, peq);
+        return Status::Infeasible;
+      }
       if (iterations_ >= settings_.max_iterations) return Status::MaxIterations;
       const double t = std::min(t1, t2);
       if (!std::isfinite(t)) return Status::NumericalFailure;
@@ -1208,7 +1585,7 @@ Status Solver::dual_loop() {
           reflector(nq, d2n, alpha, beta);
           step_and_reflect(q, t, alpha, beta);
         } else {
-          z_.noalias() = J_.rightCols(nq) * d_.tail(nq);
+          z_.noalias() = J_.topRows(n_).rightCols(nq) * d_.tail(nq);
           x_.noalias() += t * z_;
         }
         if (!all_finite(x_.data(), n_)) {  // (Eigen's allFinite is a scalar loop with a branch per entry)
@@ -1286,9 +1663,16 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
   iterations_ = 0;
 
   Status st = Status::Optimal;
-  // An all-zero row constrains nothing unless its bounds exclude 0.
+  certificate_ok_ = false;
+  // An all-zero row constrains nothing unless its bounds exclude 0 (then 0ᵀx ≥ l > 0 is the certificate).
   for (int i = 0; i < m_; ++i)
     if (row_norm_[i] == 0 && (l_[i] > settings_.feasibility_tol || u_[i] < -settings_.feasibility_tol)) st = Status::Infeasible;
+  if (st == Status::Infeasible) certificate_ok_ = true;
+  if (transformed_) {
+    finish(solve_transformed(st, warm));
+    info_.solve_time_us = micros_since(t0);
+    return info_.status;
+  }
 
   if (st == Status::Optimal) {
     const Start first = warm ? Start::FromList : Start::Cold;
@@ -1327,16 +1711,40 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
       }
     }
   }
-  finish(st, a_);
+  finish(conclude(st, a_));
   info_.solve_time_us = micros_since(t0);
   return info_.status;
 }
 
-void Solver::finish(Status st, const Eigen::VectorXd& a) {
-  if (!x_.allFinite()) {
-    x_.setZero();
-    st = Status::NumericalFailure;
+// What the dual loop's outcome is worth: an Optimal whose KKT residuals are not all small against
+// the problem's own scale, or an Infeasible without a certificate that checks out, gets a second
+// look (x and the multipliers solved again on the final active set in closed form, then the dual
+// loop resumed from there: an iterate that went through huge values, e.g. from an unconstrained
+// minimum at 1e150, carries their rounding until it is recomputed); if that does not confirm it
+// either, the answer is NumericalFailure, with the residuals in Info.
+Status Solver::conclude(Status st, const Eigen::VectorXd& a) {
+  constexpr int kSecondLooks = 2;
+  for (int look = 0;; ++look) {
+    if (!all_finite(x_.data(), n_)) {
+      x_.setZero();
+      st = Status::NumericalFailure;
+    }
+    // An active bound holds exactly (the steps of the dual loop leave it off by rounding, which a
+    // linear term of 1e308 on that variable would turn into an objective off by 1e292).
+    for (int k = 0; k < q_; ++k)
+      if (act_id_[k] >= m_) x_[act_id_[k] - m_] = act_sign_[k] * rhs(act_id_[k], act_sign_[k], act_eq_[k] != 0);
+    const bool confirmed = kkt_check(a);
+    if (st == Status::Optimal && confirmed) return st;
+    if (st == Status::Infeasible && certificate_ok_) return st;
+    if (st != Status::Optimal && st != Status::Infeasible) return st;
+    if (look == kSecondLooks || eps_factorized_ > 0 || !state_valid_) return Status::NumericalFailure;
+    exact_bounds_ = true;
+    st = run(a, Start::FromState, nullptr);
+    exact_bounds_ = false;
   }
+}
+
+void Solver::finish(Status st) {
   if (st == Status::NumericalFailure) state_valid_ = false;
   info_.status = st;
   info_.iterations = iterations_;
@@ -1356,38 +1764,86 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
     }
     active_out_.push_back(c);
   }
-  // Objective and KKT residuals of the returned (x, active set), with the user's G (no ε).
-  // An Optimal run ends right after the dual loop computed Cx for the final x (in its live blocks
-  // only, when cx_partial_).
-  if (st != Status::Optimal) compute_Cx();
-  else if (cx_partial_) compute_Cx(CxBlocks::Dead);
+}
+
+// ½xᵀGx + aᵀx = x·(½Gx + a) without overflow in the product: for ‖x‖∞ beyond 2^400 the dot is
+// taken with x/2^e and scaled back with ldexp, so the value is finite, or ±inf when it exceeds the
+// double range, never NaN (½Gx + a is finite: it is part of the finite stationarity residual).
+double Solver::objective_value(const Eigen::VectorXd& a, double x_inf) const {
+  constexpr int kBig = 400;
+  if (!(x_inf > std::ldexp(1.0, kBig))) return x_.dot(0.5 * Gx_ + a);
+  const int e = std::ilogb(x_inf);
+  double dot = 0.0;
+  for (int j = 0; j < n_; ++j) dot += std::ldexp(x_[j], -e) * (0.5 * Gx_[j] + a[j]);
+  return std::ldexp(dot, e);
+}
+
+// Objective and KKT residuals of the returned (x, active set), with the user's G (no ε), and
+// whether they confirm optimality. Each residual is compared with the problem's own scale for it,
+// without an absolute floor (a problem whose data are all 1e-150 is judged as one whose data are
+// 1), and constraint by constraint or variable by variable, so that a huge term in one place does
+// not hide a wrong answer in another (a linear term of 1.8e308 on x₀ must not excuse a wrong x₁):
+//   stationarity  |(Gx + a − Cᵀy − z)_j| ≤ stationarity_check_tol · (|a_j| + |z_j| + gmax·‖x‖∞ + cmax·‖y‖∞)
+//                 for every j (gmax = max |G_jj| ≥ |G_jk|, cmax = the largest row norm of C)
+//   dual sign     max −λ_k·‖n_k‖₂ over the inequalities ≤ stationarity_check_tol · (‖a‖∞ + ‖z‖∞ +
+//                 gmax·‖x‖∞ + cmax·‖y‖∞)
+//   primal        for every constraint, the violation beyond (feasibility_tol + 64ε‖x‖∞)·‖row‖₂ ≤
+//                 primal_check_tol · (‖row‖₂·‖x‖∞ + violation) (a bound's row is e_j)
+//   complement.   for every active constraint with λ ≠ 0, the |slack| beyond the same allowance ≤
+//                 primal_check_tol · (‖row‖₂·‖x‖∞ + |slack|)
+// i.e. each constraint's or variable's own data times the solution's size, the scale at which x is
+// determined. kkt_relative gets each left-hand side over its right-hand scale (the maximum over j,
+// i, k). Cheap next to a solve: the products are those the absolute residuals need anyway, the
+// rest is O(m + n) vectorized.
+bool Solver::kkt_check(const Eigen::VectorXd& a) {
+  compute_Cx();  // (after a cx_partial_ dual loop only the dead blocks would be missing; all is simpler)
   // Gx with the user's G (no ε): one product with the dense block, the diagonal past it.
   {
     const int k = dense_, rest = n_ - dense_;
     if (k > 0) Gx_.head(k).noalias() = Gk_.topLeftCorner(k, k) * x_.head(k);
     if (rest > 0) Gx_.tail(rest) = g_diag_.tail(rest).cwiseProduct(x_.tail(rest));
   }
-  info_.objective = x_.dot(0.5 * Gx_ + a);
+  const double x_inf = x_.lpNorm<Eigen::Infinity>();
   tmp_ = Gx_ + a;
+  Eigen::VectorXd& z_abs = w_;  // |z_j| of the active bounds
+  z_abs.setZero();
   KKTResiduals& kkt = info_.kkt;
+  KKTResiduals& rel = info_.kkt_relative;
   kkt = KKTResiduals{};
+  rel = KKTResiduals{};
+  double sign_scaled = 0.0;
   // Stationarity Gx + a − Cᵀy − z. Only the active rows of C count: they are gathered (ids in
   // cand_, multipliers in rowbuf_) and summed by 8-row chunks in registers, reading those columns
   // of Cᵀ only (the full product with Cᵀ read all m of them, a noticeable share of a warm frozen solve).
   int rows = 0;
+  // A constraint may be off by feasibility_tol·‖row‖ (the tolerance of the dual loop) and by the
+  // rounding of x itself, about ε·‖x‖∞ in every component whatever its size (x = Jy sums n terms).
+  const double allowance = settings_.feasibility_tol + kRoundingUlps * std::numeric_limits<double>::epsilon() * x_inf;
+  auto slack_of = [&](int k) {
+    const int id = act_id_[k];
+    const double value = id < m_ ? Cx_[id] : x_[id - m_];
+    return (act_sign_[k] > 0 ? value : -value) - rhs(id, act_sign_[k], act_eq_[k] != 0);
+  };
   for (int k = 0; k < q_; ++k) {
     const int id = act_id_[k];
     const double lam = act_sign_[k] * mult_[k];
-    const double value = id < m_ ? Cx_[id] : x_[id - m_];
+    const double norm = id < m_ ? row_norm_[id] : 1.0;
     if (id >= m_) {
       tmp_[id - m_] -= lam;
+      z_abs[id - m_] += std::abs(lam);
     } else {
       cand_[rows] = id;
       rowbuf_[rows++] = lam;
     }
-    const double slack = (act_sign_[k] > 0 ? value : -value) - rhs(id, act_sign_[k], act_eq_[k] != 0);
+    const double slack = slack_of(k);
     kkt.complementarity = std::max(kkt.complementarity, std::abs(mult_[k] * slack));
-    if (!act_eq_[k]) kkt.dual_sign = std::max(kkt.dual_sign, -mult_[k]);
+    if (mult_[k] != 0.0)
+      rel.complementarity = std::max(rel.complementarity, std::max(0.0, std::abs(slack) - allowance * norm) /
+                                                              std::max(norm * x_inf + std::abs(slack), kTiny));
+    if (!act_eq_[k]) {
+      kkt.dual_sign = std::max(kkt.dual_sign, -mult_[k]);
+      sign_scaled = std::max(sign_scaled, -mult_[k] * norm);
+    }
   }
   {
     const double* ct = Ct_.data();
@@ -1407,21 +1863,84 @@ void Solver::finish(Status st, const Eigen::VectorXd& a) {
       for (int r = 0; r < rows; ++r) tmp_[i] -= rowbuf_[r] * ct[cand_[r] * ld + i];
   }
   kkt.stationarity = tmp_.lpNorm<Eigen::Infinity>();
-  if (m_ > 0)
-    kkt.primal = std::max({kkt.primal, (l_ - Cx_).maxCoeff(), (Cx_ - u_).maxCoeff()});
-  kkt.primal = std::max({kkt.primal, (xl_ - x_).maxCoeff(), (x_ - xu_).maxCoeff()});
-  // Honesty check: an "optimal" answer whose stationarity residual is large against the size of
-  // the gradient has lost precision (seen with nearly dependent active sets on ill-conditioned G).
-  if (st == Status::Optimal) {
-    const double scale = std::max({1.0, a.lpNorm<Eigen::Infinity>(), Gx_.lpNorm<Eigen::Infinity>()});
-    if (!(kkt.stationarity <= settings_.stationarity_check_tol * scale)) {
-      info_.status = Status::NumericalFailure;
-      state_valid_ = false;
-    }
+  info_.objective = objective_value(a, x_inf);
+  const double g_terms = g_max_ * x_inf;
+  rel.stationarity =
+      (tmp_.array().abs() / (a.array().abs() + Gx_.array().abs() + z_abs.array() + g_terms).max(kTiny)).maxCoeff();
+  rel.dual_sign = sign_scaled == 0.0 ? 0.0
+                                     : sign_scaled / std::max(a.lpNorm<Eigen::Infinity>() + Gx_.lpNorm<Eigen::Infinity>() +
+                                                                  z_abs.lpNorm<Eigen::Infinity>() + g_terms, kTiny);
+  // Primal, absolute then relative (vectorized: a free side is ∓inf, whose violation −inf gives 0).
+  if (m_ > 0) {
+    auto viol = (l_ - Cx_).array().max(Cx_.array() - u_.array());
+    kkt.primal = std::max(kkt.primal, viol.maxCoeff());
+    // (A row skipped as all-zero, norm 0, is held to 0ᵀx within feasibility_tol, as solve does.)
+    rel.primal = ((viol - allowance * row_norm_.array() - (row_norm_.array() == 0.0).cast<double>() * settings_.feasibility_tol)
+                      .max(0.0) /
+                  (row_norm_.array() * x_inf + viol).max(kTiny))
+                     .maxCoeff();
   }
+  {
+    auto viol = (xl_ - x_).array().max(x_.array() - xu_.array());
+    kkt.primal = std::max(kkt.primal, viol.maxCoeff());
+    rel.primal = std::max(rel.primal, ((viol - allowance).max(0.0) / (x_inf + viol).max(kTiny)).maxCoeff());
+  }
+  // (Comparisons written so that NaN fails them.)
+  return rel.stationarity <= settings_.stationarity_check_tol && rel.dual_sign <= settings_.stationarity_check_tol &&
+         rel.primal <= settings_.primal_check_tol && rel.complementarity <= settings_.primal_check_tol;
+}
+
+// The dual loop found constraint p (side psign) violated and linearly dependent on the active
+// normals with no inequality multiplier to decrease: then y = e_p − Σ r_k e_k (r = R⁻¹d₁, r_k ≤ 0 for
+// every active inequality) is a Farkas certificate: y ≥ 0 on inequalities, Σ yᵢnᵢ = 0 and Σ yᵢbᵢ > 0
+// (no x can meet nᵢᵀx ≥ bᵢ for all i). It is computed from the stored normals and bounds, not from
+// the factorization, and accepted only when the normals cancel to rounding (‖Σ yᵢnᵢ‖∞ ≤ 1e-9·Σ|yᵢ|‖nᵢ‖∞)
+// and Σ yᵢbᵢ is clearly positive (> 1e-9·Σ|yᵢbᵢ|); a problem with a feasible point x₀ has
+// Σ yᵢbᵢ ≤ (Σ yᵢnᵢ)ᵀx₀ for every such y, so a feasible problem cannot pass with a rounding-level sum.
+bool Solver::infeasibility_certified(int p, int psign, bool peq) {
+  constexpr double kCertificateTol = 1e-9;
+  Eigen::VectorXd& v = z_;  // Σ yᵢnᵢ
+  auto add_normal = [&](int id, double coef) {
+    if (id < m_) v.noalias() += coef * Ct_.col(id).head(n_);
+    else v[id - m_] += coef;
+  };
+  auto normal_inf = [&](int id) { return id < m_ ? Ct_.col(id).lpNorm<Eigen::Infinity>() : 1.0; };
+  v.setZero();
+  add_normal(p, psign);
+  double weight = normal_inf(p), beta = rhs(p, psign, peq), beta_terms = std::abs(beta);
+  for (int k = 0; k < q_; ++k) {
+    const double y = -r_[k];
+    if (!act_eq_[k] && y < 0) return false;
+    const int id = act_id_[k];
+    add_normal(id, y * act_sign_[k]);
+    weight += std::abs(y) * normal_inf(id);
+    const double b = rhs(id, act_sign_[k], act_eq_[k] != 0);
+    beta += y * b;
+    beta_terms += std::abs(y * b);
+  }
+  return v.lpNorm<Eigen::Infinity>() <= kCertificateTol * weight && beta > kCertificateTol * beta_terms;
 }
 
 // ---------------------------------------------------------------------------------------------
+
+namespace detail {
+InnerSolver::InnerSolver() = default;
+InnerSolver::~InnerSolver() { delete solver; }
+InnerSolver::InnerSolver(const InnerSolver& other) : solver(other.solver ? new Solver(*other.solver) : nullptr) {}
+InnerSolver& InnerSolver::operator=(const InnerSolver& other) {
+  if (this != &other) {
+    Solver* copy = other.solver ? new Solver(*other.solver) : nullptr;
+    delete solver;
+    solver = copy;
+  }
+  return *this;
+}
+InnerSolver::InnerSolver(InnerSolver&& other) noexcept : solver(other.solver) { other.solver = nullptr; }
+InnerSolver& InnerSolver::operator=(InnerSolver&& other) noexcept {
+  std::swap(solver, other.solver);
+  return *this;
+}
+}  // namespace detail
 
 KKTResiduals kkt_residuals(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::VectorXd>& a,
                            const Eigen::Ref<const Eigen::MatrixXd>& C, const Eigen::Ref<const Eigen::VectorXd>& l,

@@ -55,35 +55,51 @@
 namespace frugal::qp {
 
 enum class Status {
-  Optimal,           // KKT conditions hold within the tolerances
-  Infeasible,        // the constraints admit no point (dual unbounded step)
+  Optimal,           // every KKT residual is small against the problem's scale (Info::kkt_relative)
+  Infeasible,        // the constraints admit no point: a Farkas certificate from the dual ray, checked
   MaxIterations,     // Settings::max_iterations reached; x is the last primal iterate
   NonConvex,         // G not positive definite (Cholesky failed)
-  NumericalFailure,  // lost precision (e.g. degenerate active set), x is the last finite iterate
+  NumericalFailure,  // lost precision: an outcome the residuals or the certificate did not confirm,
+                     // even after a second look; x is the last finite iterate, Info has the residuals
+  NotSolved,         // nothing solved yet: after setup, and after a successful factorize/update
 };
-std::string_view to_string(Status s);  // "optimal", "infeasible", "max_iterations", "non_convex", "numerical_failure"
+inline constexpr int kStatusCount = 6;  // the number of Status values
+// "optimal", "infeasible", "max_iterations", "non_convex", "numerical_failure", "not_solved"
+std::string_view to_string(Status s);
 
+// Every field has a valid range, checked by Solver::setup and Solver::update_settings
+// (std::invalid_argument naming the field, its value and the range).
 struct Settings {
-  int max_iterations = 1000;        // active-set changes (adds + drops) per solve, see Info::iterations
-  double feasibility_tol = 1e-9;    // a constraint counts as violated above this (scaled by row norm):
+  int max_iterations = 1000;        // ≥ 1        // active-set changes (adds + drops) per solve, see Info::iterations
+  double feasibility_tol = 1e-9;    // ≥ 0: a constraint counts as violated above this (scaled by row norm):
                                     // looser values accept small violations and stop earlier
-  double zero_row_tol = 1e-14;      // rows of C with a smaller norm are skipped
-  double dependency_tol = 1e-12;    // ‖d₂‖ ≤ this·max(1, ‖d‖) in the add step counts as linear dependence
-  double dependent_residual_tol = 1e-7;  // a constraint dependent on the active set and violated by ≤ this·(size
+  double zero_row_tol = 1e-14;      // ≥ 0: rows of C with a smaller norm (in the caller's units) are skipped
+                                    // as all-zero; 0 keeps every nonzero row (tiny ones are equilibrated)
+  double dependency_tol = 1e-12;    // ≥ 0: ‖d₂‖ ≤ this·max(1, ‖d‖) in the add step counts as linear dependence
+  double dependent_residual_tol = 1e-7;  // ≥ 0: a constraint dependent on the active set and violated by ≤ this·(size
                                          // of its terms: max(1, |bound|, ‖row‖·‖x‖∞)) is redundant (rounding);
                                          // an inequality skipped so but violated at the end gets a second
                                          // pass, in which inequalities are skipped for ≤ 1e-12·terms only
                                          // (not in proximal mode, where the skip stays as it is)
-  double stationarity_check_tol = 1e-6;  // Optimal is downgraded to NumericalFailure when the final
-                                        // ‖Gx + a − Cᵀy − z‖∞ exceeds this·max(1, ‖a‖∞, ‖Gx‖∞)
+  // Optimal only when the final KKT residuals confirm it, each against the problem's own scale (see
+  // Info::kkt_relative); otherwise NumericalFailure, after a second look (see solve).
+  double stationarity_check_tol = 1e-6;  // > 0: for ‖Gx + a − Cᵀy − z‖∞ and the multipliers' signs
+  double primal_check_tol = 1e-6;        // > 0: for each constraint's violation beyond feasibility_tol·‖row‖
+                                         // and the active constraints' slacks
+  // Equilibration: when a nonzero G_jj or a row norm of C leaves [2^-64, 2^64], the problem is
+  // solved scaled (Ruiz on [G Cᵀ; C 0] for variables and rows, then the objective, by powers of two),
+  // with x, the multipliers, the residuals and the status reported in the caller's units; inside
+  // that range the scaling is the identity and costs nothing. Tolerances then apply to the scaled
+  // problem (feasibility_tol to the scaled variables), the final check to the caller's.
+  bool equilibrate = true;
   // Proximal mode for PSD G: factorizes G + εI and solves by outer iterations
   // x_{k+1} = argmin ½xᵀGx + aᵀx + ε/2‖x − x_k‖² (i.e. a − εx_k with G + εI), x_0 = 0, each warm
   // started from the previous active set. Takes effect at the next factorize/update_G.
   bool proximal = false;
-  double proximal_epsilon = 1e-6;
-  int proximal_max_outer = 200;
-  double proximal_tol = 1e-10;      // stop outer iterations (from the second on) when ‖x_{k+1} − x_k‖∞ ≤ this·max(1, ‖x‖∞),
-  double proximal_stationarity_tol = 1e-9;  // or when ε‖x_{k+1} − x_k‖∞, the original problem's stationarity
+  double proximal_epsilon = 1e-6;   // > 0
+  int proximal_max_outer = 200;     // ≥ 1
+  double proximal_tol = 1e-10;      // ≥ 0: stop outer iterations (from the second on) when ‖x_{k+1} − x_k‖∞ ≤ this·max(1, ‖x‖∞),
+  double proximal_stationarity_tol = 1e-9;  // ≥ 0: or when ε‖x_{k+1} − x_k‖∞, the original problem's stationarity
                                             // residual, is ≤ this·max(1, ‖a‖∞) (whether or not the active set changed)
 };
 
@@ -102,12 +118,12 @@ struct ActiveConstraint {
 struct KKTResiduals {
   double stationarity = 0;      // ‖G x + a − Cᵀ y − z‖∞ with y, z the signed multipliers
   double primal = 0;            // max violation of l ≤ Cx ≤ u and xl ≤ x ≤ xu
-  double complementarity = 0;   // max |λ_i · slack_i| over active constraints
+  double complementarity = 0;   // max |λ_i · slack_i| over active constraints (inf when the product overflows)
   double dual_sign = 0;         // max violation of the sign of the multipliers (0 when all signs are right)
 };
 
 struct Info {
-  Status status = Status::Optimal;
+  Status status = Status::NotSolved;
   int iterations = 0;           // active-set changes in the last solve: every add and drop, including
                                 // the equalities and warm-set constraints (over all outer iterations
                                 // in proximal mode). A warm start whose set is already in the stored
@@ -115,23 +131,58 @@ struct Info {
   int active_set_size = 0;
   double factorize_time_us = 0; // wall time of the last factorize/update
   double solve_time_us = 0;     // wall time of the last solve
-  double objective = 0;         // ½xᵀGx + aᵀx (without any constant)
-  KKTResiduals kkt;             // computed by every solve (cheap: O(mn))
+  double objective = 0;         // ½xᵀGx + aᵀx (without any constant); ±inf when it exceeds the double
+                                // range, never NaN
+  KKTResiduals kkt;             // computed by every solve (cheap: O(mn)), in the caller's units
+  // The same residuals against the problem's own scale, as compared with the check tolerances of
+  // Settings, variable by variable and constraint by constraint (no absolute floor): stationarity
+  // max_j |(Gx + a − Cᵀy − z)_j| / (|a_j| + |z_j| + max|G_jj|·‖x‖∞ + max‖row of C‖₂·‖y‖∞); dual_sign
+  // max −λ_k‖n_k‖₂ over the same scale with ‖a‖∞, ‖z‖∞; primal max over the constraints of the
+  // violation beyond (feasibility_tol + 64ε‖x‖∞)·‖row‖₂ over (‖row‖₂·‖x‖∞ + violation) (a bound's
+  // row is e_j); complementarity max over the active constraints with λ ≠ 0 of the |slack| beyond
+  // the same allowance over (‖row‖₂·‖x‖∞ + |slack|).
+  KKTResiduals kkt_relative;
 };
+
+class Solver;
+namespace detail {
+// Owns the solver of a transformed problem (see Solver::factorize); copied deeply.
+struct InnerSolver {
+  Solver* solver = nullptr;
+  InnerSolver();
+  ~InnerSolver();
+  InnerSolver(const InnerSolver& other);
+  InnerSolver& operator=(const InnerSolver& other);
+  InnerSolver(InnerSolver&& other) noexcept;
+  InnerSolver& operator=(InnerSolver&& other) noexcept;
+};
+}  // namespace detail
 
 class Solver {
  public:
+  // The dense work storage of the dual method (about fourteen n×n matrices of doubles for the n
+  // coupled variables, see factorize) and the copies of C (2·m·n doubles) must each fit this
+  // budget; beyond it setup or factorize throws std::invalid_argument saying so. For example
+  // n ≤ 4376 coupled variables; at m = n, the copies of C alone allow n ≤ 11239.
+  static constexpr std::int64_t kMaxDenseBytes = std::int64_t{2} << 30;
+  // setup allocates the work storage at once when it needs at most this (n ≤ 544), else the first
+  // factorization that uses it does.
+  static constexpr std::int64_t kEagerEngineBytes = std::int64_t{32} << 20;
   Solver() = default;
   // Allocates every buffer for n variables and m general rows. May be called again to resize.
+  // Throws std::invalid_argument for a setting out of its range (see Settings).
   void setup(int n, int m, const Settings& settings = {});
-  Settings& settings() { return settings_; }
   const Settings& settings() const { return settings_; }
+  // Validates (as setup does) and replaces the settings; they apply from the next solve (zero_row_tol,
+  // proximal and proximal_epsilon from the next factorize/update).
+  void update_settings(const Settings& settings);
 
   // O(n³ + mn²): G = LLᵀ, J = L⁻ᵀ and the products with C that the iterations use.
-  // Returns false (and sets info().status = NonConvex) when G is not positive definite.
-  bool factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C);
-  bool update_G(const Eigen::Ref<const Eigen::MatrixXd>& G);  // keep C, refactor G (and the products)
-  void update_C(const Eigen::Ref<const Eigen::MatrixXd>& C);  // keep the Cholesky of G, redo the products
+  // Returns NotSolved (ready to solve) or NonConvex when G is not positive definite; info().status
+  // is set to the same.
+  Status factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C);
+  Status update_G(const Eigen::Ref<const Eigen::MatrixXd>& G);  // keep C, refactor G (and the products)
+  Status update_C(const Eigen::Ref<const Eigen::MatrixXd>& C);  // keep the Cholesky of G, redo the products
 
   // Solves with the current factorization. Pass warm to start from that active set (e.g. a copy of
   // the previous active_set(), or &active_set() itself: it is read before being overwritten).
@@ -200,15 +251,42 @@ class Solver {
   double rhs(int id, int sign, bool eq) const;
   double lower(int id) const { return id < m_ ? l_[id] : xl_[id - m_]; }  // constraint id's lower bound
   double upper(int id) const { return id < m_ ? u_[id] : xu_[id - m_]; }
-  void finish(Status st, const Eigen::VectorXd& a_orig);
-  bool factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G);
+  Status conclude(Status st, const Eigen::VectorXd& a);  // the honest check, with a second look (see solve)
+  bool kkt_check(const Eigen::VectorXd& a);            // Info::kkt, kkt_relative, objective; true if optimal
+  double objective_value(const Eigen::VectorXd& a, double x_inf) const;  // overflow-safe, needs Gx_
+  bool infeasibility_certified(int p, int psign, bool peq);  // checks the Farkas certificate of the dual ray
+  void finish(Status st);                              // Info and active_out_
+  void decoupled_split(const Eigen::Ref<const Eigen::MatrixXd>& G);  // g_diag_, g_max_, dense_
+  bool factorize_G(const Eigen::Ref<const Eigen::MatrixXd>& G);        // the Cholesky with inverses, J0
+  static double engine_bytes(int n);
+  void allocate_engine();
+  void release_engine();
+  bool matrices_out_of_band() const;
+  int count_separable() const;
+  bool transform_needed() const;
+  bool factorize_transformed(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eigen::Ref<const Eigen::MatrixXd>& C);
+  Status solve_transformed(Status st, const std::vector<ActiveConstraint>* warm);
   void products_C(const Eigen::Ref<const Eigen::MatrixXd>& C);  // tiles, Cᵀ, row norms
   void row_squares(const double* w, double* out) const;  // out[i] = Σ_j C(i, j)² w_j, from the tiles
   void jt_times(const double* v, double* out) const;  // out = Jᵀv
   void check_matrix(const Eigen::Ref<const Eigen::MatrixXd>& M, int rows, int cols, const char* name) const;
 
-  // All buffers are sized in setup().
+  // Buffers are sized in setup(); the n×n work matrices of the dual method there too when small
+  // (engine_allocated_), else by the first factorize that uses them.
   Settings settings_;
+  bool engine_allocated_ = false;
+  // The transformed path (factorize_transformed): separable variables in closed form, the others
+  // (core_var_, in order; core_index_ maps back, −1 for a separable one) as a problem of their own,
+  // scaled by D = col_scale_ (core variables), E = row_scale_ and σ = obj_scale_, solved by the inner solver.
+  bool allow_transform_ = true;  // false for the inner solver itself
+  bool transformed_ = false;
+  detail::InnerSolver inner_;
+  std::vector<int> core_var_, core_index_;
+  Eigen::VectorXd col_scale_, row_scale_;
+  double obj_scale_ = 1.0;
+  Eigen::MatrixXd core_G_, core_C_;
+  Eigen::VectorXd core_a_, core_l_, core_u_, core_xl_, core_xu_;
+  std::vector<ActiveConstraint> core_warm_;
   int n_ = 0, m_ = 0;
   bool factorized_ = false;
   Eigen::VectorXd x_;
@@ -217,6 +295,8 @@ class Solver {
 
   // Data kept from factorize (copies, so that callers may pass temporaries).
   Eigen::VectorXd g_diag_;   // n, diagonal of the user's G (without any proximal ε)
+  double g_max_ = 0;         // max |G_jj|, and the largest row norm of C: the matrices' scale in kkt_check
+  double c_max_ = 0;
   Eigen::MatrixXd Ct_;       // n×m, Cᵀ: column i is row i of C, contiguous (zeros kept, see pack_tiles)
   // C's nonzero tiles of kTile rows × 1 column, block of rows by block of rows: tiles
   // tile_start_[b]..tile_start_[b+1] of row block b, column tile_col_[t], values at kTile·t; the
@@ -226,6 +306,7 @@ class Solver {
   int row_blocks() const { return (m_ + kTile - 1) / kTile; }
   std::vector<int> tile_start_, tile_col_, zero_start_, zero_col_;
   std::vector<unsigned char> cx_live_;  // row block b holds a constraint the dual loop may add (see dual_loop)
+  std::vector<unsigned char> col_used_; // column j of C has a nonzero tile (in the last pattern)
   bool cx_partial_ = false;             // the dual loop's last Cx_ skipped the blocks that are not live
   Eigen::VectorXd tile_val_;
   bool tiles_packed_ = false;
@@ -258,6 +339,9 @@ class Solver {
   std::vector<signed char> target_;  // m+n, the warm target side (0 none, ±1, 2 equality, 3 ignored)
   bool ignored_marks_ = false;       // target_ holds marks of redundant constraints from the last run
   bool strict_dependent_ = false;    // this dual loop skips dependent inequalities for rounding only
+  bool certificate_ok_ = false;      // the last Infeasible came with a certificate that checks out
+  bool exact_bounds_ = false;        // a second look: solve_on_active_set keeps x exactly on active bounds
+  double masked_scale_ = 0;          // and the largest multiplier before the active bounds' a_j are added
   int q_ = 0;
   bool state_valid_ = false;         // J_, R_ match the current factorization
   bool j_is_j0_pending_ = false;     // J_ should be J0 (reset) but is not copied yet: a block add writes it whole

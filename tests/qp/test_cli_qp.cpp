@@ -33,7 +33,7 @@ fs::path testdata_dir() {
 TEST(CliQp, SolveJsonMatchesTheReferenceObjective) {
   REQUIRE_CLI();
   const fs::path file = testdata_dir() / "maros_meszaros" / "HS21.qp";
-  if (!fs::exists(file)) GTEST_SKIP() << "test data not found: " << file;
+  ASSERT_TRUE(fs::exists(file)) << "test data not found: " << file;
   const Result r = run_frugal("qp solve '" + file.string() + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -50,7 +50,7 @@ TEST(CliQp, SolveJsonMatchesTheReferenceObjective) {
 TEST(CliQp, SolveHumanSummaryAndNonConvexStatus) {
   REQUIRE_CLI();
   const fs::path dir = testdata_dir() / "maros_meszaros";
-  if (!fs::exists(dir / "QAFIRO.qp")) GTEST_SKIP() << "test data not found";
+  ASSERT_TRUE(fs::exists(dir / "QAFIRO.qp")) << "test data not found in " << dir;
   Result r = run_frugal("qp solve '" + (dir / "HS35.qp").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("optimal"), std::string::npos) << r.out;

@@ -114,9 +114,10 @@ std::pair<std::string, int> run(const std::string& command) {
 }  // namespace
 
 TEST(Cvxopt, RandomProblemsAgreeWithCvxopt) {
-  if (!fs::exists(kPython)) GTEST_SKIP() << kPython << " not found: cannot run the CVXOPT cross-check";
-  if (run(std::string(kPython) + " -c 'import cvxopt, numpy' 2>/dev/null").second != 0)
-    GTEST_SKIP() << "python3-cvxopt (or numpy) is not installed for " << kPython << ": apt-get install python3-cvxopt";
+  // scripts/deps.sh installs both (make test runs it): a missing one is a failure, not a skip.
+  ASSERT_TRUE(fs::exists(kPython)) << kPython << " not found: cannot run the CVXOPT cross-check";
+  ASSERT_EQ(run(std::string(kPython) + " -c 'import cvxopt, numpy' 2>/dev/null").second, 0)
+      << "python3-cvxopt (or numpy) is not installed for " << kPython << ": run scripts/deps.sh";
 
   constexpr int kProblems = 36;
   TempDir dir;
@@ -148,7 +149,7 @@ TEST(Cvxopt, RandomProblemsAgreeWithCvxopt) {
 
     frugal::qp::Solver s;
     s.setup(p.n(), p.m());
-    ASSERT_TRUE(s.factorize(p.G, p.C));
+    ASSERT_EQ(s.factorize(p.G, p.C), frugal::qp::Status::NotSolved);
     ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), frugal::qp::Status::Optimal);
     const Eigen::VectorXd& x = s.x();
     const double f = objective(p, x), f_ref = r["objective"].get<double>();

@@ -47,13 +47,13 @@ TEST(QpFamily, SolvedOptimallyWith10To30PercentActive) {
   double lo = 1, hi = 0, sum = 0, max_step = 0;
   for (int k = 0; k < kCount; ++k) {
     family.fill(k, p);
-    ASSERT_TRUE(s.factorize(p.G, p.C)) << k;
+    ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved) << k;
     ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal) << "problem " << k;
     const auto& kkt = s.info().kkt;
     EXPECT_LE(kkt.primal, 1e-7) << k;
     EXPECT_LE(kkt.dual_sign, 1e-7) << k;
     EXPECT_LE(kkt.stationarity, 1e-6 * (1 + p.a.lpNorm<Eigen::Infinity>())) << k;
-    const double f = QpFamily::active_fraction(s.active_set());
+    const double f = family.active_fraction(s.active_set());
     EXPECT_GE(f, 0.10) << "problem " << k;
     EXPECT_LE(f, 0.30) << "problem " << k;
     lo = std::min(lo, f);
