@@ -71,7 +71,7 @@ set_target_properties(frugal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 enable_testing()
 include(GoogleTest)
 foreach(layer qp model sim control experiment)
-  file(GLOB tsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*.cpp)
+  file(GLOB_RECURSE tsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*.cpp)
   if(tsrcs)
     add_executable(test_${layer} ${tsrcs})
     # Each layer's tests link that layer only, so a layer can be built and tested on its own.

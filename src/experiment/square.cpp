@@ -4,16 +4,16 @@
 #include <stdexcept>
 #include <string>
 
+#include "control/minimum_jerk.hpp"
+
 namespace frugal::experiment {
 
 Profile side_profile(double tau, bool sharp) {
   if (tau <= 0) return {0, 0, 0};
   if (tau >= 1) return {1, 0, 0};
   if (sharp) return {tau, 1, 0};
-  const double t2 = tau * tau, t3 = t2 * tau;
-  return {t3 * (10 - 15 * tau + 6 * t2),      // 10τ³ − 15τ⁴ + 6τ⁵
-          30 * t2 * (1 - 2 * tau + t2),       // 30τ²(1 − τ)²
-          60 * tau * (1 - 3 * tau + 2 * t2)}; // 60τ(1 − τ)(1 − 2τ)
+  const control::Profile p = control::minimum_jerk(tau);
+  return {p.s, p.ds, p.dds};
 }
 
 SquareTrajectory::SquareTrajectory(const model::Pose& start, const SquareConfig& config)
