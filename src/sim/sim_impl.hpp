@@ -28,6 +28,7 @@ struct SimImpl {
   int base_body = -1, torso_body = -1;
   std::vector<char> is_foot_body;        // per MuJoCo body: may touch the floor (floor_contact_bodies)
   std::vector<int> contact_sites;        // contact points, the left foot's then the right foot's
+  std::vector<signed char> geom_foot;    // per MuJoCo geom: 0 left foot, 1 right foot, -1 neither
   double fall_height = 0.5;
   bool fallen = false;
 

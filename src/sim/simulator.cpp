@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -72,6 +73,22 @@ Simulator::Simulator(const model::RobotDescription& robot, const Settings& setti
 
   s.d = mj_makeData(m);
   if (!s.d) throw std::runtime_error(robot.path + ": mj_makeData failed");
+  // Which foot each floor-contact body belongs to: the nearer foot frame at the nominal posture.
+  s.geom_foot.assign(m->ngeom, -1);
+  {
+    mjData* d0 = s.d;  // its state is set below
+    Eigen::Map<Eigen::VectorXd>(d0->qpos, m->nq) = built.nominal_q;
+    mj_kinematics(m, d0);
+    const auto at = [&](const mjtNum* x) { return Eigen::Map<const Eigen::Vector3d>(x); };
+    for (int g = 0; g < m->ngeom; ++g) {
+      const int b = m->geom_bodyid[g];
+      if (!s.is_foot_body[b]) continue;
+      const double dl = (at(d0->xpos + 3 * b) - at(d0->site_xpos + 3 * built.left_foot)).norm();
+      const double dr = (at(d0->xpos + 3 * b) - at(d0->site_xpos + 3 * built.right_foot)).norm();
+      s.geom_foot[g] = dl <= dr ? 0 : 1;
+    }
+  }
+
   s.q.setZero(7 + nj);
   s.v.setZero(6 + nj);
   s.reference = model::ServoReference(nj);
@@ -191,6 +208,39 @@ const Eigen::VectorXd& Simulator::v() const { return impl_->v; }
 const Eigen::VectorXd& Simulator::applied_torque() const { return impl_->tau; }
 const Eigen::VectorXd& Simulator::nominal_q() const { return impl_->nominal_q; }
 bool Simulator::fallen() const { return impl_->fallen; }
+
+Eigen::Vector2d centre_of_pressure(const FootWrench& w, double h) {
+  const Eigen::Vector3d& F = w.force_N;
+  const Eigen::Vector3d& M = w.moment_Nm;
+  if (!(F.z() > 0)) return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  return Eigen::Vector2d((h * F.x() - M.y()) / F.z(), (h * F.y() + M.x()) / F.z());
+}
+
+FootWrench Simulator::foot_wrench(FootSide foot) const {
+  const SimImpl& s = *impl_;
+  const mjModel* m = s.m;
+  const mjData* d = s.d;
+  const int side = static_cast<int>(foot);
+  FootWrench w;
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    // MuJoCo's contact frame has the normal, from geom1 to geom2, in its first row; the force it
+    // reports acts on geom2.
+    double sign = 0;
+    if (s.geom_foot[con.geom2] == side && m->geom_bodyid[con.geom1] == 0) sign = 1;
+    else if (s.geom_foot[con.geom1] == side && m->geom_bodyid[con.geom2] == 0) sign = -1;
+    if (sign == 0) continue;
+    mjtNum local[6];
+    mj_contactForce(m, d, c, local);
+    const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> frame(con.frame);
+    const Eigen::Vector3d f = sign * (frame.transpose() * Eigen::Map<const Eigen::Vector3d>(local));
+    const Eigen::Vector3d t = sign * (frame.transpose() * Eigen::Map<const Eigen::Vector3d>(local + 3));
+    w.force_N += f;
+    w.moment_Nm += Eigen::Map<const Eigen::Vector3d>(con.pos).cross(f) + t;
+    ++w.contacts;
+  }
+  return w;
+}
 
 std::vector<Eigen::Vector3d> Simulator::contact_points() const {
   // mj_step leaves positions of the state before its integration: recompute them for the measured q.

@@ -25,6 +25,21 @@ struct Push {                  // external force on a body, applied at its cente
   std::string body;            // empty: the description's torso_body
 };
 
+// What the floor exerts on one foot during the last physics step: the sum of MuJoCo's contact
+// forces between the floor and the foot's bodies (the description's floor-contact bodies, each
+// assigned to the nearer foot frame), world frame, ground on robot.
+struct FootWrench {
+  Eigen::Vector3d force_N = Eigen::Vector3d::Zero();    // Σ f
+  Eigen::Vector3d moment_Nm = Eigen::Vector3d::Zero();  // Σ p × f (+ contact torques), about the world origin
+  int contacts = 0;                                     // MuJoCo contacts that carried it
+  bool in_contact() const { return contacts > 0 && force_N.z() > 0; }
+};
+// The centre of pressure of a wrench (or of a sum of them) on the plane z = h [m]: the point about
+// which the horizontal moment vanishes, x = (h F_x − M_y)/F_z, y = (h F_y + M_x)/F_z. NaN when
+// F_z ≤ 0.
+Eigen::Vector2d centre_of_pressure(const FootWrench& w, double h);
+enum class FootSide { left = 0, right = 1 };
+
 struct SimImpl;
 
 class Simulator {
@@ -57,6 +72,9 @@ class Simulator {
   bool fallen() const;
   // World positions of the sole-corner sites, in description order (left 4, right 4).
   std::vector<Eigen::Vector3d> contact_points() const;
+  // The floor's wrench on a foot over the last physics step (zero before the first one). No heap
+  // allocation.
+  FootWrench foot_wrench(FootSide foot) const;
   const SimImpl& impl() const { return *impl_; }
   SimImpl& impl() { return *impl_; }   // MuJoCo objects, for src/sim, its tests and benchmarks
 

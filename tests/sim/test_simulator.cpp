@@ -263,6 +263,44 @@ TEST(Simulator, ResetRestoresStateAndTime) {
   EXPECT_EQ(sim.v(), v);
 }
 
+// The floor's measured wrench on each foot: standing, the two carry the weight, each about half,
+// each centre of pressure under its own sole and the total one under the CoM; in the air, nothing.
+TEST(Simulator, FootWrenchesCarryTheWeight) {
+  Simulator sim(robot());
+  run(sim, 0.5);
+  const frugal::sim::FootWrench l = sim.foot_wrench(frugal::sim::FootSide::left),
+                                r = sim.foot_wrench(frugal::sim::FootSide::right);
+  const double weight = humanoid_model().total_mass() * 9.81;
+  EXPECT_TRUE(l.in_contact() && r.in_contact());
+  EXPECT_NEAR((l.force_N + r.force_N).z(), weight, 0.01 * weight);
+  EXPECT_LT((l.force_N + r.force_N).head<2>().norm(), 0.01 * weight);
+  EXPECT_NEAR(l.force_N.z(), 0.5 * weight, 0.2 * weight);
+  const auto corners = sim.contact_points();  // left 4, right 4
+  for (int foot = 0; foot < 2; ++foot) {
+    const Eigen::Vector2d cop = frugal::sim::centre_of_pressure(foot == 0 ? l : r, 0.0);
+    Eigen::Vector2d lo = corners[4 * foot].head<2>(), hi = lo;
+    for (int i = 0; i < 4; ++i) {
+      lo = lo.cwiseMin(corners[4 * foot + i].head<2>());
+      hi = hi.cwiseMax(corners[4 * foot + i].head<2>());
+    }
+    EXPECT_TRUE((cop.array() > lo.array()).all() && (cop.array() < hi.array()).all()) << foot << ": " << cop.transpose();
+  }
+  frugal::sim::FootWrench both;
+  both.force_N = l.force_N + r.force_N;
+  both.moment_Nm = l.moment_Nm + r.moment_Nm;
+  model::Data data(humanoid_model());
+  model::compute_terms(humanoid_model(), data, sim.q(), sim.v());
+  EXPECT_LT((frugal::sim::centre_of_pressure(both, 0.0) - data.com.head<2>()).norm(), 0.005);  // at rest
+
+  Eigen::VectorXd q = sim.nominal_q();
+  q[2] += 0.1;
+  sim.reset(q, Eigen::VectorXd::Zero(sim.nv()));
+  sim.step();
+  EXPECT_FALSE(sim.foot_wrench(frugal::sim::FootSide::left).in_contact());
+  EXPECT_EQ(sim.foot_wrench(frugal::sim::FootSide::right).force_N, Eigen::Vector3d::Zero());
+  EXPECT_TRUE(frugal::sim::centre_of_pressure(sim.foot_wrench(frugal::sim::FootSide::right), 0.0).hasNaN());
+}
+
 TEST(Simulator, StepDoesNotAllocate) {
   Simulator sim(robot());
   sim.add_push({Eigen::Vector3d(30, 0, 0), 0.0, 0.05, ""});
@@ -275,6 +313,7 @@ TEST(Simulator, StepDoesNotAllocate) {
   for (int i = 0; i < 200; ++i) {
     if (i % 5 == 0) sim.set_servo_reference(reference);  // the controller's 200 Hz update
     sim.step();
+    if (sim.foot_wrench(frugal::sim::FootSide::left).contacts < 0) ADD_FAILURE();
   }
   EXPECT_EQ(scope.allocations(), 0);
 }
