@@ -1,4 +1,4 @@
-// frugal simulate — one closed-loop run of the square scenario; the loop lives in
+// frugal simulate — one closed-loop run of a scenario (the square or the walk); the loop lives in
 // frugal_experiment (run_simulation), this file parses flags, merges them over the config file and
 // prints a short human summary.
 #include <fmt/core.h>
@@ -26,6 +26,16 @@ struct SimulateArgs {
   std::vector<double> push_direction{0, 1, 0};
   std::string push_body;
   std::string reference_sampling;
+  // The scenario and the walk's numbers (walk.hpp; each also a config field under "walk").
+  std::string scenario = "square", first_swing;
+  int steps = 0;
+  double step_length = 0, foot_spacing = 0, step_duration = 0, double_support = 0, initial_double_support = 0,
+         final_double_support = 0, swing_height = 0, settle = 0, preview_dt = 0, preview_horizon = 0, zmp_weight = 0,
+         jerk_weight = 0, com_height = 0;
+  bool refresh_at_switch = false;
+  CLI::Option *o_scenario, *o_first_swing, *o_steps, *o_step_length, *o_foot_spacing, *o_step_duration,
+      *o_double_support, *o_initial_double_support, *o_final_double_support, *o_swing_height, *o_settle,
+      *o_preview_dt, *o_preview_horizon, *o_zmp_weight, *o_jerk_weight, *o_com_height;
   // Options given on the command line (only those override the config file).
   CLI::Option *o_frequency, *o_gain, *o_ratio, *o_noise, *o_seed, *o_duration, *o_side, *o_lap, *o_push_force,
       *o_push_start, *o_push_duration, *o_push_direction, *o_push_body, *o_robot, *o_record,
@@ -33,19 +43,22 @@ struct SimulateArgs {
 };
 
 experiment::RunConfig make_config(const SimulateArgs& a) {
-  experiment::RunConfig c;
+  // The scenario chooses the defaults (the walk has its own controller), so --scenario goes into the
+  // JSON before it is read; the config file's other keys then override those defaults.
+  nlohmann::json j = nlohmann::json::object();
   if (!a.config_file.empty()) {
-    nlohmann::json j;
     try {
       j = nlohmann::json::parse(experiment::read_file(a.config_file));
     } catch (const nlohmann::json::parse_error& e) {
       throw std::runtime_error(fmt::format("{}: not valid JSON: {}", a.config_file, e.what()));
     }
-    try {
-      c = experiment::run_config_from_json(j);
-    } catch (const std::runtime_error& e) {
-      throw std::runtime_error(fmt::format("{}: {}", a.config_file, e.what()));
-    }
+  }
+  if (*a.o_scenario && j.is_object()) j["scenario"] = a.scenario;
+  experiment::RunConfig c;
+  try {
+    c = experiment::run_config_from_json(j);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(a.config_file.empty() ? std::string(e.what()) : fmt::format("{}: {}", a.config_file, e.what()));
   }
   if (*a.o_robot) c.robot = a.robot;
   if (*a.o_frequency) c.controller.control_frequency_hz = a.frequency;
@@ -64,6 +77,30 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
   if (*a.o_side) c.square.side_m = a.side;
   if (*a.o_lap) c.square.lap_s = a.lap;
   if (a.sharp) c.square.sharp = true;
+  control::walking::FootstepPlanConfig& plan = c.walk.plan;
+  if (*a.o_steps) plan.steps = a.steps;
+  if (*a.o_step_length) plan.step_length_m = a.step_length;
+  if (*a.o_foot_spacing) plan.foot_spacing_m = a.foot_spacing;
+  if (*a.o_step_duration) plan.step_duration_s = a.step_duration;
+  if (*a.o_double_support) plan.double_support_s = a.double_support;
+  if (*a.o_initial_double_support) plan.initial_double_support_s = a.initial_double_support;
+  if (*a.o_final_double_support) plan.final_double_support_s = a.final_double_support;
+  if (*a.o_first_swing) plan.first_swing = a.first_swing == "left" ? control::walking::Foot::left : control::walking::Foot::right;
+  if (*a.o_swing_height) c.walk.swing_height_m = a.swing_height;
+  if (*a.o_settle) c.walk.settle_s = a.settle;
+  if (a.refresh_at_switch) c.walk.refresh_at_switch = true;
+  if (*a.o_preview_dt) c.walk.preview.dt_s = a.preview_dt;
+  if (*a.o_preview_horizon) c.walk.preview.horizon_s = a.preview_horizon;
+  if (*a.o_zmp_weight) c.walk.preview.zmp_weight = a.zmp_weight;
+  if (*a.o_jerk_weight) c.walk.preview.jerk_weight = a.jerk_weight;
+  if (*a.o_com_height) c.walk.preview.com_height_m = a.com_height;
+  const bool walk_flags = *a.o_steps || *a.o_step_length || *a.o_foot_spacing || *a.o_step_duration ||
+                          *a.o_double_support || *a.o_initial_double_support || *a.o_final_double_support ||
+                          *a.o_first_swing || *a.o_swing_height || *a.o_settle || a.refresh_at_switch ||
+                          *a.o_preview_dt || *a.o_preview_horizon || *a.o_zmp_weight || *a.o_jerk_weight ||
+                          *a.o_com_height;
+  if (walk_flags && c.scenario != experiment::Scenario::walk)
+    throw std::invalid_argument("the walk's flags (--steps, --step-length, …) need --scenario walk");
   if (*a.o_record) c.record_qp_dir = a.record_qp_dir;
   const bool push_flags = *a.o_push_start || *a.o_push_duration || *a.o_push_direction || *a.o_push_body;
   if (push_flags && !*a.o_push_force && !c.push)
@@ -92,33 +129,41 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
   return c;
 }
 
-std::string mark(double value, double threshold) { return value < threshold ? "✓" : "✗"; }
-
 void print_summary(const experiment::RunConfig& c, const experiment::RunSummary& s, const std::string& out) {
   using namespace experiment;
-  fmt::print("frugal simulate: {:g} s of the square at f = {:g} Hz, k = {:g}, r = {}{}, noise I = {:g}, {} references{}\n",
-             c.duration_s, s.control_frequency_hz, s.hand_gain, s.update_ratio,
+  const bool walk = c.scenario == Scenario::walk;
+  fmt::print("frugal simulate: {:g} s of the {} at f = {:g} Hz, {}r = {}{}, noise I = {:g}, {} references{}\n",
+             run_duration_s(c), walk ? "walk" : "square", s.control_frequency_hz,
+             walk ? "" : fmt::format("k = {:g}, ", s.hand_gain), s.update_ratio,
              c.controller.warm_start ? ", warm start" : "", s.noise,
              c.controller.servo.reference_sampling == model::ServoReference::Sampling::Held ? "held" : "servo-rate",
              c.push ? fmt::format(", push {:g} N for {:g} s at t = {:g} s", c.push->force_world_N.norm(),
                                   c.push->duration_s, c.push->start_s)
                     : "");
+  if (walk)
+    fmt::print("  {} steps of {:g} m, {:g} s each ({:g} s double support), swing apex {:g} m{}\n", c.walk.plan.steps,
+               c.walk.plan.step_length_m, c.walk.plan.step_duration_s, c.walk.plan.double_support_s,
+               c.walk.swing_height_m, c.walk.refresh_at_switch ? ", G and C refreshed at each contact switch" : "");
   if (s.fell)
     fmt::print("  FELL at t = {:.3f} s (after {} control periods)\n", s.fall_time_s, s.control_periods);
   else
     fmt::print("  stood for the whole run ({} control periods)\n", s.control_periods);
-  fmt::print("  {:<18} {:>10} {:>10}   {}\n", "error (Table I)", "mean", "max", "max < threshold");
-  auto row = [](const char* name, const Stat& st, double thr, const char* unit) {
-    fmt::print("  {:<18} {:>10.3e} {:>10.3e}   {:<3} {:.0e} {:<3}\n", name, st.mean, st.max, mark(st.max, thr), thr, unit);
-  };
-  row("hand position", s.hand_position_m, kHandPositionThreshold_m, "m");
-  row("hand orientation", s.hand_orientation_rad, kHandOrientationThreshold_rad, "rad");
-  row("CoM", s.com_m, kComThreshold_m, "m");
-  row("posture", s.posture_m, kPostureThreshold_m, "m");
+  fmt::print("  {:<22} {:>10} {:>10}   {}\n", walk ? "error (walking)" : "error (Table I)", "mean",
+             "max|min", "threshold");
+  for (const Measure& m : s.measures) {
+    const double worst = m.lower_bound ? m.stat.min : m.stat.max;
+    fmt::print("  {:<22} {:>10.3e} {:>10.3e}   {} {} {:g}\n", m.key, m.stat.mean, worst, m.met() ? "✓" : "✗",
+               m.lower_bound ? "min >" : "max <", m.threshold);
+  }
+  if (s.walk)
+    fmt::print("  steps completed {} of {}; {} on both feet (final CoM speed {:.3g} m/s); {} periods of swing-foot scuff\n",
+               s.walk->steps_completed, s.walk->steps_planned, s.walk->stopped_on_both_feet ? "stopped" : "NOT stopped",
+               s.walk->final_com_speed_mps, s.walk->scuff_periods);
   fmt::print("  effort per second of motion: QP solve {:.2f} ms, whole controller {:.2f} ms; {:.1f} QP iterations on average\n",
              s.qp_solve_ms_per_s, s.controller_ms_per_s, s.qp_iterations_mean);
-  fmt::print("  QP failures: {} of {} periods\n", s.qp_failures, s.control_periods);
-  fmt::print("  meets Table I accuracy: {}\n", s.meets_accuracy ? "yes ✓" : "no ✗");
+  fmt::print("  QP failures: {} of {} periods; QPs with an active inequality: {:.1f} % (up to {})\n", s.qp_failures,
+             s.control_periods, 100 * s.active_set.inequality_share, s.active_set.inequalities_max);
+  fmt::print("  meets {} accuracy: {}\n", walk ? "the walking" : "Table I", s.meets_accuracy ? "yes ✓" : "no ✗");
   fmt::print("  loop wall time {:.2f} s ({:.1f} simulated s per wall s)\n", s.wall_time_s,
              s.wall_time_s > 0 ? s.duration_s / s.wall_time_s : 0.0);
   fmt::print("  wrote {}/trajectory.csv and {}/summary.json{}\n", out, out,
@@ -130,7 +175,10 @@ void print_summary(const experiment::RunConfig& c, const experiment::RunSummary&
 void add_simulate_command(CLI::App& app, Action& action) {
   auto args = std::make_shared<SimulateArgs>();
   SimulateArgs& a = *args;
-  CLI::App* cmd = app.add_subcommand("simulate", "Run the closed loop: the left hand tracks a vertical square");
+  CLI::App* cmd = app.add_subcommand(
+      "simulate", "Run the closed loop: the left hand tracks a vertical square, or (--scenario walk) the robot walks");
+  a.o_scenario = cmd->add_option("--scenario", a.scenario, "square (default) or walk")
+                     ->check(CLI::IsMember({"square", "walk"}));
   cmd->add_option("--config", a.config_file, "JSON run configuration (flags override it)")->check(CLI::ExistingFile);
   a.o_robot = cmd->add_option("--robot", a.robot, "Robot description file (default: the shipped humanoid)");
   a.o_frequency = cmd->add_option("--frequency", a.frequency, "Control frequency f [Hz], in (0, 1000] (default 200)");
@@ -138,7 +186,7 @@ void add_simulate_command(CLI::App& app, Action& action) {
   a.o_ratio = cmd->add_option("--update-ratio", a.update_ratio, "QP matrices refreshed every r-th period (default 1)");
   a.o_noise = cmd->add_option("--noise", a.noise, "Uniform noise amplitude I on the QP solution (default 0)");
   a.o_seed = cmd->add_option("--seed", a.seed, "Seed of the noise (default 0)");
-  a.o_duration = cmd->add_option("--duration", a.duration, "Simulated duration [s] (default 8)");
+  a.o_duration = cmd->add_option("--duration", a.duration, "Simulated duration [s] (default 8; the walk: 0, its plan and settle time)");
   cmd->add_flag("--warm-start", a.warm_start, "Warm start each QP from the previous active set");
   cmd->add_flag("--feedforward", a.feedforward, "Send the feed-forward torque of equation (12) to the servos");
   cmd->add_flag("--no-feedforward", a.no_feedforward, "Servo references only, no feed-forward torque");
@@ -156,6 +204,30 @@ void add_simulate_command(CLI::App& app, Action& action) {
   a.o_side = cmd->add_option("--side", a.side, "Square side [m] (default 0.15)");
   a.o_lap = cmd->add_option("--lap", a.lap, "Time for one lap [s] (default 4)");
   cmd->add_flag("--sharp", a.sharp, "Sharp corners: constant speed along each side");
+  // The walk (docs/walking.md); ranges are validated with the config (walk.* fields).
+  a.o_steps = cmd->add_option("--steps", a.steps, "walk: number of steps, [1, 100] (default 8)");
+  a.o_step_length = cmd->add_option("--step-length", a.step_length, "walk: forward step length [m] (default 0.2)");
+  a.o_foot_spacing =
+      cmd->add_option("--foot-spacing", a.foot_spacing, "walk: lateral distance between the feet [m]; 0: the start stance's");
+  a.o_step_duration = cmd->add_option("--step-duration", a.step_duration, "walk: time per step [s] (default 0.8)");
+  a.o_double_support =
+      cmd->add_option("--double-support", a.double_support, "walk: double support within each step [s] (default 0.2)");
+  a.o_initial_double_support = cmd->add_option("--initial-double-support", a.initial_double_support,
+                                               "walk: double support before the first step [s] (default 1)");
+  a.o_final_double_support = cmd->add_option("--final-double-support", a.final_double_support,
+                                             "walk: double support after the last step [s] (default 1)");
+  a.o_first_swing = cmd->add_option("--first-swing", a.first_swing, "walk: the foot that steps first, left or right (default right)")
+                        ->check(CLI::IsMember({"left", "right"}));
+  a.o_swing_height = cmd->add_option("--swing-height", a.swing_height, "walk: swing-foot apex height [m] (default 0.05)");
+  a.o_settle = cmd->add_option("--settle", a.settle, "walk: standing time after the plan [s] (default 1)");
+  cmd->add_flag("--refresh-at-switch", a.refresh_at_switch,
+                "walk: refresh G and C at each contact switch (default: the switch changes vectors only)");
+  a.o_preview_dt = cmd->add_option("--preview-dt", a.preview_dt, "walk: ZMP preview sampling period [s] (default 0.005)");
+  a.o_preview_horizon = cmd->add_option("--preview-horizon", a.preview_horizon, "walk: ZMP preview horizon [s] (default 1.6)");
+  a.o_zmp_weight = cmd->add_option("--zmp-weight", a.zmp_weight, "walk: preview weight Q on the ZMP error [1/m²] (default 1)");
+  a.o_jerk_weight = cmd->add_option("--jerk-weight", a.jerk_weight, "walk: preview weight R on the jerk increment (default 1e-6)");
+  a.o_com_height = cmd->add_option("--com-height", a.com_height,
+                                   "walk: CoM height of the cart-table model [m]; 0: the start height (default)");
   a.o_record = cmd->add_option("--record-qp", a.record_qp_dir, "Write each period's QP as DIR/NNNNNN.qp");
   cmd->add_option("--out", a.out_dir, "Output directory (trajectory.csv, summary.json)")->required();
   // The action is installed only when this subcommand was parsed.

@@ -314,6 +314,7 @@ const Contact& WholeBodyController::contact(int k) const { return ControllerImpl
 void WholeBodyController::set_contact_active(int k, bool active) {
   ControllerImpl::at(impl_->contacts, k, "contact").set_active(active);
 }
+void WholeBodyController::request_refresh() { impl_->force_refresh = true; }
 const ContactAcceleration& WholeBodyController::contact_acceleration(int k) const {
   return ControllerImpl::at(impl_->contact_acceleration, k, "contact");
 }

@@ -81,6 +81,9 @@ class WholeBodyController {
   int contact_count() const;
   const Contact& contact(int k) const;
   void set_contact_active(int k, bool active);
+  // Makes the next step refresh G, C and the factorization whatever the update ratio says (e.g. at a
+  // contact switch, if the frozen matrices should not outlive it).
+  void request_refresh();
   const ContactAcceleration& contact_acceleration(int k) const;
   void set_contact_target(int k, const FrameReference& target);  // the pose its acceleration rows hold
   const FrictionPyramids& friction_pyramids(int k) const;

@@ -87,6 +87,20 @@ class Reader {
       else throw bad(key, "\"held\" or \"servo_rate\"", *v);
     }
   }
+  void operator()(const char* key, Scenario& out) {
+    if (const json* v = find(key)) {
+      if (v->is_string() && v->get<std::string>() == "square") out = Scenario::square;
+      else if (v->is_string() && v->get<std::string>() == "walk") out = Scenario::walk;
+      else throw bad(key, "\"square\" or \"walk\"", *v);
+    }
+  }
+  void operator()(const char* key, control::walking::Foot& out) {
+    if (const json* v = find(key)) {
+      if (v->is_string() && v->get<std::string>() == "left") out = control::walking::Foot::left;
+      else if (v->is_string() && v->get<std::string>() == "right") out = control::walking::Foot::right;
+      else throw bad(key, "\"left\" or \"right\"", *v);
+    }
+  }
   void operator()(const char* key, control::ServoConfig::Anchor& out) {
     if (const json* v = find(key)) {
       if (v->is_string() && v->get<std::string>() == "reference") out = control::ServoConfig::Anchor::Reference;
@@ -155,6 +169,8 @@ class Writer {
   void operator()(const char* key, const model::ServoReference::Sampling& r) {
     j_[key] = r == model::ServoReference::Sampling::Held ? "held" : "servo_rate";
   }
+  void operator()(const char* key, const Scenario& v) { j_[key] = to_string(v); }
+  void operator()(const char* key, const control::walking::Foot& f) { j_[key] = control::walking::to_string(f); }
   void operator()(const char* key, const control::ServoConfig::Anchor& a) {
     j_[key] = a == control::ServoConfig::Anchor::Reference ? "reference" : "measured";
   }
@@ -257,6 +273,28 @@ void square_fields(V& v, C& s) {
 }
 
 template <class V, class C>
+void walk_fields(V& v, C& w) {
+  v("steps", w.plan.steps);
+  v("step_length_m", w.plan.step_length_m);
+  v("foot_spacing_m", w.plan.foot_spacing_m);
+  v("step_duration_s", w.plan.step_duration_s);
+  v("double_support_s", w.plan.double_support_s);
+  v("initial_double_support_s", w.plan.initial_double_support_s);
+  v("final_double_support_s", w.plan.final_double_support_s);
+  v("first_swing_foot", w.plan.first_swing);
+  v("swing_height_m", w.swing_height_m);
+  v("settle_s", w.settle_s);
+  v("refresh_at_switch", w.refresh_at_switch);
+  v.object("preview", w.preview, [](auto& x, auto& p) {
+    x("dt_s", p.dt_s);
+    x("horizon_s", p.horizon_s);
+    x("zmp_weight", p.zmp_weight);
+    x("jerk_weight", p.jerk_weight);
+    x("com_height_m", p.com_height_m);
+  });
+}
+
+template <class V, class C>
 void push_fields(V& v, C& p) {
   v("force_world_N", p.force_world_N);
   v("start_s", p.start_s);
@@ -279,6 +317,15 @@ const json& at(const json& j, const std::string& key, const std::string& path) {
 }
 
 json stat_json(const Stat& s) { return {{"mean", s.mean}, {"max", s.max}}; }
+
+// The measures a summary reports: its own, or for one made by hand the square's four fields.
+std::vector<Measure> measures_of(const RunSummary& s) {
+  if (!s.measures.empty()) return s.measures;
+  return {{"hand_position_m", s.hand_position_m, kHandPositionThreshold_m, false},
+          {"hand_orientation_rad", s.hand_orientation_rad, kHandOrientationThreshold_rad, false},
+          {"com_m", s.com_m, kComThreshold_m, false},
+          {"posture_m", s.posture_m, kPostureThreshold_m, false}};
+}
 Stat stat_from(const json& errors, const char* key) {
   const json& s = at(errors, key, "errors");
   const std::string p = std::string("errors.") + key;
@@ -287,13 +334,36 @@ Stat stat_from(const json& errors, const char* key) {
 
 }  // namespace
 
-RunConfig run_config_from_json(const json& j) {
+const char* to_string(Scenario s) { return s == Scenario::walk ? "walk" : "square"; }
+
+RunConfig default_run_config(Scenario scenario) {
   RunConfig c;
+  c.scenario = scenario;
+  if (scenario == Scenario::walk) {
+    c.controller = walk_controller_config();
+    c.duration_s = 0;
+  }
+  return c;
+}
+
+double run_duration_s(const RunConfig& c) {
+  return c.scenario == Scenario::walk && c.duration_s == 0 ? walk_duration_s(c.walk) : c.duration_s;
+}
+
+RunConfig run_config_from_json(const json& j) {
+  Scenario scenario = Scenario::square;  // first: the other keys override its defaults
+  {
+    Reader s(j, "");
+    s("scenario", scenario);
+  }
+  RunConfig c = default_run_config(scenario);
   Reader r(j, "");
   r("robot", c.robot);
+  r("scenario", c.scenario);
   r.object("controller", c.controller, [](auto& v, auto& s) { controller_fields(v, s); });
   r.object("sim", c.sim, [](auto& v, auto& s) { sim_fields(v, s); });
   r.object("square", c.square, [](auto& v, auto& s) { square_fields(v, s); });
+  r.object("walk", c.walk, [](auto& v, auto& s) { walk_fields(v, s); });
   r("duration_s", c.duration_s);
   if (const json* p = r.find("push"); p && !p->is_null()) {
     sim::Push push;
@@ -311,9 +381,11 @@ json to_json(const RunConfig& c) {
   json j;
   Writer w(j);
   w("robot", c.robot);
+  w("scenario", c.scenario);
   w.object("controller", c.controller, [](auto& v, const auto& s) { controller_fields(v, s); });
   w.object("sim", c.sim, [](auto& v, const auto& s) { sim_fields(v, s); });
   w.object("square", c.square, [](auto& v, const auto& s) { square_fields(v, s); });
+  w.object("walk", c.walk, [](auto& v, const auto& s) { walk_fields(v, s); });
   w("duration_s", c.duration_s);
   if (c.push) w.object("push", *c.push, [](auto& v, const auto& s) { push_fields(v, s); });
   else j["push"] = nullptr;
@@ -331,15 +403,25 @@ json to_json(const RunSummary& s) {
   j["update_ratio"] = s.update_ratio;
   j["noise"] = s.noise;
   j["seed"] = s.seed;
-  j["errors"] = {{"hand_position_m", stat_json(s.hand_position_m)},
-                 {"hand_orientation_rad", stat_json(s.hand_orientation_rad)},
-                 {"com_m", stat_json(s.com_m)},
-                 {"posture_m", stat_json(s.posture_m)}};
-  j["thresholds"] = {{"hand_position_m", kHandPositionThreshold_m},
-                     {"hand_orientation_rad", kHandOrientationThreshold_rad},
-                     {"com_m", kComThreshold_m},
-                     {"posture_m", kPostureThreshold_m}};
+  j["scenario"] = to_string(s.scenario);
+  j["errors"] = json::object();
+  j["thresholds"] = json::object();
+  for (const Measure& m : measures_of(s)) {
+    j["errors"][m.key] = m.lower_bound ? json{{"mean", m.stat.mean}, {"min", m.stat.min}} : stat_json(m.stat);
+    j["thresholds"][m.key] = m.threshold;
+  }
   j["meets_accuracy"] = s.meets_accuracy;
+  j["active_set"] = {{"inequality_share", s.active_set.inequality_share},
+                     {"inequalities_mean", s.active_set.inequalities_mean},
+                     {"inequalities_max", s.active_set.inequalities_max},
+                     {"inequality_changes_mean", s.active_set.inequality_changes_mean},
+                     {"inequality_changes_max", s.active_set.inequality_changes_max}};
+  if (s.walk)
+    j["walk"] = {{"steps_planned", s.walk->steps_planned},
+                 {"steps_completed", s.walk->steps_completed},
+                 {"stopped_on_both_feet", s.walk->stopped_on_both_feet},
+                 {"final_com_speed_mps", s.walk->final_com_speed_mps},
+                 {"scuff_periods", s.walk->scuff_periods}};
   j["effort"] = {{"qp_solve_ms_per_s", s.qp_solve_ms_per_s},
                  {"controller_ms_per_s", s.controller_ms_per_s},
                  {"qp_iterations_mean", s.qp_iterations_mean}};
@@ -370,12 +452,50 @@ RunSummary summary_from_json(const json& j) {
   s.update_ratio = static_cast<int>(int_at("update_ratio"));
   s.noise = number_or_nan(at(j, "noise", ""), "noise");
   s.seed = static_cast<std::uint64_t>(int_at("seed"));
+  if (auto it = j.find("scenario"); it != j.end()) {
+    if (*it == "walk") s.scenario = Scenario::walk;
+    else if (*it != "square") throw std::runtime_error("summary key 'scenario': expected \"square\" or \"walk\", got " + it->dump());
+  }
   const json& e = at(j, "errors", "");
-  s.hand_position_m = stat_from(e, "hand_position_m");
-  s.hand_orientation_rad = stat_from(e, "hand_orientation_rad");
-  s.com_m = stat_from(e, "com_m");
-  s.posture_m = stat_from(e, "posture_m");
+  const json& thresholds = at(j, "thresholds", "");
+  if (!e.is_object()) throw std::runtime_error("summary 'errors': expected an object");
+  for (auto it = e.begin(); it != e.end(); ++it) {
+    Measure m;
+    m.key = it.key();
+    const std::string p = "errors." + m.key;
+    m.lower_bound = it->contains("min");
+    m.stat.mean = number_or_nan(at(*it, "mean", p), p + ".mean");
+    (m.lower_bound ? m.stat.min : m.stat.max) =
+        number_or_nan(at(*it, m.lower_bound ? "min" : "max", p), p + (m.lower_bound ? ".min" : ".max"));
+    m.threshold = number_or_nan(at(thresholds, m.key, "thresholds"), "thresholds." + m.key);
+    s.measures.push_back(m);
+  }
+  if (s.scenario == Scenario::square) {
+    s.hand_position_m = stat_from(e, "hand_position_m");
+    s.hand_orientation_rad = stat_from(e, "hand_orientation_rad");
+    s.com_m = stat_from(e, "com_m");
+    s.posture_m = stat_from(e, "posture_m");
+  }
   s.meets_accuracy = bool_at("meets_accuracy");
+  if (auto it = j.find("active_set"); it != j.end()) {
+    const json& a = *it;
+    s.active_set.inequality_share = number_or_nan(at(a, "inequality_share", "active_set"), "active_set.inequality_share");
+    s.active_set.inequalities_mean = number_or_nan(at(a, "inequalities_mean", "active_set"), "active_set.inequalities_mean");
+    s.active_set.inequalities_max = at(a, "inequalities_max", "active_set").get<int>();
+    s.active_set.inequality_changes_mean =
+        number_or_nan(at(a, "inequality_changes_mean", "active_set"), "active_set.inequality_changes_mean");
+    s.active_set.inequality_changes_max = at(a, "inequality_changes_max", "active_set").get<int>();
+  }
+  if (auto it = j.find("walk"); it != j.end()) {
+    const json& w = *it;
+    WalkOutcome o;
+    o.steps_planned = at(w, "steps_planned", "walk").get<int>();
+    o.steps_completed = at(w, "steps_completed", "walk").get<int>();
+    o.stopped_on_both_feet = at(w, "stopped_on_both_feet", "walk").get<bool>();
+    o.final_com_speed_mps = number_or_nan(at(w, "final_com_speed_mps", "walk"), "walk.final_com_speed_mps");
+    o.scuff_periods = at(w, "scuff_periods", "walk").get<int>();
+    s.walk = o;
+  }
   const json& f = at(j, "effort", "");
   s.qp_solve_ms_per_s = number_or_nan(at(f, "qp_solve_ms_per_s", "effort"), "effort.qp_solve_ms_per_s");
   s.controller_ms_per_s = number_or_nan(at(f, "controller_ms_per_s", "effort"), "effort.controller_ms_per_s");

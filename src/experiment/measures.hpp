@@ -48,24 +48,28 @@ class Measures {
   Errors errors_;
 };
 
-// Mean and maximum of a series, accumulated one value at a time (a NaN makes both NaN).
+// Mean, maximum and minimum of a series, accumulated one value at a time (a NaN makes all NaN).
 class RunningStat {
  public:
   void add(double x) {
     if (std::isnan(x)) nan_ = true;
     sum_ += x;
     if (n_ == 0 || x > max_) max_ = x;
+    if (n_ == 0 || x < min_) min_ = x;
     ++n_;
   }
   Stat stat() const {
     if (n_ == 0) return {};
-    if (nan_) return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
-    return {sum_ / n_, max_};
+    if (nan_) {
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      return {nan, nan, nan};
+    }
+    return {sum_ / n_, max_, min_};
   }
   long count() const { return n_; }
 
  private:
-  double sum_ = 0, max_ = 0;
+  double sum_ = 0, max_ = 0, min_ = 0;
   long n_ = 0;
   bool nan_ = false;
 };

@@ -2,19 +2,20 @@
 //   setup:  the controller's model::Model and the simulator's own MuJoCo from one robot description;
 //           the simulated robot starts at its nominal standing state (no settling phase: the
 //           controller is reset from the measured state at t = 0 and holds it from the first period);
-//   period: the hand target ξ*(t) → measured (q, v) → controller.step(q, v) → its servo reference
-//           → N physics steps that sample it, with N·dt = 1/f exactly (see physics_steps_per_period);
-//   measures of Table I on the simulated state at the start of every period, with our own
-//           model::Data, outside the controller's timed effort.
+//           the scenario (scenario.hpp: the square or the walk) starts from there;
+//   period: the scenario's targets and contacts → measured (q, v) → controller.step(q, v) → its
+//           servo reference → N physics steps that sample it, with N·dt = 1/f exactly (see
+//           physics_steps_per_period);
+//   measures: the scenario's, on the simulated state at the start of every period, with its own
+//           model::Data, outside the controller's timed effort; the effort and the active sets here.
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
 
 #include "experiment/io.hpp"
-#include "experiment/measures.hpp"
 #include "experiment/run.hpp"
-#include "experiment/square.hpp"
+#include "experiment/scenario.hpp"
 #include "qp/qp_file.hpp"
 #include "qp/stopwatch.hpp"
 
@@ -34,7 +35,17 @@ void validate(const RunConfig& c) {
   std::vector<control::ConfigProblem> problems = control::config_problems(c.controller);
   for (auto& p : problems) p.field = "controller." + p.field;
   control::ConfigChecker k(problems);
-  k.positive("duration_s", c.duration_s, "s");
+  if (c.scenario == Scenario::walk) {
+    k.non_negative("duration_s", c.duration_s, "s (0: the walk's plan and settle time)");
+    check(c.walk, k.sub("walk"));
+    for (control::walking::Foot foot : {control::walking::Foot::left, control::walking::Foot::right})
+      if (foot_task_index(c.controller, foot) < 0)
+        k.fail("controller.frame_tasks", fmt::format("the walk needs a frame task on \"{}_foot\" (its swing task), none "
+                                                     "has that frame",
+                                                     control::walking::to_string(foot)));
+  } else {
+    k.positive("duration_s", c.duration_s, "s");
+  }
   k.positive("square.side_m", c.square.side_m, "m");
   k.positive("square.lap_s", c.square.lap_s, "s");
   k.positive("sim.timestep_s", c.sim.timestep_s, "s");
@@ -45,8 +56,8 @@ void validate(const RunConfig& c) {
              fmt::format("must be at most the physics rate 1/sim.timestep_s = {} Hz (a control period holds at least one "
                          "physics step), got {} Hz",
                          1 / c.sim.timestep_s, f));
-    if (std::isfinite(c.duration_s) && std::lround(c.duration_s * f) < 1)
-      k.fail("duration_s", fmt::format("must hold at least one control period (1/{} Hz), got {} s", f, c.duration_s));
+    if (std::isfinite(c.duration_s) && c.duration_s >= 0 && std::lround(run_duration_s(c) * f) < 1)
+      k.fail("duration_s", fmt::format("must hold at least one control period (1/{} Hz), got {} s", f, run_duration_s(c)));
   }
   if (c.push) {
     if (!c.push->force_world_N.allFinite()) k.fail("push.force_world_N", "must be finite");
@@ -66,24 +77,43 @@ std::string trajectory_csv(const std::vector<TrajectorySample>& samples) {
   fmt::format_to(std::back_inserter(b),
                  "t_s,ref_x_m,ref_y_m,ref_z_m,hand_x_m,hand_y_m,hand_z_m,com_x_m,com_y_m,com_z_m,"
                  "e_hand_position_m,e_hand_orientation_rad,e_com_m,e_posture_m,"
-                 "qp_status,qp_iterations,qp_solve_us,controller_us,refactorized\n");
+                 "qp_status,qp_iterations,qp_solve_us,controller_us,refactorized,active_inequalities\n");
   for (const TrajectorySample& s : samples) {
     // "{}" is the shortest decimal that reads back to the same double.
-    fmt::format_to(std::back_inserter(b), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.t_s,
+    fmt::format_to(std::back_inserter(b), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.t_s,
                    s.hand_reference_m.x(), s.hand_reference_m.y(), s.hand_reference_m.z(), s.hand_m.x(), s.hand_m.y(),
                    s.hand_m.z(), s.com_m.x(), s.com_m.y(), s.com_m.z(), s.e_hand_position_m, s.e_hand_orientation_rad,
                    s.e_com_m, s.e_posture_m, qp::to_string(s.qp_status), s.qp_iterations, s.qp_solve_us,
-                   s.controller_us, s.refactorized ? 1 : 0);
+                   s.controller_us, s.refactorized ? 1 : 0, s.active_inequalities);
   }
   return fmt::to_string(b);
 }
 
 RunSummary run_simulation(const RunConfig& config, const std::string& out_dir) {
-  return run_simulation(config, out_dir, nullptr);
+  return run_simulation(config, out_dir, static_cast<RunTrace*>(nullptr));
 }
 
 RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
                           std::vector<TrajectorySample>* trajectory) {
+  RunTrace trace;
+  const RunSummary s = run_simulation(config, out_dir, trajectory ? &trace : nullptr);
+  if (trajectory) *trajectory = std::move(trace.square);
+  return s;
+}
+
+namespace {
+
+// Active inequalities of the last solve: entries of the active set at one side of a row or bound
+// (equalities and fixed variables are "Equal").
+int active_inequalities(const qp::Solver& solver) {
+  int n = 0;
+  for (const qp::ActiveConstraint& a : solver.active_set()) n += a.side != qp::ActiveConstraint::Side::Equal ? 1 : 0;
+  return n;
+}
+
+}  // namespace
+
+RunSummary run_simulation(const RunConfig& config, const std::string& out_dir, RunTrace* trace) {
   validate(config);
   if (!out_dir.empty()) ensure_directory(out_dir);
   if (!config.record_qp_dir.empty()) ensure_directory(config.record_qp_dir);
@@ -99,51 +129,34 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
 
   control::WholeBodyController controller(model, config.controller);
   controller.reset(sim.q(), sim.v());  // every task holds where the robot stands
-  constexpr int hand_task = 0;         // the configuration's hand
-  const SquareTrajectory square(controller.frame_task(hand_task).target().pose, config.square);
-  const Eigen::Vector3d com_target = controller.com_task().target().position;
-  // Desired posture for e_post: the nominal joint angles, with the base at its initial pose.
-  Eigen::VectorXd q_desired = model.nominal_q();
-  q_desired.head<7>() = sim.q().head<7>();
-  Measures measures(model, q_desired);
+  const std::unique_ptr<ScenarioRun> scenario = start_scenario(config, model, sim, controller);
 
-  const int periods = static_cast<int>(std::lround(config.duration_s * f));
-  std::vector<TrajectorySample> samples;
-  samples.reserve(static_cast<std::size_t>(periods));
-  RunningStat e_x, e_r, e_com, e_post;
+  const int periods = static_cast<int>(std::lround(run_duration_s(config) * f));
   double qp_us = 0, controller_us = 0, recording_s = 0;
   long iterations = 0;
   RunSummary s;
+  s.scenario = config.scenario;
   qp::Problem problem;
+  long solved = 0, with_inequality = 0, inequalities = 0, inequality_changes = 0;
 
   const qp::Stopwatch loop;
   for (int k = 0; k < periods; ++k) {
     const double t = k / f;
-    const control::FrameReference ref = square.at(t);
-    controller.set_frame_target(hand_task, ref);
+    scenario->command(t, controller);
     const control::StepOutput& out = controller.step(sim.q(), sim.v());
-    const Errors& e = measures.evaluate(sim.q(), sim.v(), ref.pose, com_target);
-
-    TrajectorySample row;
-    row.t_s = t;
-    row.hand_reference_m = ref.pose.p;
-    row.hand_m = measures.hand_pose().p;
-    row.com_m = measures.com();
-    row.e_hand_position_m = e.hand_position_m;
-    row.e_hand_orientation_rad = e.hand_orientation_rad;
-    row.e_com_m = e.com_m;
-    row.e_posture_m = e.posture_m;
-    row.qp_status = out.status;
-    row.qp_failed = out.qp_failed;
-    row.refactorized = out.refactorized;
-    row.qp_iterations = out.qp_iterations;
-    row.qp_solve_us = out.qp_solve_us;
-    row.controller_us = out.controller_us;
-    samples.push_back(row);
-    e_x.add(e.hand_position_m);
-    e_r.add(e.hand_orientation_rad);
-    e_com.add(e.com_m);
-    e_post.add(e.posture_m);
+    PeriodInfo info{out};
+    if (!out.qp_failed) {
+      info.active_inequalities = active_inequalities(controller.solver());
+      const int equalities = static_cast<int>(controller.solver().active_set().size()) - info.active_inequalities;
+      const int changes = out.qp_iterations - equalities;
+      ++solved;
+      with_inequality += info.active_inequalities > 0 ? 1 : 0;
+      inequalities += info.active_inequalities;
+      inequality_changes += changes;
+      s.active_set.inequalities_max = std::max(s.active_set.inequalities_max, info.active_inequalities);
+      s.active_set.inequality_changes_max = std::max(s.active_set.inequality_changes_max, changes);
+    }
+    scenario->record(t, controller, info);
     qp_us += out.qp_solve_us;
     controller_us += out.controller_us;
     iterations += out.qp_iterations;
@@ -162,8 +175,8 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
       problem.xl = controller.xl();
       problem.xu = controller.xu();
       qp::write_qp_file(fmt::format("{}/{:06d}.qp", config.record_qp_dir, k), problem,
-                        fmt::format("frugal simulate: control period {}, t = {} s, f = {} Hz, r = {}, {}, status {}", k,
-                                    t, f, config.controller.update_ratio,
+                        fmt::format("frugal simulate: {}, control period {}, t = {} s, f = {} Hz, r = {}, {}, status {}",
+                                    to_string(config.scenario), k, t, f, config.controller.update_ratio,
                                     out.refactorized ? "G and C refreshed" : "G and C frozen",
                                     qp::to_string(out.status)));
       recording_s += recording.elapsed_s();
@@ -188,26 +201,24 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
   s.update_ratio = config.controller.update_ratio;
   s.noise = config.controller.noise;
   s.seed = config.controller.seed;
-  s.hand_position_m = e_x.stat();
-  s.hand_orientation_rad = e_r.stat();
-  s.com_m = e_com.stat();
-  s.posture_m = e_post.stat();
   s.qp_solve_ms_per_s = qp_us / 1000 / s.duration_s;
   s.controller_ms_per_s = controller_us / 1000 / s.duration_s;
   s.qp_iterations_mean = static_cast<double>(iterations) / s.control_periods;
-  // NaN maxima compare false, so they fail the test as they should.
-  s.meets_accuracy = !s.fell && s.qp_failures == 0 && s.hand_position_m.max < kHandPositionThreshold_m &&
-                     s.hand_orientation_rad.max < kHandOrientationThreshold_rad && s.com_m.max < kComThreshold_m &&
-                     s.posture_m.max < kPostureThreshold_m;
+  if (solved > 0) {
+    s.active_set.inequality_share = static_cast<double>(with_inequality) / solved;
+    s.active_set.inequalities_mean = static_cast<double>(inequalities) / solved;
+    if (!config.controller.warm_start) s.active_set.inequality_changes_mean = static_cast<double>(inequality_changes) / solved;
+  }
+  scenario->finish(s);
 
   if (!out_dir.empty()) {
-    write_file_atomic(out_dir + "/trajectory.csv", trajectory_csv(samples));
+    write_file_atomic(out_dir + "/trajectory.csv", scenario->trajectory_csv());
     nlohmann::json j = to_json(s);
     j["config"] = to_json(config);
     // Written last: its presence means the run finished and its files are complete.
     write_file_atomic(out_dir + "/summary.json", j.dump(2) + "\n");
   }
-  if (trajectory) *trajectory = std::move(samples);
+  if (trace) scenario->hand_over(*trace);
   return s;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
-// frugal::experiment — the scenario (left hand tracking a vertical square) in closed loop with the
-// simulation, its accuracy measures (paper Table I) and effort measures.
+// frugal::experiment — a scenario in closed loop with the simulation, its accuracy measures and
+// effort measures. Scenarios: the paper's (left hand tracking a vertical square; Table I) and
+// walking (walk.hpp; its own measures and thresholds).
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -8,6 +10,7 @@
 
 #include "control/controller.hpp"
 #include "experiment/paper.hpp"   // Table I thresholds
+#include "experiment/walk.hpp"
 #include "sim/simulator.hpp"
 
 namespace frugal::experiment {
@@ -18,28 +21,74 @@ struct SquareConfig {
   bool sharp = false;          // sharp-cornered variant: constant speed along each side
 };
 
+enum class Scenario { square, walk };
+const char* to_string(Scenario s);  // "square", "walk"
+
 struct RunConfig {
   std::string robot;           // robot description file; empty: the default humanoid
+  Scenario scenario = Scenario::square;
   control::ControllerConfig controller;
   sim::Settings sim;
-  SquareConfig square;
-  double duration_s = 8.0;
+  SquareConfig square;         // used by the square
+  WalkConfig walk;             // used by the walk
+  double duration_s = 8.0;     // the walk: 0 runs its plan and settle time (walk_duration_s)
   std::optional<sim::Push> push;
   std::string record_qp_dir;   // when set, each period's QP is written there as NNNNNN.qp
 };
-RunConfig run_config_from_json(const nlohmann::json& j);   // throws std::runtime_error naming the bad key
+// A scenario's defaults: the square's are RunConfig{}; the walk's have its controller
+// (walk_controller_config()) and duration 0.
+RunConfig default_run_config(Scenario scenario);
+// From the JSON form: the defaults of its "scenario" (absent: the square), then its keys. Throws
+// std::runtime_error naming the bad key.
+RunConfig run_config_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const RunConfig& c);
+// The simulated time a configuration asks for: duration_s, or for a walk with duration 0 its own.
+double run_duration_s(const RunConfig& c);
 
-struct Stat { double mean = 0, max = 0; };
+struct Stat { double mean = 0, max = 0, min = 0; };
+// One accuracy measure of a run, judged against its threshold: max < threshold, or for a margin
+// (lower_bound) min > threshold. A NaN statistic never meets it.
+struct Measure {
+  std::string key;             // JSON key, with its unit: "hand_position_m", "zmp_margin_m"
+  Stat stat;
+  double threshold = 0;
+  bool lower_bound = false;
+  bool met() const { return lower_bound ? stat.min > threshold : stat.max < threshold; }
+};
+// The solver's active sets over a run's solved QPs: inequalities (rows or bounds at one side, beyond
+// the equalities and fixed variables) and the active-set changes they cost.
+struct ActiveSetStats {
+  double inequality_share = 0;       // share of the QPs with at least one active inequality
+  double inequalities_mean = 0;      // active inequalities per QP
+  int inequalities_max = 0;
+  // Changes beyond the equalities per QP: the solver's iterations minus the equalities of its final
+  // active set, exact for cold starts (each equality is added once); NaN for warm-started runs.
+  double inequality_changes_mean = std::numeric_limits<double>::quiet_NaN();
+  int inequality_changes_max = 0;
+};
+// What a walk adds to its summary.
+struct WalkOutcome {
+  int steps_planned = 0, steps_completed = 0;  // completed: landed and carrying load by its step's end
+  bool stopped_on_both_feet = false;           // at the end: not fallen, both feet loaded, CoM at rest
+  double final_com_speed_mps = 0;
+  int scuff_periods = 0;                       // periods in which a swing foot touched the floor
+};
 struct RunSummary {
+  Scenario scenario = Scenario::square;
   bool fell = false;
   double fall_time_s = -1;
   double duration_s = 0;
   double control_frequency_hz = 0, hand_gain = 0, noise = 0;
   int update_ratio = 1;
   std::uint64_t seed = 0;
-  Stat hand_position_m, hand_orientation_rad, com_m, posture_m;
-  bool meets_accuracy = false;  // not fallen, no QP failure, and every max below its Table I threshold
+  Stat hand_position_m, hand_orientation_rad, com_m, posture_m;  // the square's (Table I)
+  // The scenario's accuracy measures with their thresholds (the square: the four above; the walk:
+  // walk.hpp's). Empty in summaries made by hand: the square's fields are then the measures.
+  std::vector<Measure> measures;
+  // Not fallen, no QP failure, every measure met (the walk: and every step completed, stopped).
+  bool meets_accuracy = false;
+  ActiveSetStats active_set;
+  std::optional<WalkOutcome> walk;
   double qp_solve_ms_per_s = 0, controller_ms_per_s = 0, qp_iterations_mean = 0;
   int qp_failures = 0;
   int control_periods = 0;
@@ -77,10 +126,18 @@ struct TrajectorySample {
   bool qp_failed = false, refactorized = false;
   int qp_iterations = 0;
   double qp_solve_us = 0, controller_us = 0;
+  int active_inequalities = 0;
 };
-// As above, and also hands back the time series (when trajectory is non-null).
+// As above, and also hands back the square's time series (when trajectory is non-null; empty for
+// another scenario).
 RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
                           std::vector<TrajectorySample>* trajectory);
+// The time series of a run, one row per control period, in the scenario's own rows.
+struct RunTrace {
+  std::vector<TrajectorySample> square;
+  std::vector<WalkSample> walk;
+};
+RunSummary run_simulation(const RunConfig& config, const std::string& out_dir, RunTrace* trace);
 // The CSV text of a time series (header + one line per sample, shortest round-trip decimals).
 std::string trajectory_csv(const std::vector<TrajectorySample>& samples);
 
