@@ -25,6 +25,20 @@ struct PeriodInfo {
   int active_inequalities = 0;
 };
 
+// The solver's columns of a scenario's trajectory row (TrajectorySample, WalkSample): the same
+// fields in both.
+template <class Row>
+void set_solver_columns(const PeriodInfo& period, Row& row) {
+  const control::StepOutput& out = period.out;
+  row.qp_status = out.status;
+  row.qp_failed = out.qp_failed;
+  row.refactorized = out.refactorized;
+  row.qp_iterations = out.qp_iterations;
+  row.qp_solve_us = out.qp_solve_us;
+  row.controller_us = out.controller_us;
+  row.active_inequalities = period.active_inequalities;
+}
+
 class ScenarioRun {
  public:
   virtual ~ScenarioRun() = default;

@@ -29,7 +29,6 @@ class SquareRun final : public ScenarioRun {
 
   void record(double t, const control::WholeBodyController&, const PeriodInfo& period) override {
     const Errors& e = measures_.evaluate(sim_.q(), sim_.v(), reference_.pose, com_target_);
-    const control::StepOutput& out = period.out;
     TrajectorySample row;
     row.t_s = t;
     row.hand_reference_m = reference_.pose.p;
@@ -39,13 +38,7 @@ class SquareRun final : public ScenarioRun {
     row.e_hand_orientation_rad = e.hand_orientation_rad;
     row.e_com_m = e.com_m;
     row.e_posture_m = e.posture_m;
-    row.qp_status = out.status;
-    row.qp_failed = out.qp_failed;
-    row.refactorized = out.refactorized;
-    row.qp_iterations = out.qp_iterations;
-    row.qp_solve_us = out.qp_solve_us;
-    row.controller_us = out.controller_us;
-    row.active_inequalities = period.active_inequalities;
+    set_solver_columns(period, row);
     samples_.push_back(row);
     e_x_.add(e.hand_position_m);
     e_r_.add(e.hand_orientation_rad);

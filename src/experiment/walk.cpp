@@ -234,13 +234,7 @@ class WalkRun final : public ScenarioRun {
       zmp_margin_.add(row.zmp_margin_m);
     }
 
-    const control::StepOutput& out = period.out;
-    row.active_inequalities = period.active_inequalities;
-    row.qp_status = out.status;
-    row.qp_iterations = out.qp_iterations;
-    row.qp_solve_us = out.qp_solve_us;
-    row.controller_us = out.controller_us;
-    row.refactorized = out.refactorized;
+    set_solver_columns(period, row);
     samples_.push_back(row);
     last_t_ = t;
   }

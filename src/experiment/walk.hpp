@@ -70,6 +70,7 @@ struct WalkSample {
   double e_com_m = 0, e_swing_position_m = 0, e_swing_orientation_rad = 0, slip_m = 0;
   int active_inequalities = 0;
   qp::Status qp_status = qp::Status::Optimal;
+  bool qp_failed = false;
   int qp_iterations = 0;
   double qp_solve_us = 0, controller_us = 0;
   bool refactorized = false;
