@@ -14,6 +14,31 @@
 #include "experiment/run.hpp"
 
 namespace frugal::cli {
+
+namespace {
+
+// A --config file (none: an empty object), with "scenario" replaced when one is given.
+experiment::RunConfig run_config_of(const std::string& path, const std::string* scenario) {
+  nlohmann::json j = nlohmann::json::object();
+  if (!path.empty()) {
+    try {
+      j = nlohmann::json::parse(experiment::read_file(path));
+    } catch (const nlohmann::json::parse_error& e) {
+      throw std::runtime_error(fmt::format("{}: not valid JSON: {}", path, e.what()));
+    }
+  }
+  if (scenario && j.is_object()) j["scenario"] = *scenario;
+  try {
+    return experiment::run_config_from_json(j);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path.empty() ? std::string(e.what()) : fmt::format("{}: {}", path, e.what()));
+  }
+}
+
+}  // namespace
+
+experiment::RunConfig read_run_config(const std::string& path) { return run_config_of(path, nullptr); }
+
 namespace {
 
 struct SimulateArgs {
@@ -45,21 +70,7 @@ struct SimulateArgs {
 experiment::RunConfig make_config(const SimulateArgs& a) {
   // The scenario chooses the defaults (the walk has its own controller), so --scenario goes into the
   // JSON before it is read; the config file's other keys then override those defaults.
-  nlohmann::json j = nlohmann::json::object();
-  if (!a.config_file.empty()) {
-    try {
-      j = nlohmann::json::parse(experiment::read_file(a.config_file));
-    } catch (const nlohmann::json::parse_error& e) {
-      throw std::runtime_error(fmt::format("{}: not valid JSON: {}", a.config_file, e.what()));
-    }
-  }
-  if (*a.o_scenario && j.is_object()) j["scenario"] = a.scenario;
-  experiment::RunConfig c;
-  try {
-    c = experiment::run_config_from_json(j);
-  } catch (const std::runtime_error& e) {
-    throw std::runtime_error(a.config_file.empty() ? std::string(e.what()) : fmt::format("{}: {}", a.config_file, e.what()));
-  }
+  experiment::RunConfig c = run_config_of(a.config_file, *a.o_scenario ? &a.scenario : nullptr);
   if (*a.o_robot) c.robot = a.robot;
   if (*a.o_frequency) c.controller.control_frequency_hz = a.frequency;
   if (*a.o_gain) c.controller.hand.gain = a.gain;
