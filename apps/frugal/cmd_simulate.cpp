@@ -3,8 +3,13 @@
 // prints a short human summary.
 #include <fmt/core.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -17,35 +22,11 @@ namespace frugal::cli {
 
 namespace {
 
-// A --config file (none: an empty object), with "scenario" replaced when one is given.
-experiment::RunConfig run_config_of(const std::string& path, const std::string* scenario) {
-  nlohmann::json j = nlohmann::json::object();
-  if (!path.empty()) {
-    try {
-      j = nlohmann::json::parse(experiment::read_file(path));
-    } catch (const nlohmann::json::parse_error& e) {
-      throw std::runtime_error(fmt::format("{}: not valid JSON: {}", path, e.what()));
-    }
-  }
-  if (scenario && j.is_object()) j["scenario"] = *scenario;
-  try {
-    return experiment::run_config_from_json(j);
-  } catch (const std::runtime_error& e) {
-    throw std::runtime_error(path.empty() ? std::string(e.what()) : fmt::format("{}: {}", path, e.what()));
-  }
-}
-
-}  // namespace
-
-experiment::RunConfig read_run_config(const std::string& path) { return run_config_of(path, nullptr); }
-
-namespace {
-
 struct SimulateArgs {
   std::string config_file, robot, out_dir, record_qp_dir;
   double frequency = 0, gain = 0, noise = 0, duration = 0, side = 0, lap = 0;
   int update_ratio = 0;
-  std::uint64_t seed = 0;
+  std::string seed;  // parsed by parse_seed
   bool warm_start = false, sharp = false, feedforward = false, no_feedforward = false;
   double push_force = 0, push_start = 1.0, push_duration = 0.1;
   std::vector<double> push_direction{0, 1, 0};
@@ -67,16 +48,38 @@ struct SimulateArgs {
       *o_sampling;
 };
 
+// The raw text of a given option, as typed.
+std::string typed(const CLI::Option* o) {
+  std::string out;
+  for (const std::string& r : o->results()) out += (out.empty() ? "" : ",") + r;
+  return out;
+}
+
+// --seed: any integer in [0, 2⁶⁴ − 1], exactly (CLI11 would wrap "-1" and saturate larger values).
+std::uint64_t parse_seed(const std::string& text) {
+  std::uint64_t seed = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, seed);
+  if (text.empty() || ec != std::errc() || ptr != end)
+    throw std::invalid_argument(fmt::format("--seed {}: the noise seed must be an integer in [0, {}]", text,
+                                            std::numeric_limits<std::uint64_t>::max()));
+  return seed;
+}
+
 experiment::RunConfig make_config(const SimulateArgs& a) {
-  // The scenario chooses the defaults (the walk has its own controller), so --scenario goes into the
-  // JSON before it is read; the config file's other keys then override those defaults.
-  experiment::RunConfig c = run_config_of(a.config_file, *a.o_scenario ? &a.scenario : nullptr);
+  // The scenario chooses the defaults (the walk has its own controller); the file on its own next:
+  // its problems are reported with its name, even where a flag overrides.
+  const std::optional<experiment::Scenario> scenario =
+      *a.o_scenario ? std::optional(a.scenario == "walk" ? experiment::Scenario::walk : experiment::Scenario::square)
+                    : std::nullopt;
+  experiment::RunConfig c = experiment::default_run_config(scenario.value_or(experiment::Scenario::square));
+  if (!a.config_file.empty()) c = experiment::read_run_config(a.config_file, scenario);
   if (*a.o_robot) c.robot = a.robot;
   if (*a.o_frequency) c.controller.control_frequency_hz = a.frequency;
   if (*a.o_gain) c.controller.hand.gain = a.gain;
   if (*a.o_ratio) c.controller.update_ratio = a.update_ratio;
   if (*a.o_noise) c.controller.noise = a.noise;
-  if (*a.o_seed) c.controller.seed = a.seed;
+  if (*a.o_seed) c.controller.seed = parse_seed(a.seed);
   if (a.warm_start) c.controller.warm_start = true;
   if (a.feedforward && a.no_feedforward) throw std::invalid_argument("--feedforward and --no-feedforward contradict");
   if (a.feedforward) c.controller.servo.feedforward_torque = true;
@@ -128,15 +131,41 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
     Eigen::Vector3d dir = p.force_world_N.norm() > 0 ? p.force_world_N.normalized() : Eigen::Vector3d::UnitY();
     if (*a.o_push_direction || p.force_world_N.norm() == 0) {
       dir = Eigen::Vector3d(a.push_direction[0], a.push_direction[1], a.push_direction[2]);
-      if (!(dir.norm() > 0) || !dir.allFinite()) throw std::invalid_argument("--push-direction must be a non-zero vector");
+      if (!(dir.norm() > 0) || !dir.allFinite())
+        throw std::invalid_argument(fmt::format("--push-direction {}: must be a finite, non-zero vector x,y,z",
+                                                typed(a.o_push_direction)));
       dir.normalize();
     }
     const double magnitude = *a.o_push_force ? a.push_force : p.force_world_N.norm();
-    if (!std::isfinite(magnitude) || magnitude < 0) throw std::invalid_argument("--push-force must be ≥ 0 N");
+    if (!(magnitude >= 0 && magnitude <= experiment::kMaxPushForce_N))
+      throw std::invalid_argument(fmt::format("--push-force {}: the push force must be in [0, {:g}] N",
+                                              typed(a.o_push_force), experiment::kMaxPushForce_N));
     p.force_world_N = magnitude * dir;
     c.push = p;
   }
-  experiment::validate(c);
+
+  // Ranges of the merged configuration; a problem in a value a flag set is reported by that flag.
+  const std::vector<std::pair<const char*, const CLI::Option*>> flags = {
+      {"controller.control_frequency_hz", a.o_frequency}, {"controller.hand.gain", a.o_gain},
+      {"controller.update_ratio", a.o_ratio}, {"controller.noise", a.o_noise}, {"duration_s", a.o_duration},
+      {"square.side_m", a.o_side}, {"square.lap_s", a.o_lap}, {"push.start_s", a.o_push_start},
+      {"push.duration_s", a.o_push_duration}, {"push.force_world_N", a.o_push_force}};
+  std::vector<std::string> lines;
+  std::vector<experiment::ConfigProblem> others;
+  for (const experiment::ConfigProblem& p : experiment::config_problems(c)) {
+    const auto flag = std::find_if(flags.begin(), flags.end(), [&](const auto& f) { return p.field == f.first; });
+    if (flag != flags.end() && *flag->second)
+      lines.push_back(fmt::format("{} {}: {}", flag->second->get_name(), typed(flag->second), p.message));
+    else
+      others.push_back(p);
+  }
+  if (!others.empty()) lines.push_back(experiment::describe_problems(others, a.config_file));
+  if (lines.size() == 1) throw std::invalid_argument(lines.front());
+  if (!lines.empty()) {
+    std::string text = fmt::format("{} problems:", lines.size());
+    for (const std::string& l : lines) text += "\n  " + l;
+    throw std::invalid_argument(text);
+  }
   return c;
 }
 
@@ -155,7 +184,10 @@ void print_summary(const experiment::RunConfig& c, const experiment::RunSummary&
     fmt::print("  {} steps of {:g} m, {:g} s each ({:g} s double support), swing apex {:g} m{}\n", c.walk.plan.steps,
                c.walk.plan.step_length_m, c.walk.plan.step_duration_s, c.walk.plan.double_support_s,
                c.walk.swing_height_m, c.walk.refresh_at_switch ? ", G and C refreshed at each contact switch" : "");
-  if (s.fell)
+  if (s.diverged)
+    fmt::print("  DIVERGED at t = {:.3f} s (after {} control periods): {}; counted as a fall\n", s.fall_time_s,
+               s.control_periods, s.divergence);
+  else if (s.fell)
     fmt::print("  FELL at t = {:.3f} s (after {} control periods)\n", s.fall_time_s, s.control_periods);
   else
     fmt::print("  stood for the whole run ({} control periods)\n", s.control_periods);
@@ -172,8 +204,9 @@ void print_summary(const experiment::RunConfig& c, const experiment::RunSummary&
                s.walk->final_com_speed_mps, s.walk->scuff_periods);
   fmt::print("  effort per second of motion: QP solve {:.2f} ms, whole controller {:.2f} ms; {:.1f} QP iterations on average\n",
              s.qp_solve_ms_per_s, s.controller_ms_per_s, s.qp_iterations_mean);
-  fmt::print("  QP failures: {} of {} periods; QPs with an active inequality: {:.1f} % (up to {})\n", s.qp_failures,
-             s.control_periods, 100 * s.active_set.inequality_share, s.active_set.inequalities_max);
+  fmt::print("  QP failures: {} of {} periods\n", s.qp_failures, s.control_periods);
+  fmt::print("  QPs with an active inequality: {} of {} periods (at most {} at once; at most {} active-set changes in a solve)\n",
+             s.qp_active_inequality_periods, s.control_periods, s.active_inequalities_max, s.qp_iterations_max);
   fmt::print("  meets {} accuracy: {}\n", walk ? "the walking" : "Table I", s.meets_accuracy ? "yes ✓" : "no ✗");
   fmt::print("  loop wall time {:.2f} s ({:.1f} simulated s per wall s)\n", s.wall_time_s,
              s.wall_time_s > 0 ? s.duration_s / s.wall_time_s : 0.0);
@@ -190,14 +223,19 @@ void add_simulate_command(CLI::App& app, Action& action) {
       "simulate", "Run the closed loop: the left hand tracks a vertical square, or (--scenario walk) the robot walks");
   a.o_scenario = cmd->add_option("--scenario", a.scenario, "square (default) or walk")
                      ->check(CLI::IsMember({"square", "walk"}));
-  cmd->add_option("--config", a.config_file, "JSON run configuration (flags override it)")->check(CLI::ExistingFile);
+  cmd->add_option("--config", a.config_file,
+                  "JSON run configuration (flags override it; fields and ranges: docs/configuration.md)")
+      ->check(CLI::ExistingFile);
   a.o_robot = cmd->add_option("--robot", a.robot, "Robot description file (default: the shipped humanoid)");
   a.o_frequency = cmd->add_option("--frequency", a.frequency, "Control frequency f [Hz], in (0, 1000] (default 200)");
-  a.o_gain = cmd->add_option("--gain", a.gain, "Hand task gain k [1/s²] (default 18000)");
-  a.o_ratio = cmd->add_option("--update-ratio", a.update_ratio, "QP matrices refreshed every r-th period (default 1)");
-  a.o_noise = cmd->add_option("--noise", a.noise, "Uniform noise amplitude I on the QP solution (default 0)");
-  a.o_seed = cmd->add_option("--seed", a.seed, "Seed of the noise (default 0)");
-  a.o_duration = cmd->add_option("--duration", a.duration, "Simulated duration [s] (default 8; the walk: 0, its plan and settle time)");
+  a.o_gain = cmd->add_option("--gain", a.gain, "Hand task gain k [1/s²], in [0, 1e7] (default 18000)");
+  a.o_ratio = cmd->add_option("--update-ratio", a.update_ratio,
+                              "QP matrices refreshed every r-th period, r in [1, 1000000] (default 1)");
+  a.o_noise =
+      cmd->add_option("--noise", a.noise, "Uniform noise amplitude I on the QP solution, in [0, 1000] (default 0)");
+  a.o_seed = cmd->add_option("--seed", a.seed, "Seed of the noise, an integer in [0, 2^64 - 1] (default 0)");
+  a.o_duration = cmd->add_option("--duration", a.duration,
+                                 "Simulated duration [s], in (0, 3600] and at most 1e7 physics steps (default 8; the walk: 0, its plan and settle time)");
   cmd->add_flag("--warm-start", a.warm_start, "Warm start each QP from the previous active set");
   cmd->add_flag("--feedforward", a.feedforward, "Send the feed-forward torque of equation (12) to the servos");
   cmd->add_flag("--no-feedforward", a.no_feedforward, "Servo references only, no feed-forward torque");
@@ -205,15 +243,16 @@ void add_simulate_command(CLI::App& app, Action& action) {
                                   "Servo references between control periods: servo_rate (the integrated "
                                   "polynomial at every physics step, default) or held (zero-order hold at mid-period)")
                      ->check(CLI::IsMember({"servo_rate", "held"}));
-  a.o_push_force = cmd->add_option("--push-force", a.push_force, "Push on the torso [N]");
-  a.o_push_start = cmd->add_option("--push-start", a.push_start, "Push start [s] (default 1)");
-  a.o_push_duration = cmd->add_option("--push-duration", a.push_duration, "Push duration [s] (default 0.1)");
+  a.o_push_force = cmd->add_option("--push-force", a.push_force, "Push on the torso [N], in [0, 1e9]");
+  a.o_push_start = cmd->add_option("--push-start", a.push_start, "Push start [s], in [0, 3600] (default 1)");
+  a.o_push_duration =
+      cmd->add_option("--push-duration", a.push_duration, "Push duration [s], in [0, 3600] (default 0.1)");
   a.o_push_direction = cmd->add_option("--push-direction", a.push_direction, "Push direction, world x y z (default 0 1 0)")
                            ->expected(3)
                            ->delimiter(',');
   a.o_push_body = cmd->add_option("--push-body", a.push_body, "Body pushed (default: the description's torso)");
-  a.o_side = cmd->add_option("--side", a.side, "Square side [m] (default 0.15)");
-  a.o_lap = cmd->add_option("--lap", a.lap, "Time for one lap [s] (default 4)");
+  a.o_side = cmd->add_option("--side", a.side, "Square side [m], in (0, 1] (default 0.15)");
+  a.o_lap = cmd->add_option("--lap", a.lap, "Time for one lap [s], in [0.1, 3600] (default 4)");
   cmd->add_flag("--sharp", a.sharp, "Sharp corners: constant speed along each side");
   // The walk (docs/walking.md); ranges are validated with the config (walk.* fields).
   a.o_steps = cmd->add_option("--steps", a.steps, "walk: number of steps, [1, 100] (default 8)");

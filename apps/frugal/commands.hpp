@@ -14,5 +14,4 @@ void add_render_command(CLI::App& app, Action& action);     // frugal render    
 void add_simulate_command(CLI::App& app, Action& action);   // frugal simulate          (cmd_simulate.cpp)
 void add_study_command(CLI::App& app, Action& action);      // frugal study             (cmd_study.cpp)
 // A --config file (the run configuration JSON of docs/controller.md); errors name the file and the key.
-experiment::RunConfig read_run_config(const std::string& path);  // cmd_simulate.cpp
 }  // namespace frugal::cli

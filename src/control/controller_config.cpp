@@ -4,10 +4,25 @@
 
 namespace frugal::control {
 
+void check(const qp::Settings& s, ConfigChecker checker) {
+  // Tolerances are relative (scaled by row norms or the problem's terms): 1 or more accepts anything.
+  using End = ConfigChecker::End;
+  checker.integer_in_range("max_iterations", s.max_iterations, 1, 10'000'000);
+  checker.in_range("feasibility_tol", s.feasibility_tol, 0, 1, "", End::Open, End::Open);
+  checker.in_range("zero_row_tol", s.zero_row_tol, 0, 1, "", End::Closed, End::Open);
+  checker.in_range("dependency_tol", s.dependency_tol, 0, 1, "", End::Open, End::Open);
+  checker.in_range("dependent_residual_tol", s.dependent_residual_tol, 0, 1, "", End::Closed, End::Open);
+  checker.in_range("stationarity_check_tol", s.stationarity_check_tol, 0, 1, "", End::Open);
+  checker.in_range("proximal_epsilon", s.proximal_epsilon, 0, 1e3, "", End::Open);
+  checker.integer_in_range("proximal_max_outer", s.proximal_max_outer, 1, 1'000'000);
+  checker.in_range("proximal_tol", s.proximal_tol, 0, 1, "", End::Open, End::Open);
+  checker.in_range("proximal_stationarity_tol", s.proximal_stationarity_tol, 0, 1, "", End::Open, End::Open);
+}
+
 std::vector<ConfigProblem> config_problems(const ControllerConfig& c) {
   std::vector<ConfigProblem> out;
   ConfigChecker k(out);
-  k.positive("control_frequency_hz", c.control_frequency_hz, "Hz");
+  k.in_range("control_frequency_hz", c.control_frequency_hz, 0, 1000, "Hz", ConfigChecker::End::Open);
   check(c.hand, k.sub("hand"));
   for (std::size_t i = 0; i < c.frame_tasks.size(); ++i)
     check(c.frame_tasks[i], k.sub("frame_tasks").sub("[" + std::to_string(i) + "]"));
@@ -18,8 +33,9 @@ std::vector<ConfigProblem> config_problems(const ControllerConfig& c) {
   check(c.friction, k.sub("friction"));
   check(c.joint_limits, k.sub("joint_limits"));
   check(c.torque_limits, k.sub("torque_limits"));
-  k.at_least("update_ratio", c.update_ratio, 1);
-  k.non_negative("noise", c.noise, "(amplitude of the uniform noise on the QP solution)");
+  k.integer_in_range("update_ratio", c.update_ratio, 1, 1'000'000);
+  check(c.qp, k.sub("qp"));
+  k.in_range("noise", c.noise, 0, 1e3, "(amplitude of the uniform noise on the QP solution)");
   check(c.servo, k.sub("servo"));
   return out;
 }

@@ -51,6 +51,10 @@ struct ControllerConfig {
   ServoConfig servo;
 };
 
+// The solver's settings as a configuration may set them (controller.qp.*): an iteration cap of at
+// least 1 and tolerances in (0, 1).
+void check(const qp::Settings& settings, ConfigChecker checker);
+
 // Every problem of the configuration's ranges, each with its field's JSON path (e.g. "hand.gain",
 // "frame_tasks[0].frame") and a message giving the valid range and the value found. Empty: valid.
 std::vector<ConfigProblem> config_problems(const ControllerConfig& config);

@@ -1,6 +1,9 @@
 // JSON forms of RunConfig (the --config file, also echoed as "config" in summary.json) and of
 // RunSummary (summary.json). One field list per struct serves both directions, so a field added to
 // a config struct needs one line here to be readable and written.
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -8,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "experiment/io.hpp"
 #include "experiment/run.hpp"
 
 namespace frugal::experiment {
@@ -18,16 +22,28 @@ namespace {
 
 std::string type_name(const json& j) { return j.type_name(); }
 
-// Reads the fields of one JSON object into a struct; every key must be consumed (finish()).
+// A value as the file spelled it, cut short when long.
+std::string shown(const json& j) {
+  std::string s = j.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+// Reads the fields of one JSON object into a struct; every key must be consumed (finish()). A key of
+// the wrong type or unknown is recorded as a problem and reading goes on, so that one pass reports
+// every problem of a file; the field keeps its default.
 class Reader {
  public:
-  Reader(const json& j, std::string path) : j_(j), path_(std::move(path)) {
-    if (!j.is_object())
-      throw std::runtime_error("config " + where() + ": expected an object, got " + type_name(j));
+  Reader(const json& j, std::string path, std::vector<ConfigProblem>& problems)
+      : j_(j), path_(std::move(path)), problems_(problems) {
+    if (!j.is_object()) {
+      problems_.push_back({path_, "expected an object, got " + type_name(j) + " " + shown(j)});
+      ok_ = false;
+    }
   }
   void operator()(const char* key, double& out) {
     if (const json* v = find(key)) {
-      if (!v->is_number()) throw bad(key, "a number", *v);
+      if (!v->is_number()) return bad(key, "a number", *v);
       out = v->get<double>();
     }
   }
@@ -35,7 +51,7 @@ class Reader {
     if (const json* v = find(key)) {
       if (!v->is_number() || v->get<double>() != std::floor(v->get<double>()) ||
           std::abs(v->get<double>()) > std::numeric_limits<int>::max())
-        throw bad(key, "an integer", *v);
+        return bad(key, "an integer", *v);
       out = static_cast<int>(v->get<double>());
     }
   }
@@ -43,38 +59,38 @@ class Reader {
     if (const json* v = find(key)) {
       if (v->is_number_unsigned()) out = v->get<std::uint64_t>();
       else if (v->is_number_integer() && v->get<std::int64_t>() >= 0) out = static_cast<std::uint64_t>(v->get<std::int64_t>());
-      else throw bad(key, "a non-negative integer", *v);
+      else return bad(key, "an integer in [0, 18446744073709551615]", *v);
     }
   }
   void operator()(const char* key, bool& out) {
     if (const json* v = find(key)) {
-      if (!v->is_boolean()) throw bad(key, "true or false", *v);
+      if (!v->is_boolean()) return bad(key, "true or false", *v);
       out = v->get<bool>();
     }
   }
   void operator()(const char* key, std::string& out) {
     if (const json* v = find(key)) {
-      if (!v->is_string()) throw bad(key, "a string", *v);
+      if (!v->is_string()) return bad(key, "a string", *v);
       out = v->get<std::string>();
     }
   }
   void operator()(const char* key, Eigen::Vector3d& out) {
     if (const json* v = find(key)) {
-      if (!v->is_array() || v->size() != 3) throw bad(key, "an array of 3 numbers", *v);
-      for (int i = 0; i < 3; ++i) {
-        if (!(*v)[static_cast<std::size_t>(i)].is_number()) throw bad(key, "an array of 3 numbers", *v);
-        out[i] = (*v)[static_cast<std::size_t>(i)].get<double>();
-      }
+      if (!v->is_array() || v->size() != 3) return bad(key, "an array of 3 numbers", *v);
+      for (int i = 0; i < 3; ++i)
+        if (!(*v)[static_cast<std::size_t>(i)].is_number()) return bad(key, "an array of 3 numbers", *v);
+      for (int i = 0; i < 3; ++i) out[i] = (*v)[static_cast<std::size_t>(i)].get<double>();
     }
   }
   void operator()(const char* key, std::map<std::string, double>& out) {
     if (const json* v = find(key)) {
-      if (!v->is_object()) throw bad(key, "an object of numbers", *v);
+      if (!v->is_object()) return bad(key, "an object of numbers", *v);
       out.clear();
       for (auto it = v->begin(); it != v->end(); ++it) {
-        if (!it->is_number())
-          throw std::runtime_error("config key '" + child(key) + "." + it.key() + "': expected a number, got " +
-                                   type_name(*it) + " " + it->dump());
+        if (!it->is_number()) {
+          problems_.push_back({child(key) + "." + it.key(), "expected a number, got " + type_name(*it) + " " + shown(*it)});
+          continue;
+        }
         out[it.key()] = it->get<double>();
       }
     }
@@ -84,42 +100,43 @@ class Reader {
       using RS = model::ServoReference::Sampling;
       if (v->is_string() && v->get<std::string>() == "held") out = RS::Held;
       else if (v->is_string() && v->get<std::string>() == "servo_rate") out = RS::ServoRate;
-      else throw bad(key, "\"held\" or \"servo_rate\"", *v);
+      else return bad(key, "\"held\" or \"servo_rate\"", *v);
     }
   }
   void operator()(const char* key, Scenario& out) {
     if (const json* v = find(key)) {
       if (v->is_string() && v->get<std::string>() == "square") out = Scenario::square;
       else if (v->is_string() && v->get<std::string>() == "walk") out = Scenario::walk;
-      else throw bad(key, "\"square\" or \"walk\"", *v);
+      else return bad(key, "\"square\" or \"walk\"", *v);
     }
   }
   void operator()(const char* key, control::walking::Foot& out) {
     if (const json* v = find(key)) {
       if (v->is_string() && v->get<std::string>() == "left") out = control::walking::Foot::left;
       else if (v->is_string() && v->get<std::string>() == "right") out = control::walking::Foot::right;
-      else throw bad(key, "\"left\" or \"right\"", *v);
+      else return bad(key, "\"left\" or \"right\"", *v);
     }
   }
   void operator()(const char* key, control::MimicMethod& out) {
     if (const json* v = find(key)) {
       if (v->is_string() && v->get<std::string>() == "eliminate") out = control::MimicMethod::Eliminate;
       else if (v->is_string() && v->get<std::string>() == "constrain") out = control::MimicMethod::Constrain;
-      else throw bad(key, "\"eliminate\" or \"constrain\"", *v);
+      else return bad(key, "\"eliminate\" or \"constrain\"", *v);
     }
   }
   void operator()(const char* key, control::ServoConfig::Anchor& out) {
     if (const json* v = find(key)) {
       if (v->is_string() && v->get<std::string>() == "reference") out = control::ServoConfig::Anchor::Reference;
       else if (v->is_string() && v->get<std::string>() == "measured") out = control::ServoConfig::Anchor::Measured;
-      else throw bad(key, "\"reference\" or \"measured\"", *v);
+      else return bad(key, "\"reference\" or \"measured\"", *v);
     }
   }
   // A nested object read with its own field list.
   template <class T, class F>
   void object(const char* key, T& out, F&& fields) {
     if (const json* v = find(key)) {
-      Reader r(*v, child(key));
+      Reader r(*v, child(key), problems_);
+      if (!r.ok_) return;
       fields(r, out);
       r.finish();
     }
@@ -128,11 +145,12 @@ class Reader {
   template <class T, class F>
   void array(const char* key, std::vector<T>& out, F&& fields) {
     if (const json* v = find(key)) {
-      if (!v->is_array()) throw bad(key, "an array of objects", *v);
+      if (!v->is_array()) return bad(key, "an array of objects", *v);
       out.clear();
       for (std::size_t i = 0; i < v->size(); ++i) {
         T item;
-        Reader r((*v)[i], child(key) + "[" + std::to_string(i) + "]");
+        Reader r((*v)[i], child(key) + "[" + std::to_string(i) + "]", problems_);
+        if (!r.ok_) continue;
         fields(r, item);
         r.finish();
         out.push_back(std::move(item));
@@ -141,29 +159,32 @@ class Reader {
   }
   const json* find(const char* key) {
     known_.insert(key);
+    if (!ok_) return nullptr;
     auto it = j_.find(key);
     return it == j_.end() ? nullptr : &*it;
   }
   void finish() const {
+    if (!ok_) return;
     for (auto it = j_.begin(); it != j_.end(); ++it) {
       if (known_.count(it.key())) continue;
       std::string keys;
       for (const auto& k : known_) keys += (keys.empty() ? "" : ", ") + k;
-      throw std::runtime_error("config: unknown key '" + child(it.key()) + "' (known keys" +
-                               (path_.empty() ? "" : " of '" + path_ + "'") + ": " + keys + ")");
+      const std::string of = path_.empty() ? "" : " of '" + path_ + "'";
+      problems_.push_back({child(it.key()), "unknown key, set to " + shown(it.value()) + " (known keys" + of + ": " + keys + ")"});
     }
   }
   std::string child(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  bool ok() const { return ok_; }
 
  private:
-  std::string where() const { return path_.empty() ? "(top level)" : "'" + path_ + "'"; }
-  std::runtime_error bad(const char* key, const char* expected, const json& v) const {
-    return std::runtime_error("config key '" + child(key) + "': expected " + expected + ", got " + type_name(v) +
-                              " " + v.dump());
+  void bad(const char* key, const char* expected, const json& v) const {
+    problems_.push_back({child(key), std::string("expected ") + expected + ", got " + type_name(v) + " " + shown(v)});
   }
   const json& j_;
   std::string path_;
+  std::vector<ConfigProblem>& problems_;
   std::set<std::string> known_;
+  bool ok_ = true;
 };
 
 // Writes the same field lists into a JSON object.
@@ -359,14 +380,58 @@ double run_duration_s(const RunConfig& c) {
   return c.scenario == Scenario::walk && c.duration_s == 0 ? walk_duration_s(c.walk) : c.duration_s;
 }
 
+std::string describe_problems(const std::vector<ConfigProblem>& problems, const std::string& source) {
+  auto line = [](const ConfigProblem& p) { return (p.field.empty() ? std::string("(top level)") : p.field) + ": " + p.message; };
+  const std::string prefix = (source.empty() ? std::string("invalid configuration") : source) + ": ";
+  if (problems.size() == 1) return prefix + line(problems.front());
+  std::string out = prefix + std::to_string(problems.size()) + " problems:";
+  for (const ConfigProblem& p : problems) out += "\n  " + line(p);
+  return out;
+}
+
+RunConfig read_run_config(const std::string& path, std::optional<Scenario> scenario) {
+  const std::string text = read_file(path);
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(fmt::format("{}: not valid JSON: {}", path, e.what()));
+  } catch (const json::out_of_range& e) {
+    // 406: a number beyond the range of a double. nlohmann names the token but not where it is.
+    const std::string what = e.what();
+    const auto q0 = what.find('\''), q1 = what.rfind('\'');
+    const std::string token = q0 != std::string::npos && q1 > q0 ? what.substr(q0 + 1, q1 - q0 - 1) : "";
+    const auto at = token.empty() ? std::string::npos : text.find(token);
+    const std::string line =
+        at == std::string::npos ? "" : ":" + std::to_string(1 + std::count(text.begin(), text.begin() + at, '\n'));
+    throw std::runtime_error(fmt::format("{}{}: number {} is outside the range of a double (magnitude up to {:g})", path,
+                                         line, token.empty() ? "?" : token, std::numeric_limits<double>::max()));
+  }
+  if (scenario && j.is_object()) j["scenario"] = to_string(*scenario);
+  std::vector<ConfigProblem> problems;
+  const RunConfig c = run_config_from_json(j, problems);
+  for (ConfigProblem& p : config_problems(c)) problems.push_back(std::move(p));
+  if (!problems.empty()) throw std::runtime_error(describe_problems(problems, path));
+  return c;
+}
+
 RunConfig run_config_from_json(const json& j) {
+  std::vector<ConfigProblem> problems;
+  RunConfig c = run_config_from_json(j, problems);
+  if (!problems.empty()) throw std::runtime_error(describe_problems(problems));
+  return c;
+}
+
+RunConfig run_config_from_json(const json& j, std::vector<ConfigProblem>& problems) {
   Scenario scenario = Scenario::square;  // first: the other keys override its defaults
   {
-    Reader s(j, "");
-    s("scenario", scenario);
+    std::vector<ConfigProblem> ignored;  // reported by the full read below
+    Reader s(j, "", ignored);
+    if (s.ok()) s("scenario", scenario);
   }
   RunConfig c = default_run_config(scenario);
-  Reader r(j, "");
+  Reader r(j, "", problems);
+  if (!r.ok()) return c;
   r("robot", c.robot);
   r("scenario", c.scenario);
   r.object("controller", c.controller, [](auto& v, auto& s) { controller_fields(v, s); });
@@ -376,10 +441,12 @@ RunConfig run_config_from_json(const json& j) {
   r("duration_s", c.duration_s);
   if (const json* p = r.find("push"); p && !p->is_null()) {
     sim::Push push;
-    Reader pr(*p, "push");
-    push_fields(pr, push);
-    pr.finish();
-    c.push = push;
+    Reader pr(*p, "push", problems);
+    if (pr.ok()) {
+      push_fields(pr, push);
+      pr.finish();
+      c.push = push;
+    }
   }
   r("record_qp_dir", c.record_qp_dir);
   r.finish();
@@ -406,6 +473,8 @@ json to_json(const RunSummary& s) {
   json j;
   j["fell"] = s.fell;
   j["fall_time_s"] = s.fell ? json(s.fall_time_s) : json(nullptr);
+  j["diverged"] = s.diverged;
+  j["divergence"] = s.diverged ? json(s.divergence) : json(nullptr);
   j["duration_s"] = s.duration_s;
   j["control_frequency_hz"] = s.control_frequency_hz;
   j["hand_gain"] = s.hand_gain;
@@ -437,6 +506,11 @@ json to_json(const RunSummary& s) {
   j["qp_failures"] = s.qp_failures;
   j["control_periods"] = s.control_periods;
   j["wall_time_s"] = s.wall_time_s;
+  j["final_com_error_m"] = s.final_com_error_m;   // NaN is written as null
+  j["final_com_speed_mps"] = s.final_com_speed_mps;
+  j["constraints"] = {{"qp_active_inequality_periods", s.qp_active_inequality_periods},
+                      {"active_inequalities_max", s.active_inequalities_max},
+                      {"qp_iterations_max", s.qp_iterations_max}};
   return j;
 }
 
@@ -455,12 +529,22 @@ RunSummary summary_from_json(const json& j) {
   s.fell = bool_at("fell");
   const json& ft = at(j, "fall_time_s", "");
   s.fall_time_s = ft.is_null() ? -1.0 : number_or_nan(ft, "fall_time_s");
+  if (auto it = j.find("diverged"); it != j.end()) {  // absent from summaries written before it existed
+    if (!it->is_boolean()) throw std::runtime_error("summary key 'diverged': expected true or false");
+    s.diverged = it->get<bool>();
+    const json& why = at(j, "divergence", "");
+    if (s.diverged && !why.is_string()) throw std::runtime_error("summary key 'divergence': expected a string");
+    if (s.diverged) s.divergence = why.get<std::string>();
+  }
   s.duration_s = number_or_nan(at(j, "duration_s", ""), "duration_s");
   s.control_frequency_hz = number_or_nan(at(j, "control_frequency_hz", ""), "control_frequency_hz");
   s.hand_gain = number_or_nan(at(j, "hand_gain", ""), "hand_gain");
   s.update_ratio = static_cast<int>(int_at("update_ratio"));
   s.noise = number_or_nan(at(j, "noise", ""), "noise");
-  s.seed = static_cast<std::uint64_t>(int_at("seed"));
+  const json& seed = at(j, "seed", "");  // up to 2⁶⁴ − 1: not through a signed integer
+  if (!seed.is_number_unsigned() && !(seed.is_number_integer() && seed.get<long long>() >= 0))
+    throw std::runtime_error("summary key 'seed': expected a non-negative integer");
+  s.seed = seed.get<std::uint64_t>();
   if (auto it = j.find("scenario"); it != j.end()) {
     if (*it == "walk") s.scenario = Scenario::walk;
     else if (*it != "square") throw std::runtime_error("summary key 'scenario': expected \"square\" or \"walk\", got " + it->dump());
@@ -512,6 +596,19 @@ RunSummary summary_from_json(const json& j) {
   s.qp_failures = static_cast<int>(int_at("qp_failures"));
   s.control_periods = static_cast<int>(int_at("control_periods"));
   if (auto it = j.find("wall_time_s"); it != j.end()) s.wall_time_s = number_or_nan(*it, "wall_time_s");
+  for (auto [key, field] : {std::pair{"final_com_error_m", &RunSummary::final_com_error_m},
+                            std::pair{"final_com_speed_mps", &RunSummary::final_com_speed_mps}})
+    if (auto it = j.find(key); it != j.end()) s.*field = number_or_nan(*it, key);
+  if (auto it = j.find("constraints"); it != j.end()) {
+    for (auto [key, field] : {std::pair{"qp_active_inequality_periods", &RunSummary::qp_active_inequality_periods},
+                              std::pair{"active_inequalities_max", &RunSummary::active_inequalities_max},
+                              std::pair{"qp_iterations_max", &RunSummary::qp_iterations_max}}) {
+      const json& v = at(*it, key, "constraints");
+      if (!v.is_number_integer())
+        throw std::runtime_error(std::string("summary key 'constraints.") + key + "': expected an integer");
+      s.*field = v.get<int>();
+    }
+  }
   return s;
 }
 

@@ -58,6 +58,12 @@ class SquareRun final : public ScenarioRun {
     // NaN maxima compare false, so they fail the test as they should.
     s.meets_accuracy = !s.fell && s.qp_failures == 0;
     for (const Measure& m : s.measures) s.meets_accuracy = s.meets_accuracy && m.met();
+    // The state the run ends in, for the push study's back-at-rest rule (study_push.hpp).
+    if (sim_.q().allFinite() && sim_.v().allFinite()) {
+      const Errors& end = measures_.evaluate(sim_.q(), sim_.v(), square_.at(sim_.time()).pose, com_target_);
+      s.final_com_error_m = end.com_m;
+      s.final_com_speed_mps = measures_.com_velocity().norm();
+    }
   }
 
   std::string trajectory_csv() const override { return experiment::trajectory_csv(samples_); }

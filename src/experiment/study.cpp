@@ -2,11 +2,13 @@
 
 #include <stdexcept>
 
+#include "experiment/io.hpp"
+
 namespace frugal::experiment {
 
 namespace {
 constexpr StudyKind kKinds[] = {StudyKind::Noise,    StudyKind::Ratio,  StudyKind::Frequency, StudyKind::Cheapest,
-                                StudyKind::Headline, StudyKind::Square, StudyKind::All};
+                                StudyKind::Headline, StudyKind::Square, StudyKind::Push,      StudyKind::All};
 }  // namespace
 
 std::string to_string(StudyKind kind) {
@@ -17,6 +19,7 @@ std::string to_string(StudyKind kind) {
     case StudyKind::Cheapest: return "cheapest";
     case StudyKind::Headline: return "headline";
     case StudyKind::Square: return "square";
+    case StudyKind::Push: return "push";
     case StudyKind::All: return "all";
   }
   return "?";
@@ -35,6 +38,8 @@ StudyKind parse_study_kind(const std::string& name) {
 }
 
 nlohmann::json run_study(StudyKind kind, const StudyOptions& o) {
+  validate(o);
+  prepare_output_directory(o.out_dir);  // an unusable DIR fails here, before any run
   switch (kind) {
     case StudyKind::Noise: return to_json(run_noise_study(o));
     case StudyKind::Ratio: return to_json(run_ratio_study(o));
@@ -42,6 +47,7 @@ nlohmann::json run_study(StudyKind kind, const StudyOptions& o) {
     case StudyKind::Cheapest: return to_json(run_cheapest_search(o));
     case StudyKind::Headline: return to_json(run_headline(o));
     case StudyKind::Square: return to_json(run_square_study(o));
+    case StudyKind::Push: return to_json(run_push_study(o));
     case StudyKind::All: return to_json(run_all_studies(o));
   }
   throw std::invalid_argument("run_study: unknown kind");

@@ -19,8 +19,17 @@ struct MjModelDeleter {
 };
 using MjModelPtr = std::unique_ptr<mjModel, MjModelDeleter>;
 
-// The one lock around mj_loadXML, mj_saveLastXML and VFS use.
+// The one lock around mj_loadXML, mj_saveLastXML and VFS use. The first compile also replaces
+// MuJoCo's warning print by a silent handler (see the .cpp).
 std::mutex& mujoco_load_mutex();
+
+// For tests: how many mj_loadXML calls went through this file (compile_file and compile_text alike),
+// and the most that ever ran at once (1 as long as the lock holds).
+struct MujocoLoadStats {
+  long loads = 0;
+  int max_concurrent = 0;
+};
+MujocoLoadStats mujoco_load_stats();
 
 struct CompileResult {
   MjModelPtr model;      // null on failure

@@ -43,14 +43,14 @@ TEST(ControllerConfig, EveryProblemReported) {
       {"hand.gain", "got -1"},
       {"hand.position_weight", "got nan"},
       {"frame_tasks[0].position_weight", "got -2"},
-      {"com.weight_z", ">= 0"},
+      {"com.weight_z", "[0, 1e+08], got -5"},
       {"posture.group_weights.left_arm", "got -1"},
-      {"force_regularization.weight", "> 0"},
+      {"force_regularization.weight", "(0, 1e+08]"},
       {"contact_acceleration.gain", "got inf"},
-      {"friction.coefficient", "> 0"},
-      {"joint_limits.damper_influence_rad", "> damper_security_rad (0.2 rad)"},
+      {"friction.coefficient", "(0, 10]"},
+      {"joint_limits.damper_influence_rad", "> damper_security_rad (0.2 rad) and <= pi rad"},
       {"torque_limits.scale", "got -1"},
-      {"update_ratio", ">= 1, got 0"},
+      {"update_ratio", "integer in [1, 1000000], got 0"},
       {"noise", "got -0.001"},
       {"servo.reference_lead", "[0, 1]"},
   };
@@ -61,7 +61,52 @@ TEST(ControllerConfig, EveryProblemReported) {
   }
   EXPECT_EQ(problems.size(), std::size(expected)) << describe(problems);
   // For the config reader: a prefix per field, for the file and the enclosing object.
-  EXPECT_NE(describe(problems, "controller.").find("controller.hand.gain: must be finite and >= 0"), std::string::npos);
+  EXPECT_NE(describe(problems, "controller.").find("controller.hand.gain: must be in [0, 1e+07] 1/s^2, got -1"), std::string::npos);
+}
+
+// Upper ends: values that keep every term of the QP finite, and solver settings that can work.
+TEST(ControllerConfig, EdgeValuesAreReported) {
+  ControllerConfig c;
+  c.control_frequency_hz = 1e300;
+  c.hand.gain = 1e300;
+  c.posture.group_weights["left_arm"] = 1e9;
+  c.torque_limits.scale = 11;
+  c.joint_limits.damper_influence_rad = 4;
+  c.update_ratio = 2'000'000;
+  c.noise = 1e4;
+  c.qp.max_iterations = 0;
+  c.qp.feasibility_tol = -1;
+  c.qp.proximal_max_outer = -1;
+  c.qp.stationarity_check_tol = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<ConfigProblem> problems = config_problems(c);
+  const std::pair<const char*, const char*> expected[] = {
+      {"control_frequency_hz", "(0, 1000] Hz, got 1e+300"},
+      {"hand.gain", "[0, 1e+07] 1/s^2, got 1e+300"},
+      {"posture.group_weights.left_arm", "got 1e+09"},
+      {"torque_limits.scale", "(0, 10]"},
+      {"joint_limits.damper_influence_rad", "got 4"},
+      {"update_ratio", "got 2000000"},
+      {"noise", "[0, 1000]"},
+      {"qp.max_iterations", "integer in [1, 10000000], got 0"},
+      {"qp.feasibility_tol", "(0, 1), got -1"},
+      {"qp.proximal_max_outer", "got -1"},
+      {"qp.stationarity_check_tol", "got nan"},
+  };
+  for (const auto& [field, text] : expected) {
+    const ConfigProblem* p = find(problems, field);
+    ASSERT_NE(p, nullptr) << field << " not reported; got: " << describe(problems);
+    EXPECT_NE(p->message.find(text), std::string::npos) << field << ": " << p->message;
+  }
+  EXPECT_EQ(problems.size(), std::size(expected)) << describe(problems);
+  // The ends themselves are inside.
+  ControllerConfig ends;
+  ends.control_frequency_hz = 1000;
+  ends.hand.gain = kMaxGain;
+  ends.com.weight_z = kMaxWeight;
+  ends.torque_limits.scale = 10;
+  ends.update_ratio = 1'000'000;
+  ends.qp.max_iterations = 1;
+  EXPECT_TRUE(config_problems(ends).empty()) << describe(config_problems(ends));
 }
 
 TEST(ControllerConfig, ZeroGainsAreAllowed) {

@@ -6,7 +6,7 @@
 
 namespace frugal::control {
 
-void check(const TorqueLimitsConfig& c, ConfigChecker checker) { checker.positive("scale", c.scale, ""); }
+void check(const TorqueLimitsConfig& c, ConfigChecker checker) { checker.in_range("scale", c.scale, 0, 10, "(times the model's limits)", ConfigChecker::End::Open); }
 
 TorqueLimits::TorqueLimits(const model::Model& model, const JointCoordinates& coordinates, const TorqueLimitsConfig& config,
                            double limit_rest_rad)

@@ -5,9 +5,9 @@
 namespace frugal::control {
 
 void check(const ComTaskConfig& c, ConfigChecker checker) {
-  checker.non_negative("gain", c.gain, "1/s^2");
-  checker.non_negative("weight_xy", c.weight_xy, "");
-  checker.non_negative("weight_z", c.weight_z, "");
+  checker.in_range("gain", c.gain, 0, kMaxGain, "1/s^2");
+  checker.in_range("weight_xy", c.weight_xy, 0, kMaxWeight, "");
+  checker.in_range("weight_z", c.weight_z, 0, kMaxWeight, "");
 }
 
 ComTask::ComTask(const ComTaskConfig& config) : config_(config), gains_(critically_damped(config.gain)) {}

@@ -3,7 +3,8 @@
 namespace frugal::control {
 
 void check(const ForceRegularizationConfig& c, ConfigChecker checker) {
-  checker.positive("weight", c.weight, "(it makes the QP strictly convex in the forces)");
+  checker.in_range("weight", c.weight, 0, kMaxWeight, "(> 0: it makes the QP strictly convex in the forces)",
+                   ConfigChecker::End::Open);
 }
 
 ForceRegularization::ForceRegularization(const model::Model& model, const ForceRegularizationConfig& config)

@@ -7,10 +7,10 @@
 namespace frugal::control {
 
 void check(const PostureTaskConfig& c, ConfigChecker checker) {
-  checker.non_negative("gain", c.gain, "1/s^2");
-  checker.non_negative("weight", c.weight, "");
+  checker.in_range("gain", c.gain, 0, kMaxGain, "1/s^2");
+  checker.in_range("weight", c.weight, 0, kMaxWeight, "");
   ConfigChecker groups = checker.sub("group_weights");
-  for (const auto& [group, w] : c.group_weights) groups.non_negative(group, w, "");
+  for (const auto& [group, w] : c.group_weights) groups.in_range(group, w, 0, kMaxWeight, "(times posture.weight)");
 }
 
 void check(const PostureTaskConfig& c, const model::Model& model, ConfigChecker checker) {
