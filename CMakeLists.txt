@@ -37,12 +37,20 @@ set(FRUGAL_TESTDATA_DIR "${CMAKE_SOURCE_DIR}/../shared/testdata")
 # One library per layer; dependencies point one way:
 #   qp (Eigen only)   model (MuJoCo)   sim (MuJoCo, model's description)
 #   control -> qp, model      experiment -> control, sim
+include(GNUInstallDirs)
 function(frugal_layer name)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
+  set(frugal_${name}_sources ${srcs} PARENT_SCOPE)
   add_library(frugal_${name} STATIC ${srcs})
-  target_include_directories(frugal_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src)
-  target_compile_definitions(frugal_${name} PUBLIC
-    FRUGAL_MODELS_DIR="${FRUGAL_MODELS_DIR}" FRUGAL_TESTDATA_DIR="${FRUGAL_TESTDATA_DIR}")
+  add_library(frugal::${name} ALIAS frugal_${name})
+  # PIC: the Python module, a shared object, links the static layers.
+  set_target_properties(frugal_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
+  # Installed headers keep their src/ paths under include/frugal (#include "qp/solver.hpp").
+  target_include_directories(frugal_${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/frugal>)
+  # Build-tree defaults only: an installed library finds its models at run time (model::models_dir()).
+  target_compile_definitions(frugal_${name} PUBLIC $<BUILD_INTERFACE:FRUGAL_MODELS_DIR="${FRUGAL_MODELS_DIR}"
+    FRUGAL_TESTDATA_DIR="${FRUGAL_TESTDATA_DIR}">)
 endfunction()
 
 frugal_layer(qp)
@@ -101,3 +109,6 @@ foreach(b ${bsrcs})
 endforeach()
 # Measurements (the benchmarks, the solver A/B, the benchmark survey) run from `make bench`
 # (scripts/bench.sh), not from ctest: `make test` checks features.
+
+# cmake --install: libraries, headers, CLI, models, CMake package and pkg-config (docs/library.md).
+include(cmake/install.cmake)

@@ -1,4 +1,5 @@
 #include "model/robot_description.hpp"
+#include "model/models_dir.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -651,6 +652,6 @@ RobotDescription load_robot_description(const std::string& path) {
   return d;
 }
 
-std::string default_robot_path() { return FRUGAL_MODELS_DIR "/humanoid/robot.json"; }
+std::string default_robot_path() { return models_dir() + "/humanoid/robot.json"; }
 
 }  // namespace frugal::model

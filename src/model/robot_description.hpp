@@ -155,7 +155,7 @@ RobotDescription load_robot_description(const std::string& path);
 // The same, adding the problems to `problems` instead of throwing (what could be parsed is returned).
 RobotDescription parse_robot_description(const std::string& path, ProblemList& problems);
 
-// Default robot shipped with frugal: FRUGAL_MODELS_DIR/humanoid/robot.json
+// Default robot shipped with frugal: models_dir()/humanoid/robot.json (model/models_dir.hpp)
 std::string default_robot_path();
 
 }  // namespace frugal::model
