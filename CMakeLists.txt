@@ -112,3 +112,7 @@ endforeach()
 
 # cmake --install: libraries, headers, CLI, models, CMake package and pkg-config (docs/library.md).
 include(cmake/install.cmake)
+
+# Python bindings: build/python/frugal*.so (PYTHONPATH=build/python), installed to the Python
+# site directory under the prefix; tests/python run with Debian's /usr/bin/python3.
+include(python/python.cmake)

@@ -30,3 +30,10 @@ echo "== installed CLI"
 unset FRUGAL_MODELS_DIR  # found beside the program: <prefix>/bin/../share/frugal/models
 "$prefix/bin/frugal" simulate --duration 0.2 --out "$work/run" > /dev/null
 test -s "$work/run/summary.json"
+echo "== installed Python module"
+PYTHONPATH=$prefix/lib/python3/dist-packages /usr/bin/python3 -c "
+import numpy as np, frugal
+x = frugal.solve_qp(np.eye(2), np.array([-1.0, -1.0]), G=np.array([[1.0, 1.0]]), h=np.array([1.0]))
+assert np.allclose(x, [0.5, 0.5], atol=1e-12), x
+assert frugal.__file__.startswith('$prefix'), frugal.__file__
+print('import frugal from', frugal.__file__, '->', x)"
