@@ -190,6 +190,9 @@ class Simulate(unittest.TestCase):
         np.testing.assert_allclose(np.diff(trajectory[:, col["t_s"]]), 1 / 200, rtol=1e-12)
         self.assertTrue(np.all(trajectory[:, col["qp_status"]] == 0))
         self.assertLess(trajectory[:, col["e_hand_position_m"]].max(), 0.01)
+        # The summary is the trajectory's statistics.
+        self.assertEqual(summary["errors"]["hand_position_m"]["max"], trajectory[:, col["e_hand_position_m"]].max())
+        self.assertEqual(summary["qp_failures"], 0)
         # The hand moved along the square's reference.
         ref = trajectory[:, col["ref_x_m"]:col["ref_z_m"] + 1]
         self.assertGreater(np.linalg.norm(ref[-1] - ref[0]), 1e-3)
