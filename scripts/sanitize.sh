@@ -5,8 +5,9 @@
 #   scripts/sanitize.sh [BUILD_DIR]      (default build-asan; .ci/run calls it after make test)
 #
 # Builds the CLI and every test binary (not the benchmarks) and runs ctest there, except the
-# tools.* tests: they rebuild and time benchmark programs with their own flags and check nothing
-# about frugal's code.
+# tools.* tests (they check a benchmark script), install.* (it installs and builds the examples
+# with the Release flags) and python.* (an instrumented extension cannot load into an
+# uninstrumented interpreter): those check packaging, while src/ runs here through the test binaries.
 #
 # Mesa and LeakSanitizer: rendering (EGL surfaceless) loads Mesa's software driver swrast_dri.so,
 # which allocates a few objects it keeps in its own globals (112 B per render) and eglTerminate
@@ -45,6 +46,6 @@ driver=$(ls /usr/lib/*/dri/swrast_dri.so 2>/dev/null | head -1 || true)
 [ -n "$driver" ] || { echo "sanitize: Mesa's swrast_dri.so not found (scripts/deps.sh installs libgl1-mesa-dri)"; exit 1; }
 echo "sanitize: ASan + UBSan suite in $BUILD ($(echo $targets | wc -w) targets)"
 cd "$BUILD"
-ctest --output-on-failure -j "$JOBS" -E '^(tools|Render)\.'
+ctest --output-on-failure -j "$JOBS" -E '^(tools|install|python|Render)\.'
 echo "sanitize: the rendering tests, with $driver kept loaded"
 LD_PRELOAD="$driver" ctest --output-on-failure -j "$JOBS" -R '^Render\.'
