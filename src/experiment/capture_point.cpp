@@ -14,35 +14,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-}
-
 }  // namespace
-
-std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> pts) {
-  // Andrew's monotone chain; collinear points are dropped (cross ≤ tolerance pops them).
-  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  pts.erase(std::unique(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-              return (a - b).norm() < 1e-12;
-            }), pts.end());
-  if (pts.size() < 3) return pts;
-  constexpr double kCollinear = 1e-15;
-  std::vector<Eigen::Vector2d> hull(2 * pts.size());
-  std::size_t k = 0;
-  for (const auto& p : pts) {  // lower chain
-    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p) <= kCollinear) --k;
-    hull[k++] = p;
-  }
-  for (std::size_t i = pts.size() - 1, lower = k + 1; i-- > 0;) {  // upper chain
-    while (k >= lower && cross(hull[k - 2], hull[k - 1], pts[i]) <= kCollinear) --k;
-    hull[k++] = pts[i];
-  }
-  hull.resize(k - 1);  // the last point is the first one
-  return hull;
-}
 
 double distance_to_boundary(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p,
                             const Eigen::Vector2d& u) {

@@ -12,11 +12,9 @@
 #include <string>
 #include <vector>
 
-namespace frugal::experiment {
+#include "experiment/support_polygon.hpp"  // convex_hull: the polygon the bound is measured in
 
-// Convex hull of points in the plane, counter-clockwise, without repeated or collinear vertices.
-// Fewer than three distinct points: those points (a degenerate polygon, whose interior is empty).
-std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points);
+namespace frugal::experiment {
 
 // Distance [m] from p along the unit direction u to the boundary of a convex polygon (counter-clockwise,
 // as convex_hull gives it); 0 on the boundary, NaN when p is outside or the polygon is degenerate.
