@@ -63,8 +63,9 @@ std::optional<VectorXd> solve_qp(const MatrixXd& P, const VectorXd& q, const std
   }
   qp::Solver solver;
   solver.setup(n, mi + me, s);
-  if (!solver.factorize(P, C)) {  // P only semidefinite: G + εI with outer iterations
-    solver.settings().proximal = true;
+  if (solver.factorize(P, C) == qp::Status::NonConvex) {  // P only semidefinite: G + εI with outer iterations
+    s.proximal = true;
+    solver.update_settings(s);
     solver.factorize(P, C);
   }
   if (!solver.factorized() || solver.solve(q, l, u, xl, xu) != qp::Status::Optimal) return std::nullopt;
@@ -107,7 +108,8 @@ PYBIND11_MODULE(frugal, m) {
       .value("infeasible", qp::Status::Infeasible)
       .value("max_iterations", qp::Status::MaxIterations)
       .value("non_convex", qp::Status::NonConvex)
-      .value("numerical_failure", qp::Status::NumericalFailure);
+      .value("numerical_failure", qp::Status::NumericalFailure)
+      .value("not_solved", qp::Status::NotSolved);
 
   py::class_<qp::Settings>(m, "Settings")
       .def(py::init<>())
@@ -160,10 +162,18 @@ PYBIND11_MODULE(frugal, m) {
       .def(py::init<>())
       .def("setup", &qp::Solver::setup, py::arg("n"), py::arg("m"), py::arg("settings") = qp::Settings{})
       .def_property_readonly("settings", py::overload_cast<>(&qp::Solver::settings, py::const_))
-      .def("factorize", &qp::Solver::factorize, py::arg("G"), py::arg("C"),
-           "Cholesky of G and products with C; False (status non_convex) when G is not positive definite")
-      .def("update_G", &qp::Solver::update_G, py::arg("G"))
-      .def("update_C", &qp::Solver::update_C, py::arg("C"))
+      // Python keeps a bool (True: ready to solve); the C++ Status is in .status.
+      .def(
+          "factorize",
+          [](qp::Solver& s, const MatrixXd& G, const MatrixXd& C) { return s.factorize(G, C) != qp::Status::NonConvex; },
+          py::arg("G"), py::arg("C"),
+          "Cholesky of G and products with C; False (status non_convex) when G is not positive definite")
+      .def(
+          "update_G", [](qp::Solver& s, const MatrixXd& G) { return s.update_G(G) != qp::Status::NonConvex; },
+          py::arg("G"))
+      .def(
+          "update_C", [](qp::Solver& s, const MatrixXd& C) { return s.update_C(C) != qp::Status::NonConvex; },
+          py::arg("C"))
       .def(
           "solve",
           [](qp::Solver& s, const VectorXd& a, const VectorXd& l, const VectorXd& u, const VectorXd& xl,
