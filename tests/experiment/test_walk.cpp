@@ -120,7 +120,7 @@ TEST(WalkClosedLoop, TwoStepsAtTheReferenceSettingMeetTheWalkingThresholds) {
   EXPECT_EQ(j.at("walk").at("steps_completed"), 2);
   EXPECT_EQ(j.at("errors").at("zmp_margin_m").at("min").get<double>(), measure(s, "zmp_margin_m").stat.min);
   EXPECT_EQ(j.at("thresholds").at("slip_m").get<double>(), kWalkSlipThreshold_m);
-  EXPECT_EQ(to_json(summary_from_json(j)), to_json(s));
+  EXPECT_EQ(to_json(summary_from_json(j)).dump(), to_json(s).dump());  // dump: NaN fields compare as null
   EXPECT_EQ(to_json(run_config_from_json(j.at("config"))), to_json(c));
   const auto cols = read_csv(dir + "/trajectory.csv");
   ASSERT_EQ(cols.at("t_s").size(), static_cast<std::size_t>(periods));
@@ -192,10 +192,10 @@ TEST(WalkConfig, RoundTripDefaultsAndErrors) {
   EXPECT_EQ(partial.controller.hand.position_weight, 0);
 
   for (const auto& [text, key] : std::vector<std::pair<const char*, const char*>>{
-           {R"({"scenario": "run"})", "'scenario'"},
-           {R"({"scenario": "walk", "walk": {"first_swing_foot": "middle"}})", "'walk.first_swing_foot'"},
-           {R"({"scenario": "walk", "walk": {"step": 3}})", "'walk.step'"},
-           {R"({"scenario": "walk", "walk": {"preview": {"horizon": 1}}})", "'walk.preview.horizon'"}}) {
+           {R"({"scenario": "run"})", "scenario: "},
+           {R"({"scenario": "walk", "walk": {"first_swing_foot": "middle"}})", "walk.first_swing_foot: "},
+           {R"({"scenario": "walk", "walk": {"step": 3}})", "walk.step: "},
+           {R"({"scenario": "walk", "walk": {"preview": {"horizon": 1}}})", "walk.preview.horizon: "}}) {
     try {
       run_config_from_json(nlohmann::json::parse(text));
       ADD_FAILURE() << "no error for " << text;

@@ -24,7 +24,9 @@ echo "== pkg-config frugal-qp"
 export PKG_CONFIG_PATH=$prefix/lib/pkgconfig
 # shellcheck disable=SC2046
 c++ -o "$work/solve_qp_pc" "$src/examples/solve_qp.cpp" $(pkg-config --cflags --libs frugal-qp) -Wl,-rpath,"$prefix/lib"
-ldd "$work/solve_qp_pc" | grep -q "$prefix/lib/libfrugal_qp.so" || { echo "not linked against libfrugal_qp.so"; exit 1; }
+# ldd's output captured first: grep -q in a pipe under pipefail fails when ldd gets SIGPIPE.
+libs=$(ldd "$work/solve_qp_pc")
+grep -q "$prefix/lib/libfrugal_qp.so" <<< "$libs" || { echo "not linked against libfrugal_qp.so"; echo "$libs"; exit 1; }
 "$work/solve_qp_pc"
 echo "== installed CLI"
 unset FRUGAL_MODELS_DIR  # found beside the program: <prefix>/bin/../share/frugal/models
