@@ -12,7 +12,8 @@
 # Mesa and LeakSanitizer: rendering (EGL surfaceless) loads Mesa's software driver swrast_dri.so,
 # which allocates a few objects it keeps in its own globals (112 B per render) and eglTerminate
 # unloads the driver without freeing them. LSan then reports them as leaked from "<unknown module>"
-# (the driver is gone, so no suppression can name it). The tests that render (Render.*) therefore run
+# (the driver is gone, so no suppression can name it). The tests that render (Render.*, and StudyAll.*
+# whose `frugal study all` renders the report's pictures) therefore run
 # in a second pass with the driver preloaded, so that it stays mapped and its globals still hold
 # that memory; nothing else is hidden. scripts/lsan.supp names the only modules whose leaks may be
 # suppressed (Mesa's), and LSan prints every suppression it uses.
@@ -46,6 +47,6 @@ driver=$(ls /usr/lib/*/dri/swrast_dri.so 2>/dev/null | head -1 || true)
 [ -n "$driver" ] || { echo "sanitize: Mesa's swrast_dri.so not found (scripts/deps.sh installs libgl1-mesa-dri)"; exit 1; }
 echo "sanitize: ASan + UBSan suite in $BUILD ($(echo $targets | wc -w) targets)"
 cd "$BUILD"
-ctest --output-on-failure -j "$JOBS" -E '^(tools|install|python|Render)\.'
+ctest --output-on-failure -j "$JOBS" -E '^(tools|install|python|Render|StudyAll)\.'
 echo "sanitize: the rendering tests, with $driver kept loaded"
-LD_PRELOAD="$driver" ctest --output-on-failure -j "$JOBS" -R '^Render\.'
+LD_PRELOAD="$driver" ctest --output-on-failure -j "$JOBS" -R '^(Render|StudyAll)\.'
