@@ -2,7 +2,7 @@
 # The libFuzzer target of the .qp reader + solver (fuzz/fuzz_qp.cpp, what it checks in
 # fuzz/qp_input_check.hpp), apart from the normal build:
 #
-#     scripts/fuzz.sh [SECONDS] [extra libFuzzer flags...]
+#     scripts/fuzz.sh [SECONDS] [extra libFuzzer flags...]      (SECONDS 0: build and replay only)
 #
 # Builds the target with clang 14 (-fsanitize=fuzzer,address,undefined, ccache when present) into
 # build-fuzz/ (FRUGAL_FUZZ_DIR), replays every input that ever failed (tests/qp/data/fuzz_findings
@@ -46,6 +46,7 @@ mapfile -t regressions < <(find "$root/tests/qp/data/fuzz_findings" "$root/tests
 "$out/fuzz_qp" -rss_limit_mb=2048 -timeout=10 "${regressions[@]}" > "$out/regressions.log" 2>&1 ||
   { tail -40 "$out/regressions.log"; echo "fuzz.sh: a regression input fails (log: $out/regressions.log)"; exit 1; }
 echo "fuzz.sh: ${#regressions[@]} regression inputs pass"
+if [ "$seconds" = 0 ]; then exit 0; fi  # replay only
 
 # Seeds: the test data's small files (libFuzzer truncates inputs to -max_len).
 find "$root/tests/qp/data" -type f -name '*.qp' -size -32k -exec cp {} "$out/seeds/" \;
