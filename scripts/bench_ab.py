@@ -40,8 +40,8 @@ def medians_from_json(text):
     return medians
 
 
-def run(binary, benchmark_filter=FILTER):
-    """The median_us counter of each benchmark of one run of a bench_qp binary, by name (Cold, WarmFrozen/R:5, ...)."""
+def benchmark_output(binary, benchmark_filter):
+    """The JSON text of one run of a Google Benchmark binary (exits with the reason when it cannot run)."""
     try:
         out = subprocess.run([binary, f"--benchmark_filter={benchmark_filter}", "--benchmark_format=json"],
                              capture_output=True, text=True)
@@ -49,8 +49,14 @@ def run(binary, benchmark_filter=FILTER):
         sys.exit(f"cannot run {binary}: {e.strerror}")
     if out.returncode != 0:
         sys.exit(f"{binary} failed: {out.stderr.strip()}")
+    return out.stdout
+
+
+def run(binary, benchmark_filter=FILTER):
+    """The median_us counter of each benchmark of one run of a bench_qp binary, by name (Cold, WarmFrozen/R:5, ...)."""
+    text = benchmark_output(binary, benchmark_filter)
     try:
-        medians = medians_from_json(out.stdout)
+        medians = medians_from_json(text)
     except (ValueError, KeyError, TypeError) as e:
         sys.exit(f"{binary}: unreadable JSON output ({e})")
     if not medians:
@@ -61,14 +67,8 @@ def run(binary, benchmark_filter=FILTER):
 def run_metric(binary, benchmark_filter, metrics):
     """One run of any Google Benchmark binary: {"benchmark metric": value} for each of the comma-separated
     metrics (real_time, cpu_time or counter names) that the benchmark reports."""
-    try:
-        out = subprocess.run([binary, f"--benchmark_filter={benchmark_filter}", "--benchmark_format=json"],
-                             capture_output=True, text=True)
-    except OSError as e:
-        sys.exit(f"cannot run {binary}: {e.strerror}")
-    if out.returncode != 0:
-        sys.exit(f"{binary} failed: {out.stderr.strip()}")
-    values = {f"{b['name']} {m}": float(b[m]) for b in json.loads(out.stdout)["benchmarks"]
+    text = benchmark_output(binary, benchmark_filter)
+    values = {f"{b['name']} {m}": float(b[m]) for b in json.loads(text)["benchmarks"]
               for m in metrics.split(",") if b.get("run_type") != "aggregate" and m in b}
     if not values:
         sys.exit(f"{binary}: no benchmark reports {metrics}")

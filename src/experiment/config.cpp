@@ -5,11 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "experiment/io.hpp"
 #include "experiment/run.hpp"
@@ -96,40 +98,32 @@ class Reader {
     }
   }
   void operator()(const char* key, model::ServoReference::Sampling& out) {
-    if (const json* v = find(key)) {
-      using RS = model::ServoReference::Sampling;
-      if (v->is_string() && v->get<std::string>() == "held") out = RS::Held;
-      else if (v->is_string() && v->get<std::string>() == "servo_rate") out = RS::ServoRate;
-      else return bad(key, "\"held\" or \"servo_rate\"", *v);
-    }
+    one_of(key, out, {{"held", model::ServoReference::Sampling::Held}, {"servo_rate", model::ServoReference::Sampling::ServoRate}});
   }
-  void operator()(const char* key, Scenario& out) {
-    if (const json* v = find(key)) {
-      if (v->is_string() && v->get<std::string>() == "square") out = Scenario::square;
-      else if (v->is_string() && v->get<std::string>() == "walk") out = Scenario::walk;
-      else return bad(key, "\"square\" or \"walk\"", *v);
-    }
-  }
+  void operator()(const char* key, Scenario& out) { one_of(key, out, {{"square", Scenario::square}, {"walk", Scenario::walk}}); }
   void operator()(const char* key, control::walking::Foot& out) {
-    if (const json* v = find(key)) {
-      if (v->is_string() && v->get<std::string>() == "left") out = control::walking::Foot::left;
-      else if (v->is_string() && v->get<std::string>() == "right") out = control::walking::Foot::right;
-      else return bad(key, "\"left\" or \"right\"", *v);
-    }
+    one_of(key, out, {{"left", control::walking::Foot::left}, {"right", control::walking::Foot::right}});
   }
   void operator()(const char* key, control::MimicMethod& out) {
-    if (const json* v = find(key)) {
-      if (v->is_string() && v->get<std::string>() == "eliminate") out = control::MimicMethod::Eliminate;
-      else if (v->is_string() && v->get<std::string>() == "constrain") out = control::MimicMethod::Constrain;
-      else return bad(key, "\"eliminate\" or \"constrain\"", *v);
-    }
+    one_of(key, out, {{"eliminate", control::MimicMethod::Eliminate}, {"constrain", control::MimicMethod::Constrain}});
   }
   void operator()(const char* key, control::ServoConfig::Anchor& out) {
-    if (const json* v = find(key)) {
-      if (v->is_string() && v->get<std::string>() == "reference") out = control::ServoConfig::Anchor::Reference;
-      else if (v->is_string() && v->get<std::string>() == "measured") out = control::ServoConfig::Anchor::Measured;
-      else return bad(key, "\"reference\" or \"measured\"", *v);
-    }
+    one_of(key, out, {{"reference", control::ServoConfig::Anchor::Reference}, {"measured", control::ServoConfig::Anchor::Measured}});
+  }
+  // An enumeration given by the name of one of its values; anything else is a problem naming them all.
+  template <class E>
+  void one_of(const char* key, E& out, std::initializer_list<std::pair<const char*, E>> names) {
+    const json* v = find(key);
+    if (!v) return;
+    if (v->is_string())
+      for (const auto& [name, value] : names)
+        if (v->get<std::string>() == name) {
+          out = value;
+          return;
+        }
+    std::string expected;
+    for (const auto& [name, value] : names) expected += (expected.empty() ? "\"" : " or \"") + std::string(name) + "\"";
+    bad(key, expected.c_str(), *v);
   }
   // A nested object read with its own field list.
   template <class T, class F>
