@@ -101,6 +101,10 @@ foreach(layer qp model sim control experiment)
 endforeach()
 # The end-to-end study test runs the CLI.
 add_dependencies(test_experiment frugal)
+# A study sharded over GNU parallel (and the Slurm scripts) composes to the unsharded summary.
+add_test(NAME experiment.shard_parallel COMMAND ${CMAKE_SOURCE_DIR}/tests/experiment/shard_parallel.sh
+         ${CMAKE_SOURCE_DIR} $<TARGET_FILE:frugal>)
+set_tests_properties(experiment.shard_parallel PROPERTIES TIMEOUT 600)
 
 # Benchmarks: bench/bench_<name>.cpp -> bench_<name>
 file(GLOB bsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.cpp)

@@ -9,7 +9,7 @@ PKGS=(cmake g++ make pkg-config
       libeigen3-dev libmujoco-dev libqhull-dev libtinyxml2-dev
       libgl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libglx-mesa0
       libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libfmt-dev libpng-dev
-      gnuplot-nox python3-cvxopt python3-numpy python3-dev python3-pybind11
+      gnuplot-nox parallel python3-cvxopt python3-numpy python3-dev python3-pybind11
       clang-14 libclang-rt-14-dev)   # the sanitizer and fuzzing builds (scripts/sanitize.sh, fuzz.sh)
 missing=()
 for p in "${PKGS[@]}"; do

@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,9 @@ struct StudyArgs {
   // push study: when not given, the defaults of experiment::PushStudyOptions (or its quick_defaults)
   std::optional<double> push_start_s, push_duration_s, recovery_s, push_resolution;
   std::vector<std::string> push_directions;
+  std::string shard;           // "I/N"
+  bool wait = false;
+  double poll_s = 10;
 };
 
 double json_number(const nlohmann::json& j, const char* key) {
@@ -118,6 +122,13 @@ void add_study_command(CLI::App& app, Action& action) {
   cmd->add_option("--push-directions", args->push_directions,
                   "push: comma-separated world directions among +x,-x,+y,-y (forward, backward, left, right; default all)")
       ->delimiter(',');
+  cmd->add_option("--shard", args->shard,
+                  "I/N: run only the I-th of N shares of the study's runs into DIR (1 <= I <= N); the same command "
+                  "without --shard composes the figures and summary from DIR (docs/studies_at_scale.md)");
+  cmd->add_flag("--wait", args->wait,
+                "with --shard: when a stage needs other shares' runs, wait for them in DIR instead of exiting with 75");
+  cmd->add_option("--poll", args->poll_s, "with --wait: seconds between looks at DIR (default 10)")
+      ->check(CLI::Range(0.01, 3600.0));
   cmd->callback([args, &action] {
     action = [args]() {
       const experiment::StudyKind kind = experiment::parse_study_kind(args->name);
@@ -138,9 +149,21 @@ void add_study_command(CLI::App& app, Action& action) {
       if (args->recovery_s) o.push.recovery_s = *args->recovery_s;
       if (args->push_resolution) o.push.resolution = *args->push_resolution;
       if (!args->push_directions.empty()) o.push.directions = args->push_directions;
+      if (!args->shard.empty()) o.shard = experiment::parse_shard(args->shard);
+      if (args->wait && !o.shard.active()) throw std::invalid_argument("study: --wait needs --shard I/N");
+      if (args->wait) o.shard_wait_poll_s = args->poll_s;
       experiment::validate(o);
       if (kind == experiment::StudyKind::Push || kind == experiment::StudyKind::All) experiment::validate(o.push);
-      const nlohmann::json summary = experiment::run_study(kind, o);
+      nlohmann::json summary;
+      try {
+        summary = experiment::run_study(kind, o);
+      } catch (const experiment::ShardStop& stop) {
+        fmt::print("{}\n", stop.what());
+        return stop.again() ? experiment::kShardAgainExitCode : 0;
+      }
+      if (o.shard.active())
+        fmt::print("shard {}: every run of the {} study is stored in {}; compose: the same command without --shard\n",
+                   o.shard.str(), args->name, o.out_dir);
       if (kind == experiment::StudyKind::All) {
         print_headline(summary, o.out_dir);
       } else {

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -25,15 +26,30 @@ void ensure_directory(const std::string& dir) {
   if (!fs::is_directory(dir)) throw std::runtime_error("'" + dir + "' exists and is not a directory");
 }
 
+namespace {
+// This machine's name as a file-name part ("@host"): the writers of several machines share DIR when a
+// study is sharded over a cluster, and their PIDs say nothing about each other.
+const std::string& host_tag() {
+  static const std::string tag = [] {
+    char name[256] = {};
+    if (::gethostname(name, sizeof name - 1) != 0 || name[0] == '\0') return std::string("@localhost");
+    std::string t = "@";
+    for (const char* c = name; *c; ++c) t += (std::isalnum(static_cast<unsigned char>(*c)) || *c == '-') ? *c : '_';
+    return t;
+  }();
+  return tag;
+}
+std::atomic<unsigned long> temporary_counter{0};
+}  // namespace
+
 void write_file_atomic(const std::string& path, std::string_view content) {
   if (path.empty()) throw std::runtime_error("write_file_atomic: empty path");
   const fs::path target(path);
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
   ensure_directory(parent.string());
-  // Unique per process and call, so parallel writers of different files never share a temporary.
-  static std::atomic<unsigned long> counter{0};
-  const std::string tmp = (parent / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) +
-                                     "." + std::to_string(counter.fetch_add(1))))
+  // Unique per machine, process and call (".NAME@HOST.tmp.PID.N"), so no two writers share a temporary.
+  const std::string tmp = (parent / ("." + target.filename().string() + host_tag() + ".tmp." +
+                                     std::to_string(::getpid()) + "." + std::to_string(temporary_counter.fetch_add(1))))
                               .string();
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot create '" + tmp + "': " + std::strerror(errno));
@@ -85,6 +101,14 @@ long temporary_pid(const std::string& name) {
   return std::stol(name.substr(pid_dot + 1, n_dot - pid_dot - 1));
 }
 
+// A temporary of another machine (".NAME@OTHER.tmp.PID.N"): its PID is not ours to check. Names
+// without a host part are this machine's (as written before hosts were named).
+bool other_host(const std::string& name) {
+  const auto tmp = name.rfind(".tmp.");
+  const auto at = name.rfind('@', tmp);
+  return at != std::string::npos && name.compare(at, tmp - at, host_tag()) != 0;
+}
+
 bool process_exists(long pid) { return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM; }
 
 }  // namespace
@@ -103,7 +127,9 @@ int remove_stale_temporaries(const std::string& dir, int depth) {
       continue;
     }
     const long pid = temporary_pid(e.path().filename().string());
-    if (pid <= 0 || pid == ::getpid() || process_exists(pid) || !e.is_regular_file(ec)) continue;
+    if (pid <= 0 || other_host(e.path().filename().string()) || pid == ::getpid() || process_exists(pid) ||
+        !e.is_regular_file(ec))
+      continue;
     if (fs::remove(e.path(), ec)) ++removed;
   }
   return removed;
@@ -113,7 +139,9 @@ void prepare_output_directory(const std::string& dir) {
   if (dir.empty()) throw std::runtime_error("output directory: empty path");
   try {
     ensure_directory(dir);
-    const std::string probe = (fs::path(dir) / (".frugal-write-probe." + std::to_string(::getpid()))).string();
+    const std::string probe = (fs::path(dir) / (".frugal-write-probe" + host_tag() + "." + std::to_string(::getpid()) +
+                                                 "." + std::to_string(temporary_counter.fetch_add(1))))
+                                  .string();
     write_file_atomic(probe, "probe\n");
     if (::unlink(probe.c_str()) != 0) throw std::runtime_error("cannot remove '" + probe + "': " + std::strerror(errno));
   } catch (const std::runtime_error& e) {

@@ -14,9 +14,10 @@ void write_file_atomic(const std::string& path, std::string_view content);
 // Creates the directory (and its parents) if missing; throws std::runtime_error naming it on failure.
 void ensure_directory(const std::string& dir);
 
-// Removes the temporaries of write_file_atomic (".NAME.tmp.PID.N") that a killed process left in dir
-// and its subdirectories down to `depth` levels: only files of exactly that pattern whose PID is
-// neither this process nor a running one (a temporary of a live writer is never touched). Returns
+// Removes the temporaries of write_file_atomic (".NAME@HOST.tmp.PID.N") that a killed process left in dir
+// and its subdirectories down to `depth` levels: only files of exactly that pattern, of this machine
+// (HOST: a sharded study's DIR may be shared by several), whose PID is neither this process nor a
+// running one (a temporary of a live writer is never touched). Returns
 // how many were removed; a missing dir is not an error.
 int remove_stale_temporaries(const std::string& dir, int depth = 0);
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -99,6 +100,48 @@ class Progress {
   Clock::time_point start_, last_print_;
 };
 
+// A sharded batch after its own runs: the other shares' runs from the store, waited for or not.
+void settle_other_shares(const std::vector<RunJob>& jobs, const std::vector<std::string>& keys, std::vector<int> others,
+                         const RunStore& store, const BatchOptions& options, std::vector<RunSummary>& results,
+                         int executed) {
+  const std::string where = fmt::format("shard {}, {}", options.shard.str(), options.label.empty() ? "batch" : options.label);
+  if (options.progress)
+    fmt::print(stderr, "{}: ran {} of {} runs ({} stored already, {} of other shares)\n", where, executed, jobs.size(),
+               jobs.size() - executed - others.size(), others.size());
+  const auto uncached = std::find_if(others.begin(), others.end(), [&](int i) { return !jobs[i].cache; });
+  if (uncached != others.end())
+    throw ShardStop(fmt::format("{}: this share's part is done; run {} and {} other(s) are executed by their own "
+                                "shares or by the compose step (they write files, or are re-measured)",
+                                where, keys[*uncached], others.size() - 1),
+                    false);
+  auto collect = [&] {
+    std::vector<int> still;
+    for (const int i : others) {
+      if (auto found = store.find(keys[i], jobs[i].config)) results[i] = *found;
+      else still.push_back(i);
+    }
+    others.swap(still);
+  };
+  collect();
+  if (others.empty() || !(options.wait_poll_s > 0)) {
+    if (!others.empty())
+      throw ShardStop(fmt::format("{}: {} run(s) of other shares are not stored yet (this share's are): run this "
+                                  "share again when they are (or with --wait); compose without --shard",
+                                  where, others.size()),
+                      true);
+    return;
+  }
+  auto last_line = Clock::now();
+  while (!others.empty()) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(options.wait_poll_s));
+    collect();
+    if (options.progress && Clock::now() - last_line > std::chrono::seconds(60)) {
+      fmt::print(stderr, "{}: waiting for {} run(s) of other shares\n", where, others.size());
+      last_line = Clock::now();
+    }
+  }
+}
+
 }  // namespace
 
 std::string run_key(const RunConfig& c) {
@@ -137,8 +180,10 @@ std::optional<RunSummary> RunStore::find(const std::string& key, const RunConfig
   return std::nullopt;
 }
 
-void RunStore::save(const std::string& key, const RunConfig& config, const RunSummary& summary) const {
-  const nlohmann::json j = {{"key", key}, {"config", to_json(config)}, {"summary", to_json(summary)}};
+void RunStore::save(const std::string& key, const RunConfig& config, const RunSummary& summary,
+                    const std::string& shard) const {
+  nlohmann::json j = {{"key", key}, {"config", to_json(config)}, {"summary", to_json(summary)}};
+  if (!shard.empty()) j["shard"] = shard;
   write_file_atomic(path(key), j.dump(1) + "\n");
 }
 
@@ -168,6 +213,14 @@ std::vector<RunSummary> run_batch(const std::vector<RunJob>& jobs, const RunStor
     }
     todo.push_back(i);
   }
+  // Sharded: the other shares' runs leave the list; they are waited for (or missed) below.
+  std::vector<int> others;
+  if (options.shard.active()) {
+    std::vector<int> mine;
+    for (const int i : todo) (options.shard.owns(keys[i]) ? mine : others).push_back(i);
+    todo.swap(mine);
+  }
+  const std::string shard_name = options.shard.active() ? options.shard.str() : "";
 
   Progress progress(options.label, static_cast<int>(todo.size()), options.progress);
   std::atomic<int> next{0};
@@ -182,7 +235,7 @@ std::vector<RunSummary> run_batch(const std::vector<RunJob>& jobs, const RunStor
       const int i = todo[t];
       try {
         RunSummary s = run(jobs[i].config, jobs[i].out_dir);
-        store.save(keys[i], jobs[i].config, s);
+        store.save(keys[i], jobs[i].config, s, shard_name);
         results[i] = s;
         progress.done(s.fell);
       } catch (const std::exception& e) {
@@ -205,6 +258,7 @@ std::vector<RunSummary> run_batch(const std::vector<RunJob>& jobs, const RunStor
   }
   progress.finish();
   if (error) std::rethrow_exception(error);
+  if (options.shard.active()) settle_other_shares(jobs, keys, others, store, options, results, static_cast<int>(todo.size()));
   local.executed = static_cast<int>(todo.size());
   local.wall_s = wall.elapsed_s();
   if (stats) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "experiment/run.hpp"
+#include "experiment/shard.hpp"
 
 namespace frugal::experiment {
 
@@ -32,7 +33,9 @@ class RunStore {
   // The stored summary of that key when its stored configuration equals config; nullopt otherwise
   // (missing, unreadable or from a different configuration: the run is done again).
   std::optional<RunSummary> find(const std::string& key, const RunConfig& config) const;
-  void save(const std::string& key, const RunConfig& config, const RunSummary& summary) const;  // atomic
+  // Atomic. shard: the share that ran it ("I/N"), kept in the file as "shard" when not empty.
+  void save(const std::string& key, const RunConfig& config, const RunSummary& summary,
+            const std::string& shard = "") const;
   std::string path(const std::string& key) const;
   const std::string& dir() const { return dir_; }
 
@@ -58,6 +61,12 @@ struct BatchOptions {
   int jobs = 1;                 // worker threads (≥ 1)
   std::string label;            // shown in the progress line
   bool progress = true;         // progress on stderr: a bar with ETA on a TTY, periodic lines otherwise
+  // Sharded (shard.hpp): only the runs this share owns are executed. The others' must be in the store:
+  // with wait_poll_s > 0 the batch polls the store every wait_poll_s seconds until they are; with 0 it
+  // throws ShardStop (again) once its own runs are stored. Jobs with cache = false owned by another share
+  // cannot be waited for (they are never read from the store): ShardStop (not again).
+  Shard shard;
+  double wait_poll_s = 0;
 };
 
 // Runs every job not already in the store, on options.jobs threads, saving each result as soon as it

@@ -16,6 +16,7 @@
 #include "experiment/io.hpp"
 #include "experiment/run.hpp"
 #include "experiment/scenario.hpp"
+#include "experiment/schema.hpp"
 #include "qp/qp_file.hpp"
 #include "qp/stopwatch.hpp"
 
@@ -254,6 +255,7 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir, R
     write_file_atomic(out_dir + "/trajectory.csv", scenario->trajectory_csv());
     nlohmann::json j = to_json(s);
     j["config"] = to_json(config);
+    j["schema"] = kSimulateSchema;
     // Written last: its presence means the run finished and its files are complete.
     write_file_atomic(out_dir + "/summary.json", j.dump(2) + "\n");
   }

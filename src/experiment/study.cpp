@@ -1,5 +1,7 @@
 #include "experiment/study.hpp"
 
+#include <fmt/format.h>
+
 #include <stdexcept>
 
 #include "experiment/io.hpp"
@@ -9,6 +11,21 @@ namespace frugal::experiment {
 namespace {
 constexpr StudyKind kKinds[] = {StudyKind::Noise,    StudyKind::Ratio,  StudyKind::Frequency, StudyKind::Cheapest,
                                 StudyKind::Headline, StudyKind::Square, StudyKind::Push,      StudyKind::All};
+// A share of `all` (--shard) goes as far as the split runs go: noise, ratio, frequency and the cheapest
+// search. The headline re-measures its candidates sequentially in one process, and the square and the
+// push study start from the headline's cheapest case: they belong to the compose step (or, the push
+// study, to a second sharded pass after `study headline`: docs/studies_at_scale.md).
+void run_share_of_all(const StudyOptions& o) {
+  run_noise_study(o);
+  run_ratio_study(o);
+  run_cheapest_search(o);
+  throw ShardStop(fmt::format("shard {} of all: this share's runs of noise, ratio, frequency and cheapest are done; "
+                              "the headline's timing runs are sequential: compose with `frugal study all` (it runs "
+                              "the headline, the square and the push study) once every share is done",
+                              o.shard.str()),
+                  false);
+}
+
 }  // namespace
 
 std::string to_string(StudyKind kind) {
@@ -39,7 +56,11 @@ StudyKind parse_study_kind(const std::string& name) {
 
 nlohmann::json run_study(StudyKind kind, const StudyOptions& o) {
   validate(o);
+  if (o.shard.active() && kind == StudyKind::Headline)
+    throw std::invalid_argument("study headline: --shard: the headline re-measures its configurations sequentially in "
+                                "one process, so it is not split; shard `cheapest` (or `all`), then run the headline");
   prepare_output_directory(o.out_dir);  // an unusable DIR fails here, before any run
+  if (o.shard.active() && kind == StudyKind::All) run_share_of_all(o);
   switch (kind) {
     case StudyKind::Noise: return to_json(run_noise_study(o));
     case StudyKind::Ratio: return to_json(run_ratio_study(o));

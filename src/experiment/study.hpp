@@ -20,6 +20,7 @@
 #include "experiment/study_options.hpp"
 #include "experiment/study_push.hpp"
 #include "experiment/study_rules.hpp"
+#include "experiment/shard.hpp"
 
 namespace frugal::experiment {
 

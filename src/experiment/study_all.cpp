@@ -33,7 +33,7 @@ AllResult run_all_studies(const StudyOptions& o) {
   r.wall_time_s = wall.elapsed_s();
   r.finished = std::time(nullptr);
   r.machine = machine_info();
-  write_json(o.out_dir + "/summary.json", to_json(r));
+  write_summary(o.out_dir, "all", to_json(r));
   write_text(o.out_dir + "/report.md", report_markdown(r));
   return r;
 }

@@ -144,7 +144,7 @@ void write_cheapest(const StudyOptions& o, const CheapestResult& r) {
     for (const auto& run : s.runs) add(run);
   for (const auto& run : r.warm) add(run);
   write_text(dir + "/candidates.csv", t.csv());
-  write_json(dir + "/summary.json", to_json(r));
+  write_summary(dir, "cheapest", to_json(r));
 }
 
 CheapestResult run_cheapest_search(const StudyOptions& o, const FrequencyResult& frequency) {

@@ -26,6 +26,10 @@ void validate(const StudyOptions& o) {
   if (o.timing_repetitions < 1 || o.timing_repetitions > 1000)
     throw std::invalid_argument(
         fmt::format("study: --repetitions {}: must be an integer in [1, 1000]", o.timing_repetitions));
+  if (o.shard.active() && (o.shard.index < 1 || o.shard.index > o.shard.count || o.shard.count > kMaxShards))
+    throw std::invalid_argument(fmt::format("study: --shard {}: I must be in [1, N], N in [1, {}]", o.shard.str(), kMaxShards));
+  if (!(o.shard_wait_poll_s >= 0))
+    throw std::invalid_argument(fmt::format("study: shard wait poll {} s: must be >= 0", o.shard_wait_poll_s));
   if (o.max_update_ratio < 1)
     throw std::invalid_argument(fmt::format("study: the largest update ratio must be >= 1, got {}", o.max_update_ratio));
 }
@@ -115,13 +119,19 @@ RunConfig reference_config(const StudyOptions& o) {
   return make_config(o, paper::kStandardFrequency_hz, paper::kStandardHandGain, 1, false, 0, 0);
 }
 
-std::vector<RunSummary> batch(const StudyOptions& o, const RunStore& store, const std::vector<RunJob>& jobs,
-                              const std::string& label) {
+BatchOptions batch_options(const StudyOptions& o, const std::string& label) {
   BatchOptions b;
   b.jobs = o.jobs;
   b.label = label;
   b.progress = o.progress;
-  return run_batch(jobs, store, runner(o), b);
+  b.shard = o.shard;
+  b.wait_poll_s = o.shard_wait_poll_s;
+  return b;
+}
+
+std::vector<RunSummary> batch(const StudyOptions& o, const RunStore& store, const std::vector<RunJob>& jobs,
+                              const std::string& label) {
+  return run_batch(jobs, store, runner(o), batch_options(o, label));
 }
 
 std::vector<RunRecord> run_configs(const StudyOptions& o, const RunStore& store, const std::vector<RunConfig>& configs,
@@ -180,6 +190,11 @@ Figure panel_row(const std::string& title, std::vector<Panel> panels) {
 }
 
 void write_text(const std::string& path, const std::string& text) { write_file_atomic(path, text); }
+
+void write_summary(const std::string& dir, const std::string& study, json j) {
+  j["schema"] = study_schema(study);
+  write_json(dir + "/summary.json", j);
+}
 
 void write_json(const std::string& path, const json& j) { write_file_atomic(path, j.dump(2) + "\n"); }
 

@@ -9,6 +9,7 @@
 #include "experiment/parallel.hpp"
 #include "experiment/plot.hpp"
 #include "experiment/run.hpp"
+#include "experiment/schema.hpp"
 #include "experiment/study_options.hpp"
 #include "experiment/table.hpp"
 
@@ -48,6 +49,8 @@ RunConfig make_config(const StudyOptions& o, double f_hz, double k, int r, bool 
 // The standard controller on the solver's cold path: 200 Hz, k = 18000, r = 1, no warm start, default settings.
 RunConfig reference_config(const StudyOptions& o);
 
+// How the study's batches run: its jobs, progress and shard.
+BatchOptions batch_options(const StudyOptions& o, const std::string& label);
 std::vector<RunSummary> batch(const StudyOptions& o, const RunStore& store, const std::vector<RunJob>& jobs,
                               const std::string& label);
 // The configurations' runs, from the store or executed, in order.
@@ -74,6 +77,8 @@ Figure panel_row(const std::string& title, std::vector<Panel> panels);
 
 void write_text(const std::string& path, const std::string& text);
 void write_json(const std::string& path, const nlohmann::json& j);
+// DIR/summary.json of a study: j with "schema": study_schema(study) (docs/outputs.md).
+void write_summary(const std::string& dir, const std::string& study, nlohmann::json j);
 nlohmann::json nan_to_null(double x);
 void log_line(const StudyOptions& o, const std::string& text);
 

@@ -209,7 +209,7 @@ void write_frequency(const StudyOptions& o, const FrequencyResult& r) {
                        "qp_solve_ms_per_s", 0, "")});
   render_figure(fig, dir, "frequency");
   render_figure(gain_figure(r, gain_t), dir, "gain_search");
-  write_json(dir + "/summary.json", to_json(r));
+  write_summary(dir, "frequency", to_json(r));
 }
 
 FrequencyResult run_frequency_study(const StudyOptions& o) { return measure_and_write(o, measure_frequency, write_frequency); }

@@ -83,7 +83,7 @@ void write_headline(const StudyOptions& o, const HeadlineResult& r) {
     for (const auto& c : r.candidates) add(c);
   }
   write_text(dir + "/headline.csv", t.csv());
-  write_json(dir + "/summary.json", to_json(r));
+  write_summary(dir, "headline", to_json(r));
 }
 
 HeadlineResult run_headline(const StudyOptions& o, const std::vector<RunConfig>& candidates) {

@@ -169,7 +169,7 @@ void write_noise(const StudyOptions& o, const NoiseResult& r) {
       {noise_panel(r, per_level, "(a) left hand", {0, 1}), noise_panel(r, per_level, "(b) CoM", {2}),
        noise_panel(r, per_level, "(c) posture (joints outside the left arm)", {3})});
   render_figure(fig, dir, "noise");
-  write_json(dir + "/summary.json", to_json(r));
+  write_summary(dir, "noise", to_json(r));
 }
 
 NoiseResult run_noise_study(const StudyOptions& o) { return measure_and_write(o, measure_noise, write_noise); }

@@ -45,6 +45,10 @@ struct StudyOptions {
   bool render_snapshot = true;  // square: also a robot snapshot with the square (sim::render_png, EGL)
   PushStudyOptions push;        // push study
   RunFunction run;              // empty: run_simulation (the CLI never sets it; tests inject fakes)
+  // --shard I/N: execute only this share's runs (shard.hpp, docs/studies_at_scale.md); with
+  // shard_wait_poll_s > 0, wait for the other shares' runs a batch needs instead of stopping.
+  Shard shard;
+  double shard_wait_poll_s = 0;
 };
 // Throws std::invalid_argument with a clear message (empty out_dir, jobs < 1, seeds < 1, ...).
 void validate(const StudyOptions& options);

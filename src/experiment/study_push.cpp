@@ -225,12 +225,8 @@ PushResult measure_push(const StudyOptions& o, const std::vector<std::pair<std::
   const RunStore store((fs::path(study_dir(o, "push")) / "runs").string());
   const RunFunction run = runner(o);
   const auto execute = [&](const std::vector<RunJob>& jobs, const std::string& label) {
-    BatchOptions b;
-    b.jobs = o.jobs;
-    b.label = label;
-    b.progress = o.progress;
     BatchStats stats;
-    std::vector<RunSummary> out = run_batch(jobs, store, run, b, &stats);
+    std::vector<RunSummary> out = run_batch(jobs, store, run, batch_options(o, label), &stats);
     r.runs_total += static_cast<int>(jobs.size());
     r.runs_executed += stats.executed;
     return out;
@@ -439,7 +435,7 @@ void write_push(const StudyOptions& o, const PushResult& r) {
   com_fig.panels = panels;
   render_figure(com_fig, dir, "com");
 
-  write_json(dir + "/summary.json", to_json(r));
+  write_summary(dir, "push", to_json(r));
 }
 
 PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheapest) {

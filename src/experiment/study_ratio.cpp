@@ -137,7 +137,7 @@ void write_ratio(const StudyOptions& o, const RatioResult& r) {
                     kHandOrientationThreshold_rad),
        effort_panel(r, t)});
   render_figure(fig, dir, "ratio");
-  write_json(dir + "/summary.json", to_json(r));
+  write_summary(dir, "ratio", to_json(r));
 }
 
 RatioResult run_ratio_study(const StudyOptions& o) { return measure_and_write(o, measure_ratio, write_ratio); }

@@ -136,7 +136,7 @@ SquareResult run_square_study(const StudyOptions& o, std::optional<RunConfig> ch
   }
   render_figure(square_figure(cheapest), dir, "square");
   if (o.render_snapshot) render_snapshot(o, paths[0], paths.back(), r);
-  write_json(dir + "/summary.json", to_json(r));
+  write_summary(dir, "square", to_json(r));
   return r;
 }
 
