@@ -6,7 +6,7 @@
 #SBATCH --cpus-per-task=4
 #SBATCH --output=frugal-compose-%j.log
 set -euo pipefail
-: "${DIR:?DIR: the study's output directory}"
+: "${DIR:?DIR: the output directory of the study}"
 FRUGAL=${FRUGAL:-frugal}
 STUDY=${STUDY:-all}
 JOBS=${JOBS:-${SLURM_CPUS_PER_TASK:-1}}

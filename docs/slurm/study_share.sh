@@ -10,7 +10,7 @@
 #SBATCH --cpus-per-task=4
 #SBATCH --output=frugal-share-%A_%a.log
 set -euo pipefail
-: "${DIR:?DIR: the study's output directory, shared by every task}"
+: "${DIR:?DIR: the output directory of the study, shared by every task}"
 : "${SLURM_ARRAY_TASK_ID:?run as a task of a job array (sbatch --array=1-N)}"
 FRUGAL=${FRUGAL:-frugal}
 STUDY=${STUDY:-all}

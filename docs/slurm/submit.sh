@@ -3,7 +3,7 @@
 # task has ended well (docs/studies_at_scale.md).
 #   FRUGAL=… DIR=… STUDY=all SHARDS=16 JOBS=8 [OPTIONS="--quick"] docs/slurm/submit.sh
 set -euo pipefail
-: "${DIR:?DIR: the study's output directory, on a file system every node sees}"
+: "${DIR:?DIR: the output directory of the study, on a file system every node sees}"
 SHARDS=${SHARDS:-4}
 JOBS=${JOBS:-4}
 here=$(cd "$(dirname "$0")" && pwd)

@@ -42,15 +42,17 @@ const std::string& host_tag() {
 std::atomic<unsigned long> temporary_counter{0};
 }  // namespace
 
+std::string unique_temporary_suffix() {
+  return host_tag() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(temporary_counter.fetch_add(1));
+}
+
 void write_file_atomic(const std::string& path, std::string_view content) {
   if (path.empty()) throw std::runtime_error("write_file_atomic: empty path");
   const fs::path target(path);
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
   ensure_directory(parent.string());
   // Unique per machine, process and call (".NAME@HOST.tmp.PID.N"), so no two writers share a temporary.
-  const std::string tmp = (parent / ("." + target.filename().string() + host_tag() + ".tmp." +
-                                     std::to_string(::getpid()) + "." + std::to_string(temporary_counter.fetch_add(1))))
-                              .string();
+  const std::string tmp = (parent / ("." + target.filename().string() + unique_temporary_suffix())).string();
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot create '" + tmp + "': " + std::strerror(errno));
   const char* p = content.data();

@@ -11,6 +11,11 @@ namespace frugal::experiment {
 // naming the path when the directory, the temporary file or the rename fails.
 void write_file_atomic(const std::string& path, std::string_view content);
 
+// "@HOST.tmp.PID.N", the suffix of write_file_atomic's temporaries: unique per
+// machine, process and call; a file named ".NAME" + this is removed by remove_stale_temporaries once
+// its process is gone.
+std::string unique_temporary_suffix();
+
 // Creates the directory (and its parents) if missing; throws std::runtime_error naming it on failure.
 void ensure_directory(const std::string& dir);
 

@@ -137,24 +137,34 @@ std::string gnuplot_script(const Figure& figure, const std::string& png_file, co
 
 std::string render_figure(const Figure& figure, const std::string& dir, const std::string& name) {
   const std::string exe = gnuplot_executable();
-  const std::string png = name + ".png";
-  const std::string script = gnuplot_script(figure, png, png_terminal());
-  write_file_atomic((fs::path(dir) / (name + ".gp")).string(), script);
-  const fs::path png_path = fs::path(dir) / png;
-  const fs::path log_path = fs::path(dir) / (name + ".gp.log");
-  std::error_code ec;
-  fs::remove(png_path, ec);
-  const int rc = run_process({exe, name + ".gp"}, dir, log_path.string());
+  const std::string png = name + ".png", terminal = png_terminal();
+  // The script kept for the user draws NAME.png; the one run draws a temporary renamed over it, so
+  // that processes composing the same study at once (the shares of a sharded study) never see each
+  // other's half-written or removed figure.
+  write_file_atomic((fs::path(dir) / (name + ".gp")).string(), gnuplot_script(figure, png, terminal));
+  const std::string unique = unique_temporary_suffix();
+  const std::string tmp_png = "." + png + unique, tmp_script = "." + name + ".gp" + unique;
+  write_file_atomic((fs::path(dir) / tmp_script).string(), gnuplot_script(figure, tmp_png, terminal));
+  const fs::path png_path = fs::path(dir) / png, tmp_png_path = fs::path(dir) / tmp_png;
+  const fs::path log_path = fs::path(dir) / (name + ".gp.log"), tmp_log = fs::path(dir) / ("." + name + ".gp.log" + unique);
+  const int rc = run_process({exe, tmp_script}, dir, tmp_log.string());
   std::string log;
   try {
-    log = read_file(log_path.string());
+    log = read_file(tmp_log.string());
   } catch (const std::exception&) {
   }
-  if (rc != 0 || !fs::is_regular_file(png_path) || fs::file_size(png_path) == 0)
+  std::error_code ec;
+  fs::remove(fs::path(dir) / tmp_script, ec);
+  fs::remove(tmp_log, ec);
+  if (rc != 0 || !fs::is_regular_file(tmp_png_path) || fs::file_size(tmp_png_path) == 0) {
+    fs::remove(tmp_png_path, ec);
     throw std::runtime_error(fmt::format("gnuplot failed on {} (exit {}):\n{}", (fs::path(dir) / (name + ".gp")).string(),
                                          rc, log));
+  }
+  fs::rename(tmp_png_path, png_path);
   // Warnings (e.g. empty data with log scales) are kept in the log; a clean run leaves none.
   if (log.empty()) fs::remove(log_path, ec);
+  else write_file_atomic(log_path.string(), log);
   return png_path.string();
 }
 

@@ -11,7 +11,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -158,7 +160,7 @@ bool matches(const std::vector<std::string>& pat, std::size_t i, const std::vect
   return matches(pat, i + 1, path, j + 1);
 }
 
-// The leaves of j as paths ("a.b", "x[].y"); an empty array or object is a leaf itself.
+// The leaves of j as paths ("a.b", "x[].y"); an empty array ("x[]") or object is a leaf itself.
 void leaves(const json& j, const std::string& path, std::set<std::string>& out) {
   const auto join = [&](const std::string& k) { return path.empty() ? k : path + "." + k; };
   if (j.is_object() && !j.empty()) {
@@ -166,7 +168,7 @@ void leaves(const json& j, const std::string& path, std::set<std::string>& out) 
   } else if (j.is_array() && !j.empty()) {
     for (const auto& v : j) leaves(v, path + "[]", out);
   } else {
-    out.insert(path);
+    out.insert(j.is_array() ? path + "[]" : path);
   }
 }
 
@@ -185,7 +187,7 @@ void expect_documented(const std::string& what, const std::string& table, const 
     for (const auto& p : pats) ok = ok || matches(p, 0, paths[k], 0);
     EXPECT_TRUE(ok) << what << " writes `" << *std::next(written.begin(), k) << "`, which " << kDoc
                     << " does not list: add it to the table under `<!-- fields: " << table << " -->` "
-                    << "(field, unit, meaning), or stop writing it";
+                    << "(or a table it includes with <NAME>; field, unit, meaning), or stop writing it";
   }
   for (std::size_t m = 0; m < pats.size(); ++m) {
     bool ok = false;
@@ -260,9 +262,13 @@ TEST(OutputsDoc, EveryStudySummary) {
   }
   EXPECT_EQ(json::parse(read_file(dir + "/summary.json")).at("schema"), study_schema("all"));
   expect_documented("study all (summary.json)", "study.all", leaves_of_file(dir + "/summary.json"));
-  // A stored run: {key, config, summary} (and the share that ran it, when sharded).
+  // A stored run of a sharded study: {key, config, summary, shard}.
+  const std::string sharded = fresh_dir("sharded");
+  StudyOptions so = frugal::testing::quick_options(sharded, fake);
+  so.shard = {1, 1};
+  run_study(StudyKind::Ratio, so);
   std::set<std::string> run;
-  for (const auto& e : fs::directory_iterator(dir + "/ratio/runs"))
+  for (const auto& e : fs::directory_iterator(sharded + "/ratio/runs"))
     if (e.path().extension() == ".json") {
       run = leaves_of_file(e.path().string());
       break;

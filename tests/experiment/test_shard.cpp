@@ -273,3 +273,19 @@ TEST(Shard, BadShardOptionsAreClearErrors) {
   o.shard_wait_poll_s = -1;
   EXPECT_THROW(validate(o), std::invalid_argument);
 }
+
+// Shares on several machines write into one DIR: a temporary of another machine is never removed
+// (its PID means nothing here), one of this machine's dead process is.
+TEST(Shard, StaleTemporariesOfOtherMachinesAreKept) {
+  const std::string dir = fresh_dir("temporaries");
+  const std::string dead = std::to_string(0x3ffffff0);  // above Linux's PID range: no such process
+  const std::string other = dir + "/.f200_k18000.json@another-host.tmp." + dead + ".0";
+  write_file_atomic(other, "theirs");
+  // This machine's name, as write_file_atomic puts it in its temporaries.
+  const std::string mine_suffix = unique_temporary_suffix();
+  const std::string mine = dir + "/.a.json" + mine_suffix.substr(0, mine_suffix.find(".tmp.")) + ".tmp." + dead + ".0";
+  write_file_atomic(mine, "ours, dead");
+  EXPECT_EQ(remove_stale_temporaries(dir), 1);
+  EXPECT_TRUE(fs::exists(other));
+  EXPECT_FALSE(fs::exists(mine));
+}
