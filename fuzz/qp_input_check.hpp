@@ -38,7 +38,8 @@ inline qp::KKTResiduals independent_relative_kkt(const qp::Problem& p, const Eig
                                                  double feasibility_tol) {
   using L = long double;
   const int n = p.n(), m = p.m();
-  std::vector<L> r(n), a_abs(n), gx_abs(n), z_abs(n, 0);
+  // z_abs: per component the size of the multipliers' terms, |z_j| + (|C|ᵀ|y|)_j; bound_abs: |z_j| alone
+  std::vector<L> r(n), a_abs(n), gx_abs(n), z_abs(n, 0), bound_abs(n, 0);
   L x_inf = 0, g_max = 0;
   for (int j = 0; j < n; ++j) {
     x_inf = std::max<L>(x_inf, std::fabs(L(x[j])));
@@ -66,10 +67,14 @@ inline qp::KKTResiduals independent_relative_kkt(const qp::Problem& p, const Eig
     const bool row = c.kind == qp::ActiveConstraint::Kind::Row;
     const L lam = c.side == qp::ActiveConstraint::Side::Upper ? -L(c.multiplier) : L(c.multiplier);
     if (row) {
-      for (int j = 0; j < n; ++j) r[j] -= lam * L(p.C(c.index, j));
+      for (int j = 0; j < n; ++j) {
+        r[j] -= lam * L(p.C(c.index, j));
+        z_abs[j] += std::fabs(lam * L(p.C(c.index, j)));
+      }
     } else {
       r[c.index] -= lam;
       z_abs[c.index] += std::fabs(lam);
+      bound_abs[c.index] += std::fabs(lam);
     }
     const L norm = row ? row_norm[c.index] : 1;
     const L value = row ? cx[c.index] : L(x[c.index]);
@@ -87,7 +92,7 @@ inline qp::KKTResiduals independent_relative_kkt(const qp::Problem& p, const Eig
     if (r[j] != 0) rel.stationarity = std::max<double>(rel.stationarity, double(std::fabs(r[j]) / floor));
     a_inf = std::max(a_inf, a_abs[j]);
     gx_inf = std::max(gx_inf, gx_abs[j]);
-    z_inf = std::max(z_inf, z_abs[j]);
+    z_inf = std::max(z_inf, bound_abs[j]);
   }
   if (sign_scaled > 0) rel.dual_sign = double(sign_scaled / (a_inf + gx_inf + z_inf + g_max * x_inf));
   auto primal = [&](L viol, L norm) {

@@ -523,7 +523,6 @@ void Solver::products_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
     }
     row_norm_[i] = nrm > settings_.zero_row_tol ? nrm : 0.0;
   }
-  c_max_ = m_ > 0 ? row_norm_.maxCoeff() : 0.0;
 }
 
 // out[i] = Σ_j C(i, j)² w_j (w_j = 1 without w) from the tiles, eight rows at a time.
@@ -1783,10 +1782,12 @@ double Solver::objective_value(const Eigen::VectorXd& a, double x_inf) const {
 // without an absolute floor (a problem whose data are all 1e-150 is judged as one whose data are
 // 1), and constraint by constraint or variable by variable, so that a huge term in one place does
 // not hide a wrong answer in another (a linear term of 1.8e308 on x₀ must not excuse a wrong x₁):
-//   stationarity  |(Gx + a − Cᵀy − z)_j| ≤ stationarity_check_tol · (|a_j| + |z_j| + gmax·‖x‖∞ + cmax·‖y‖∞)
-//                 for every j (gmax = max |G_jj| ≥ |G_jk|, cmax = the largest row norm of C)
-//   dual sign     max −λ_k·‖n_k‖₂ over the inequalities ≤ stationarity_check_tol · (‖a‖∞ + ‖z‖∞ +
-//                 gmax·‖x‖∞ + cmax·‖y‖∞)
+//   stationarity  |(Gx + a − Cᵀy − z)_j| ≤ stationarity_check_tol · (|a_j| + |(Gx)_j| + (|C|ᵀ|y|)_j + |z_j| +
+//                 gmax·‖x‖∞) for every j (gmax = max |G_jj| ≥ |G_jk|): the size of the terms that cancel
+//                 in component j, whose rounding is what it can reach (a componentwise backward error:
+//                 multipliers of 1e302 on rows with a coefficient of 0.01 on x₁ leave 1e284 in it)
+//   dual sign     max −λ_k·‖n_k‖₂ over the inequalities ≤ stationarity_check_tol · (‖a‖∞ + ‖Gx‖∞ + ‖z‖∞ +
+//                 gmax·‖x‖∞)
 //   primal        for every constraint, the violation beyond (feasibility_tol + 64ε‖x‖∞)·‖row‖₂ ≤
 //                 primal_check_tol · (‖row‖₂·‖x‖∞ + violation) (a bound's row is e_j)
 //   complement.   for every active constraint with λ ≠ 0, the |slack| beyond the same allowance ≤
@@ -1805,8 +1806,10 @@ bool Solver::kkt_check(const Eigen::VectorXd& a) {
   }
   const double x_inf = x_.lpNorm<Eigen::Infinity>();
   tmp_ = Gx_ + a;
-  Eigen::VectorXd& z_abs = w_;  // |z_j| of the active bounds
-  z_abs.setZero();
+  // The scale of each component's terms: |z_j| of the active bounds, then (|C|ᵀ|y|)_j of the active
+  // rows (their products cancel in stationarity, so their rounding is what component j can reach).
+  Eigen::VectorXd& floor_terms = w_;
+  floor_terms.setZero();
   KKTResiduals& kkt = info_.kkt;
   KKTResiduals& rel = info_.kkt_relative;
   kkt = KKTResiduals{};
@@ -1830,7 +1833,7 @@ bool Solver::kkt_check(const Eigen::VectorXd& a) {
     const double norm = id < m_ ? row_norm_[id] : 1.0;
     if (id >= m_) {
       tmp_[id - m_] -= lam;
-      z_abs[id - m_] += std::abs(lam);
+      floor_terms[id - m_] += std::abs(lam);
     } else {
       cand_[rows] = id;
       rowbuf_[rows++] = lam;
@@ -1845,31 +1848,44 @@ bool Solver::kkt_check(const Eigen::VectorXd& a) {
       sign_scaled = std::max(sign_scaled, -mult_[k] * norm);
     }
   }
+  const double z_inf = floor_terms.lpNorm<Eigen::Infinity>();  // (bounds only: the dual sign's scale)
   {
     const double* ct = Ct_.data();
     const Eigen::Index ld = Ct_.outerStride();
     int i = 0;
     for (; i + 8 <= n_; i += 8) {
-      Chunk a0 = Chunk::Zero(), a1 = Chunk::Zero();
+      Chunk a0 = Chunk::Zero(), a1 = Chunk::Zero(), s0 = Chunk::Zero(), s1 = Chunk::Zero();
       int r = 0;
       for (; r + 2 <= rows; r += 2) {
-        a0 += rowbuf_[r] * Eigen::Map<const Chunk>(ct + cand_[r] * ld + i);
-        a1 += rowbuf_[r + 1] * Eigen::Map<const Chunk>(ct + cand_[r + 1] * ld + i);
+        const auto c0 = Eigen::Map<const Chunk>(ct + cand_[r] * ld + i);
+        const auto c1 = Eigen::Map<const Chunk>(ct + cand_[r + 1] * ld + i);
+        a0 += rowbuf_[r] * c0;
+        a1 += rowbuf_[r + 1] * c1;
+        s0 += std::abs(rowbuf_[r]) * c0.cwiseAbs();
+        s1 += std::abs(rowbuf_[r + 1]) * c1.cwiseAbs();
       }
-      if (r < rows) a0 += rowbuf_[r] * Eigen::Map<const Chunk>(ct + cand_[r] * ld + i);
+      if (r < rows) {
+        const auto c0 = Eigen::Map<const Chunk>(ct + cand_[r] * ld + i);
+        a0 += rowbuf_[r] * c0;
+        s0 += std::abs(rowbuf_[r]) * c0.cwiseAbs();
+      }
       tmp_.segment<8>(i) -= a0 + a1;
+      floor_terms.segment<8>(i) += s0 + s1;
     }
     for (; i < n_; ++i)
-      for (int r = 0; r < rows; ++r) tmp_[i] -= rowbuf_[r] * ct[cand_[r] * ld + i];
+      for (int r = 0; r < rows; ++r) {
+        tmp_[i] -= rowbuf_[r] * ct[cand_[r] * ld + i];
+        floor_terms[i] += std::abs(rowbuf_[r] * ct[cand_[r] * ld + i]);
+      }
   }
   kkt.stationarity = tmp_.lpNorm<Eigen::Infinity>();
   info_.objective = objective_value(a, x_inf);
   const double g_terms = g_max_ * x_inf;
   rel.stationarity =
-      (tmp_.array().abs() / (a.array().abs() + Gx_.array().abs() + z_abs.array() + g_terms).max(kTiny)).maxCoeff();
+      (tmp_.array().abs() / (a.array().abs() + Gx_.array().abs() + floor_terms.array() + g_terms).max(kTiny)).maxCoeff();
   rel.dual_sign = sign_scaled == 0.0 ? 0.0
                                      : sign_scaled / std::max(a.lpNorm<Eigen::Infinity>() + Gx_.lpNorm<Eigen::Infinity>() +
-                                                                  z_abs.lpNorm<Eigen::Infinity>() + g_terms, kTiny);
+                                                                  z_inf + g_terms, kTiny);
   // Primal, absolute then relative (vectorized: a free side is ∓inf, whose violation −inf gives 0).
   if (m_ > 0) {
     auto viol = (l_ - Cx_).array().max(Cx_.array() - u_.array());

@@ -136,8 +136,9 @@ struct Info {
   KKTResiduals kkt;             // computed by every solve (cheap: O(mn)), in the caller's units
   // The same residuals against the problem's own scale, as compared with the check tolerances of
   // Settings, variable by variable and constraint by constraint (no absolute floor): stationarity
-  // max_j |(Gx + a − Cᵀy − z)_j| / (|a_j| + |z_j| + max|G_jj|·‖x‖∞ + max‖row of C‖₂·‖y‖∞); dual_sign
-  // max −λ_k‖n_k‖₂ over the same scale with ‖a‖∞, ‖z‖∞; primal max over the constraints of the
+  // max_j |(Gx + a − Cᵀy − z)_j| / (|a_j| + |(Gx)_j| + (|C|ᵀ|y|)_j + |z_j| + max|G_jj|·‖x‖∞), the size
+  // of the terms that cancel in component j; dual_sign max −λ_k‖n_k‖₂ over ‖a‖∞ + ‖Gx‖∞ + ‖z‖∞ +
+  // max|G_jj|·‖x‖∞; primal max over the constraints of the
   // violation beyond (feasibility_tol + 64ε‖x‖∞)·‖row‖₂ over (‖row‖₂·‖x‖∞ + violation) (a bound's
   // row is e_j); complementarity max over the active constraints with λ ≠ 0 of the |slack| beyond
   // the same allowance over (‖row‖₂·‖x‖∞ + |slack|).
@@ -295,8 +296,7 @@ class Solver {
 
   // Data kept from factorize (copies, so that callers may pass temporaries).
   Eigen::VectorXd g_diag_;   // n, diagonal of the user's G (without any proximal ε)
-  double g_max_ = 0;         // max |G_jj|, and the largest row norm of C: the matrices' scale in kkt_check
-  double c_max_ = 0;
+  double g_max_ = 0;         // max |G_jj|: the scale of Gx in kkt_check
   Eigen::MatrixXd Ct_;       // n×m, Cᵀ: column i is row i of C, contiguous (zeros kept, see pack_tiles)
   // C's nonzero tiles of kTile rows × 1 column, block of rows by block of rows: tiles
   // tile_start_[b]..tile_start_[b+1] of row block b, column tile_col_[t], values at kTile·t; the

@@ -304,5 +304,41 @@ TEST(Transform, InsideTheBandNothingIsTransformed) {
   }
 }
 
+// A linear term of 1.8e302 on x₀ (QPTEST, found by the fuzzer) pushes x onto the vertex of the two
+// rows, with multipliers of 9e301 and 4.5e299 whose terms cancel in x₁'s stationarity to their
+// rounding (about 1e284): the per-variable scale of the check counts those terms, so the vertex is
+// confirmed — and a point off the vertex by 1e-6 is still rejected.
+TEST(Transform, HugeLinearTermOnOneVariableGivesTheVertex) {
+  Problem p;
+  p.G.resize(2, 2);
+  p.G << 8, 2, 2, 10;
+  p.a.resize(2);
+  p.a << 1.7976931348623157e302, -8;
+  p.C.resize(2, 2);
+  p.C << 2, 0.01, -1, 2;
+  p.l.resize(2);
+  p.l << 2, -kInf;
+  p.u.resize(2);
+  p.u << kInf, 6;
+  p.xl = Eigen::VectorXd::Zero(2);
+  p.xu.resize(2);
+  p.xu << 20, kInf;
+  Solver s;
+  s.setup(2, 2);
+  ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved);
+  ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal);
+  // The vertex 2x₀ + 0.01x₁ = 2, −x₀ + 2x₁ = 6.
+  const double x0 = 0.985 / 1.0025, x1 = 3 + x0 / 2;
+  EXPECT_NEAR(s.x()[0], x0, 1e-12);
+  EXPECT_NEAR(s.x()[1], x1, 1e-12);
+  ASSERT_EQ(s.active_set().size(), 2u);
+  for (const ActiveConstraint& c : s.active_set()) EXPECT_GT(c.multiplier, 1e299);
+  expect_confirmed(p, s, "vertex");
+  Eigen::VectorXd off = s.x();
+  off[1] += 1e-6;
+  const KKTResiduals r = frugal::fuzz::independent_relative_kkt(p, off, s.active_set(), s.settings().feasibility_tol);
+  EXPECT_GT(std::max(r.primal, r.complementarity), 1e-8);
+}
+
 }  // namespace
 }  // namespace frugal::qp
