@@ -112,6 +112,8 @@ foreach(b ${bsrcs})
     set(blib frugal_experiment)
   endif()
   target_link_libraries(${bname} PRIVATE ${blib} benchmark::benchmark)
+  # Recorded data the benchmarks read (bench/data; FRUGAL_BENCHDATA overrides it at run time).
+  target_compile_definitions(${bname} PRIVATE FRUGAL_BENCHDATA_DIR="${CMAKE_SOURCE_DIR}/bench/data")
   set_target_properties(${bname} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endforeach()
 # Measurements (the benchmarks, the solver A/B, the benchmark survey) run from `make bench`

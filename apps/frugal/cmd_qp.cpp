@@ -4,13 +4,16 @@
 #include <fmt/core.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "commands.hpp"
 #include "qp/qp_file.hpp"
+#include "qp/qp_sequence.hpp"
 #include "qp/replay.hpp"
 #include "qp/solver.hpp"
 
@@ -185,6 +188,20 @@ int run_replay(const std::string& dir, int update_ratio, bool warm_start, const 
   return 0;
 }
 
+// The .qp files of dir, from the first-th in name order, count of them, into one .qps sequence.
+int run_pack(const std::string& dir, const std::string& out, int first, int count) {
+  const std::vector<std::string> files = qp::list_qp_files(dir);
+  if (first >= static_cast<int>(files.size()))
+    throw std::invalid_argument(fmt::format("--first {}: {} holds {} .qp files", first, dir, files.size()));
+  const int end = count > 0 ? std::min<int>(first + count, static_cast<int>(files.size())) : static_cast<int>(files.size());
+  std::vector<qp::Problem> problems;
+  for (int k = first; k < end; ++k) problems.push_back(qp::read_qp_file(files[static_cast<std::size_t>(k)]));
+  qp::write_qp_sequence(out, problems);
+  fmt::print("{}: {} problems (n = {}, m = {}) from {} [{}, {}), {} bytes\n", out, problems.size(), problems.front().n(),
+             problems.front().m(), dir, first, end, std::filesystem::file_size(out));
+  return 0;
+}
+
 }  // namespace
 
 void add_qp_commands(CLI::App& app, Action& action) {
@@ -222,6 +239,25 @@ void add_qp_commands(CLI::App& app, Action& action) {
     action = [replay_args] {
       return run_replay(replay_args->dir, replay_args->update_ratio, replay_args->warm_start, replay_args->solver);
     };
+  });
+
+  struct PackArgs {
+    std::string dir, out;
+    int first = 0, count = 0;
+  };
+  auto pack_args = std::make_shared<PackArgs>();
+  CLI::App* pack = qp->add_subcommand(
+      "pack", "Write the .qp files of a directory (name order) as one compact .qps sequence (qp/qp_sequence.hpp)");
+  pack->add_option("DIR", pack_args->dir, "Directory of .qp files (all with the same n and m)")->required();
+  pack->add_option("OUT", pack_args->out, "The .qps file to write")->required();
+  pack->add_option("--first", pack_args->first, "Index of the first file taken (name order)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  pack->add_option("--count", pack_args->count, "Files taken (0: all from --first)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  pack->callback([&action, pack_args] {
+    action = [pack_args] { return run_pack(pack_args->dir, pack_args->out, pack_args->first, pack_args->count); };
   });
 }
 

@@ -206,7 +206,7 @@ void print_summary(const experiment::RunConfig& c, const experiment::RunSummary&
              s.qp_solve_ms_per_s, s.controller_ms_per_s, s.qp_iterations_mean);
   fmt::print("  QP failures: {} of {} periods\n", s.qp_failures, s.control_periods);
   fmt::print("  QPs with an active inequality: {} of {} periods (at most {} at once; at most {} active-set changes in a solve)\n",
-             s.qp_active_inequality_periods, s.control_periods, s.active_inequalities_max, s.qp_iterations_max);
+             s.active_set.periods_with_inequality, s.control_periods, s.active_set.inequalities_max, s.active_set.changes_max);
   fmt::print("  meets {} accuracy: {}\n", walk ? "the walking" : "Table I", s.meets_accuracy ? "yes ✓" : "no ✗");
   fmt::print("  loop wall time {:.2f} s ({:.1f} simulated s per wall s)\n", s.wall_time_s,
              s.wall_time_s > 0 ? s.duration_s / s.wall_time_s : 0.0);

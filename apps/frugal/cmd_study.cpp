@@ -23,6 +23,7 @@ struct StudyArgs {
   bool duration_given = false;
   std::string robot;
   std::string config_file;
+  std::string scenario;        // empty: the config file's, else the square; study all: both
   int repetitions = 5;
   bool no_progress = false;
   bool no_snapshot = false;
@@ -95,12 +96,16 @@ void add_study_command(CLI::App& app, Action& action) {
         args->duration_s = d;
         args->duration_given = true;
       },
-      "simulated seconds per run (default 8; 2 with --quick)");
+      "simulated seconds per run (default 8, 2 with --quick; the walk: its plan and settle time, a 2-step plan with "
+      "--quick)");
   cmd->add_option("--robot", args->robot, "robot description file (default: the shipped humanoid)");
   cmd->add_option("--config", args->config_file,
                   "JSON run configuration every run starts from (controller weights, square); the study sets "
                   "frequency, hand gain, update ratio, warm start, noise, seed, duration and robot")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--scenario", args->scenario,
+                  "square or walk: the scenario the study runs (its own accuracy measures and thresholds; the walk's "
+                  "studies write DIR/walk/<study>/); study all runs both unless --scenario square");
   cmd->add_option("--repetitions", args->repetitions, "headline: sequential timing repetitions per configuration (default 5)");
   cmd->add_flag("--no-progress", args->no_progress, "no progress output on stderr");
   cmd->add_flag("--no-snapshot", args->no_snapshot, "square: skip the rendered robot snapshot");
@@ -127,8 +132,11 @@ void add_study_command(CLI::App& app, Action& action) {
       o.quick = args->quick;
       o.seeds = args->seeds;
       o.duration_s = args->duration_given ? args->duration_s : (args->quick ? 2.0 : 8.0);
-      if (!args->config_file.empty()) o.base = experiment::read_run_config(args->config_file);
+      std::optional<experiment::Scenario> scenario;
+      if (!args->scenario.empty()) scenario = experiment::parse_scenario(args->scenario);
+      if (!args->config_file.empty()) o.base = experiment::read_run_config(args->config_file, scenario);
       o.robot = args->robot.empty() ? o.base.robot : args->robot;
+      o.base.robot = o.robot;
       o.timing_repetitions = args->repetitions;
       o.progress = !args->no_progress;
       o.render_snapshot = !args->no_snapshot;
@@ -138,13 +146,28 @@ void add_study_command(CLI::App& app, Action& action) {
       if (args->recovery_s) o.push.recovery_s = *args->recovery_s;
       if (args->push_resolution) o.push.resolution = *args->push_resolution;
       if (!args->push_directions.empty()) o.push.directions = args->push_directions;
+      if (kind == experiment::StudyKind::All) {
+        if (scenario == experiment::Scenario::walk)
+          throw std::invalid_argument("study all --scenario walk: study all runs the square's studies and the walk's; "
+                                      "--scenario square leaves the walk's out, or run a study of the walk by name");
+        o.all_walk = !scenario.has_value();
+      } else if (kind == experiment::StudyKind::Gait) {
+        if (scenario == experiment::Scenario::square)
+          throw std::invalid_argument("study gait: the walk's figures; --scenario square has none");
+        o = experiment::scenario_options(o, experiment::Scenario::walk, args->duration_given);
+      } else if (scenario.value_or(o.base.scenario) != experiment::Scenario::square) {
+        o = experiment::scenario_options(o, scenario.value_or(o.base.scenario), args->duration_given);
+      }
+      if (args->push_start_s) o.push.start_s = *args->push_start_s;
+      else if (o.base.scenario == experiment::Scenario::walk)
+        o.push.start_s = experiment::walk_push_start_s(o.base.walk, o.push.duration_s);
       experiment::validate(o);
       if (kind == experiment::StudyKind::Push || kind == experiment::StudyKind::All) experiment::validate(o.push);
       const nlohmann::json summary = experiment::run_study(kind, o);
       if (kind == experiment::StudyKind::All) {
         print_headline(summary, o.out_dir);
       } else {
-        fmt::print("{} study: {}/{}/summary.json\n", args->name, o.out_dir, args->name);
+        fmt::print("{} study: {}/summary.json\n", args->name, experiment::detail::study_dir(o, args->name));
         if (kind == experiment::StudyKind::Push) print_push(summary);
       }
       return 0;

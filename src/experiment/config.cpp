@@ -483,11 +483,13 @@ json to_json(const RunSummary& s) {
     j["thresholds"][m.key] = m.threshold;
   }
   j["meets_accuracy"] = s.meets_accuracy;
-  j["active_set"] = {{"inequality_share", s.active_set.inequality_share},
+  j["active_set"] = {{"periods_with_inequality", s.active_set.periods_with_inequality},
+                     {"inequality_share", s.active_set.inequality_share},
                      {"inequalities_mean", s.active_set.inequalities_mean},
                      {"inequalities_max", s.active_set.inequalities_max},
                      {"inequality_changes_mean", s.active_set.inequality_changes_mean},
-                     {"inequality_changes_max", s.active_set.inequality_changes_max}};
+                     {"inequality_changes_max", s.active_set.inequality_changes_max},
+                     {"changes_max", s.active_set.changes_max}};
   if (s.walk)
     j["walk"] = {{"steps_planned", s.walk->steps_planned},
                  {"steps_completed", s.walk->steps_completed},
@@ -502,9 +504,6 @@ json to_json(const RunSummary& s) {
   j["wall_time_s"] = s.wall_time_s;
   j["final_com_error_m"] = s.final_com_error_m;   // NaN is written as null
   j["final_com_speed_mps"] = s.final_com_speed_mps;
-  j["constraints"] = {{"qp_active_inequality_periods", s.qp_active_inequality_periods},
-                      {"active_inequalities_max", s.active_inequalities_max},
-                      {"qp_iterations_max", s.qp_iterations_max}};
   return j;
 }
 
@@ -572,6 +571,13 @@ RunSummary summary_from_json(const json& j) {
     s.active_set.inequality_changes_mean =
         number_or_nan(at(a, "inequality_changes_mean", "active_set"), "active_set.inequality_changes_mean");
     s.active_set.inequality_changes_max = at(a, "inequality_changes_max", "active_set").get<int>();
+    for (auto [key, field] : {std::pair{"periods_with_inequality", &ActiveSetStats::periods_with_inequality},
+                              std::pair{"changes_max", &ActiveSetStats::changes_max}})
+      if (auto f = a.find(key); f != a.end()) {
+        if (!f->is_number_integer())
+          throw std::runtime_error(std::string("summary key 'active_set.") + key + "': expected an integer");
+        s.active_set.*field = f->get<int>();
+      }
   }
   if (auto it = j.find("walk"); it != j.end()) {
     const json& w = *it;
@@ -593,14 +599,15 @@ RunSummary summary_from_json(const json& j) {
   for (auto [key, field] : {std::pair{"final_com_error_m", &RunSummary::final_com_error_m},
                             std::pair{"final_com_speed_mps", &RunSummary::final_com_speed_mps}})
     if (auto it = j.find(key); it != j.end()) s.*field = number_or_nan(*it, key);
+  // Summaries written before the two were folded into "active_set" (stored study runs) keep theirs here.
   if (auto it = j.find("constraints"); it != j.end()) {
-    for (auto [key, field] : {std::pair{"qp_active_inequality_periods", &RunSummary::qp_active_inequality_periods},
-                              std::pair{"active_inequalities_max", &RunSummary::active_inequalities_max},
-                              std::pair{"qp_iterations_max", &RunSummary::qp_iterations_max}}) {
+    for (auto [key, field] : {std::pair{"qp_active_inequality_periods", &ActiveSetStats::periods_with_inequality},
+                              std::pair{"active_inequalities_max", &ActiveSetStats::inequalities_max},
+                              std::pair{"qp_iterations_max", &ActiveSetStats::changes_max}}) {
       const json& v = at(*it, key, "constraints");
       if (!v.is_number_integer())
         throw std::runtime_error(std::string("summary key 'constraints.") + key + "': expected an integer");
-      s.*field = v.get<int>();
+      s.active_set.*field = v.get<int>();
     }
   }
   return s;

@@ -3,6 +3,7 @@
 #include <fmt/chrono.h>
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cmath>
 
 namespace frugal::experiment {
@@ -72,18 +73,34 @@ std::string headline_section(const AllResult& all) {
   return s;
 }
 
+// Where a scenario's files sit relative to DIR: "" for the square, "walk/" for the walk.
+std::string prefix_of(Scenario s) { return s == Scenario::square ? "" : std::string(to_string(s)) + "/"; }
+
+// The sections' headings: "##" for the square's (the paper's), "###" inside another scenario's section.
+std::string heading(Scenario s) { return s == Scenario::square ? "## " : "### "; }
+
 std::string noise_section(const NoiseResult& n) {
-  std::string s = "## Motion accuracy against QP solution accuracy (paper Fig. 3)\n\n![noise](noise/noise.png)\n\n";
+  const StudyScenario& sc = study_scenario(n.scenario);
+  const bool square = n.scenario == Scenario::square;
+  const std::string pre = prefix_of(n.scenario);
+  std::string s = heading(n.scenario) + (square ? "Motion accuracy against QP solution accuracy (paper Fig. 3)"
+                                                : "Noise tolerance") +
+                  "\n\n![noise](" + pre + "noise/noise.png)\n\n";
   s += fmt::format("Uniform noise U(−I_σ, +I_σ) on every component of the QP solution, {}, "
                    "{} seeds per level (one run at I_σ = 0, which is deterministic). Largest I_σ such that it and every "
                    "smaller level meet the threshold in every seed:\n\n",
-                   describe_standard(), n.seeds);
+                   describe(n.reference), n.seeds);
   const double all = paper::kNoiseMeetsAllUpTo, com = paper::kNoiseComMeetsUpTo;
-  s += "| objective | paper | frugal |\n|---|---|---|\n";
-  const char* names[] = {"hand position", "hand orientation", "CoM", "posture"};
-  for (std::size_t mi = 0; mi < 4; ++mi)
-    s += fmt::format("| {} | {} | {} |\n", names[mi], decade(mi == 2 ? com : all), or_dash(n.largest[mi], "{:g}"));
-  s += fmt::format("| all four | {} | {} |\n\n", decade(com), or_dash(n.largest_all, "{:g}"));
+  s += square ? "| objective | paper | frugal |\n|---|---|---|\n" : "| measure | threshold | frugal |\n|---|---|---|\n";
+  for (std::size_t mi = 0; mi < sc.measures.size(); ++mi) {
+    const AccuracyMeasure& m = sc.measures[mi];
+    const std::string label = std::string(m.label).substr(0, std::string(m.label).find(" ["));
+    const std::string ref = square ? decade(mi == 2 ? com : all)
+                                   : fmt::format("{} {:g} {}", m.lower_bound ? "min >" : "max <", m.threshold, m.unit());
+    s += fmt::format("| {} | {} | {} |\n", label, ref, or_dash(n.largest[mi], "{:g}"));
+  }
+  s += fmt::format("| all {} | {} | {} |\n\n", square ? "four" : "together", square ? decade(com) : "–",
+                   or_dash(n.largest_all, "{:g}"));
   std::string fallen;
   for (const auto& run : n.runs)
     if (run.run.fell)
@@ -91,36 +108,96 @@ std::string noise_section(const NoiseResult& n) {
                             run.config.controller.seed, run.run.fall_time_s);
   if (!fallen.empty())
     s += "Runs in which the robot fell (excluded from the error statistics, counted as not meeting):\n\n" + fallen + "\n";
-  return s + "Data: `noise/noise.csv` (per level), `noise/noise_runs.csv` (per run).\n\n";
+  return s + fmt::format("Data: `{0}noise/noise.csv` (per level), `{0}noise/noise_runs.csv` (per run).\n\n", pre);
 }
 
 std::string ratio_section(const RatioResult& r) {
   const RatioChoice& c = r.choice;
-  std::string s = "## Updating the QP matrices less often (paper Fig. 4)\n\n![ratio](ratio/ratio.png)\n\n";
-  s += "Rule: the highest r such that every swept r' ≤ r keeps both hand maxima within 5 % of those at r = 1; a run "
-       "that fell or had a QP failure never qualifies, and an isolated good r after a violation does not count.\n\n";
-  s += "| | paper | frugal |\n|---|---|---|\n";
-  s += fmt::format("| highest r within 5 % | {} | {} |\n", paper::kUpdateRatio, c.r);
-  s += fmt::format("| update frequency f_u = f / r | {:g} Hz | {} Hz |\n", paper::kUpdateFrequency_hz,
+  const StudyScenario& sc = study_scenario(r.scenario);
+  const bool square = r.scenario == Scenario::square;
+  const std::string pre = prefix_of(r.scenario);
+  std::string s = heading(r.scenario) + (square ? "Updating the QP matrices less often (paper Fig. 4)"
+                                                : "Updating the QP matrices less often: the update-ratio knee") +
+                  "\n\n![ratio](" + pre + "ratio/ratio.png)\n\n";
+  s += fmt::format("Rule: the highest r such that every swept r' ≤ r keeps both {} maxima (position, orientation) "
+                   "within 5 % of those at r = 1; a run that fell or had a QP failure never qualifies, and an isolated "
+                   "good r after a violation does not count.\n\n",
+                   sc.tracked_task);
+  const auto paper_cell = [&](const std::string& x) { return square ? x : std::string("–"); };
+  s += "| | paper (square) | frugal |\n|---|---|---|\n";
+  s += fmt::format("| highest r within 5 % | {} | {} |\n", paper_cell(std::to_string(paper::kUpdateRatio)), c.r);
+  s += fmt::format("| update frequency f_u = f / r | {} | {} Hz |\n", paper_cell(fmt::format("{:g} Hz", paper::kUpdateFrequency_hz)),
                    or_dash(c.r > 0 ? paper::kStandardFrequency_hz / c.r : NAN));
-  s += fmt::format("| QP effort reduction at that r (parallel runs) | > {:g} | {} |\n",
-                   paper::kRatioEffortReductionMoreThan, or_dash(r.effort_reduction(), "{:.1f}"));
+  s += fmt::format("| QP effort reduction at that r (parallel runs) | {} | {} |\n",
+                   paper_cell(fmt::format("> {:g}", paper::kRatioEffortReductionMoreThan)),
+                   or_dash(r.effort_reduction(), "{:.1f}"));
   s += fmt::format("| highest r within 5 % anywhere in the sweep | – | {} |\n", c.highest_r);
-  s += fmt::format("| first r outside 5 % | – | {} |\n\n",
+  s += fmt::format("| first r outside 5 % | – | {} |\n",
                    c.first_violation > 0 ? std::to_string(c.first_violation) : "none swept");
+  int meeting = 0;
+  for (const auto& run : r.runs) {
+    if (!run.run.meets_accuracy) break;
+    meeting = run.config.controller.update_ratio;
+  }
+  s += fmt::format("| highest r with every r' ≤ r meeting {} | – | {} |\n\n", sc.thresholds_name, meeting);
   const std::vector<int> fallen = r.fallen_ratios();
   if (!fallen.empty()) s += fmt::format("The robot fell at r = [{}].\n\n", fmt::join(fallen, ","));
-  return s + "Data: `ratio/ratio.csv`.\n\n";
+  return s + fmt::format("Data: `{}ratio/ratio.csv`.\n\n", pre);
 }
 
 std::string frequency_section(const FrequencyResult& f) {
-  std::string s = "## Lower control frequencies (paper Table III, Fig. 5)\n\n";
-  s += "Per control frequency, the hand gain of Table III and the gain found by searching at r = 1 (factors of 2 "
-       "around Table III's value, then √2 and ⁴√2 refinements; objective: the larger hand maximum relative to its "
-       "Table I threshold), and for each the highest r by the 5 % rule.\n\n";
+  const StudyScenario& sc = study_scenario(f.scenario);
+  const bool square = f.scenario == Scenario::square;
+  const std::string pre = prefix_of(f.scenario);
+  std::string s = heading(f.scenario) + (square ? "Lower control frequencies (paper Table III, Fig. 5)"
+                                                : "Lower control frequencies: the frequency table") + "\n\n";
+  s += fmt::format("Per control frequency, the {} gain at the search's centre ({}) and the gain found by searching at "
+                   "r = 1 (factors of 2 around the centre, then √2 and ⁴√2 refinements; objective: the larger {} maximum "
+                   "relative to its threshold), and for each the highest r by the 5 % rule.\n\n",
+                   sc.tracked_task,
+                   square ? "Table III's" : "the walk's foot gain, capped by the square's Table III gain at that f",
+                   sc.tracked_task);
   s += f.table3().markdown() + "\n";
-  s += "![frequency](frequency/frequency.png)\n\n![gain search](frequency/gain_search.png)\n\n";
-  return s + "Data: `frequency/table3.csv`, `frequency/gain_search.csv`, `frequency/ratio_sweeps.csv`.\n\n";
+  s += fmt::format("![frequency]({0}frequency/frequency.png)\n\n![gain search]({0}frequency/gain_search.png)\n\n", pre);
+  return s + fmt::format("Data: `{0}frequency/table3.csv`, `{0}frequency/gain_search.csv`, `{0}frequency/ratio_sweeps.csv`.\n\n",
+                         pre);
+}
+
+std::string push_section(const PushResult& p);
+
+// A scenario's own section: its thresholds, then its studies.
+std::string scenario_section(const ScenarioStudies& w) {
+  const StudyScenario& sc = study_scenario(w.options.base.scenario);
+  std::string s = fmt::format("## {} (beyond the paper)\n\n", sc.title);
+  s[3] = static_cast<char>(std::toupper(static_cast<unsigned char>(s[3])));
+  s += fmt::format("The same studies on {}: every run {:g} s of simulated motion ({} steps of the footstep plan and the "
+                   "settle time; docs/walking.md), judged by {} (max below, or for the margin min above):\n\n",
+                   sc.title, w.options.duration_s, w.options.base.walk.plan.steps, sc.thresholds_name);
+  s += "| measure | threshold |\n|---|---|\n";
+  for (const AccuracyMeasure& m : sc.measures)
+    s += fmt::format("| `{}` | {} {:g} {} |\n", m.name, m.lower_bound ? "min >" : "max <", m.threshold, m.unit());
+  s += "\nplus: not fallen, no QP failure, every step completed, stopped on both feet. The tracked task (the 5 % rule "
+       "and the gain search) is the swing foot. Studies' wall time: " +
+       fmt::format("{:.0f} s.\n\n", w.wall_time_s);
+  if (w.gait) {
+    const GaitResult& g = *w.gait;
+    s += "### The walk seen from above, its feet and a step\n\n![top view](walk/gait/top.png)\n\n"
+         "![feet](walk/gait/feet.png)\n\n";
+    if (g.snapshot) s += fmt::format("![a step]({})\n\nFrames at t = {} s (the first step).\n\n", *g.snapshot,
+                                     fmt::join(g.frame_times_s, ", "));
+    else if (!g.snapshot_error.empty()) s += "Step snapshot not rendered: " + g.snapshot_error + "\n\n";
+    s += fmt::format("Reference ({}): {}, {} of {} steps, meets the walking thresholds: {}.\n\n",
+                     describe(g.reference.config), g.reference.run.fell ? "fell" : "stood",
+                     g.reference.run.walk ? g.reference.run.walk->steps_completed : 0,
+                     g.reference.run.walk ? g.reference.run.walk->steps_planned : 0,
+                     yes_no(g.reference.run.meets_accuracy));
+  }
+  s += noise_section(w.noise) + ratio_section(w.ratio) + frequency_section(w.frequency);
+  if (w.push) s += push_section(*w.push);
+  s += "### Cheapest configuration and headline\n\nThe cheapest configuration meeting the walking thresholds and its "
+       "effort reduction at equal accuracy, re-measured sequentially against the reference, come from the tuner "
+       "(`frugal tune --scenario walk`, issue 20); they are not measured in this report.\n\n";
+  return s;
 }
 
 std::string cheapest_section(const CheapestResult& c) {
@@ -183,7 +260,7 @@ std::string push_notes(const PushCase& c, const std::vector<PushDirection>& dire
 std::string share_cell(const RunSummary& s) {
   const double x = active_inequality_share(s);
   if (std::isnan(x)) return "–";
-  return fmt::format("{:.0f} % ({}/{})", 100 * x, s.qp_active_inequality_periods, s.control_periods);
+  return fmt::format("{:.0f} % ({}/{})", 100 * x, s.active_set.periods_with_inequality, s.control_periods);
 }
 
 // Where the constraints bind: without a push, at the limit, and just above it, per case and direction.
@@ -204,7 +281,7 @@ std::string push_constraints_table(const PushResult& p) {
       std::string at = "– | – | – | –", above = "– | – | –";
       if (l.at_limit) {
         const RunSummary& r = l.at_limit->run;
-        at = fmt::format("{} | {} | {} | {}", share_cell(r), r.active_inequalities_max, r.qp_iterations_max,
+        at = fmt::format("{} | {} | {} | {}", share_cell(r), r.active_set.inequalities_max, r.active_set.changes_max,
                          r.qp_failures);
       }
       if (l.above_limit) {
@@ -224,8 +301,22 @@ std::string push_section(const PushResult& p) {
   const StandingGeometry& g = p.geometry;
   const Pendulum lip = g.pendulum();
   const PushCase *ref = p.find("reference"), *cheap = p.find("cheapest");
-  std::string s = "## Pushes on the standing robot (beyond the paper)\n\n![push limits](push/limits.png)\n\n";
-  s += fmt::format(
+  const bool walk = o.scenario == "walk";
+  const std::string pre = walk ? "walk/" : "";
+  std::string s = walk ? "### Mid-step pushes of the walking robot\n\n![push limits](walk/push/limits.png)\n\n"
+                       : "## Pushes on the standing robot (beyond the paper)\n\n![push limits](push/limits.png)\n\n";
+  if (walk)
+    s += fmt::format(
+        "A constant horizontal force F on the torso (at its centre of mass, {:.3g} m above the stance sole) during "
+        "T = {:g} s from t = {:g} s, inside the single support of the walk's middle step; each run is the whole walk. "
+        "Survived: no fall, every step completed and stopped on both feet at the end (the walk's own rule; QP "
+        "failures reported apart). The capture-point bound below is the standing formula on the single-support "
+        "polygon (the stance sole) with the CoM where the unpushed walk has it at the push's start: the walking robot "
+        "is not at rest and can step, so the bound says how far the stance foot alone would carry it, not the limit. "
+        "The force search is the standing robot's (below). {} runs ({} executed by this invocation), {:.0f} s of wall "
+        "time.\n\n",
+        g.push_point_m.z() - g.support_height_m, o.duration_s, o.start_s, p.runs_total, p.runs_executed, p.wall_time_s);
+  else s += fmt::format(
       "A constant horizontal force F on the torso (at its centre of mass, {:.3g} m above the soles) during T = {:g} s "
       "from t = {:g} s of the square; each run lasts {:g} s ({:g} s after the push). Survived: no fall in the run and "
       "back at rest at its end (CoM error + CoM speed / ω0 ≤ {:g} m, so that a robot still toppling slowly is not "
@@ -275,8 +366,10 @@ std::string push_section(const PushResult& p) {
                      100 * PushResult::kMostOfTheMargin);
   }
   s += push_constraints_table(p);
-  s += "![CoM and capture point at the limits](push/com.png)\n\n";
-  return s + "Data: `push/limits.csv` (per configuration and direction), `push/trials.csv` (every run).\n\n";
+  s += fmt::format("![CoM and capture point at the limits]({}push/com.png)\n\n", pre);
+  return s + fmt::format("Data: `{0}push/limits.csv` (per configuration and direction), `{0}push/trials.csv` (every "
+                         "run).\n\n",
+                         pre);
 }
 
 }  // namespace
@@ -284,7 +377,7 @@ std::string push_section(const PushResult& p) {
 std::string report_markdown(const AllResult& r) {
   return header(r) + headline_section(r) + noise_section(r.noise) + ratio_section(r.ratio) +
          frequency_section(r.frequency) + cheapest_section(r.cheapest) + square_section(r.square) +
-         push_section(r.push);
+         push_section(r.push) + (r.walk ? scenario_section(*r.walk) : std::string());
 }
 
 }  // namespace frugal::experiment

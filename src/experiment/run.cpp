@@ -157,7 +157,7 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir, R
   long iterations = 0;
   RunSummary s;
   s.scenario = config.scenario;
-  s.qp_active_inequality_periods = s.active_inequalities_max = s.qp_iterations_max = 0;
+  s.active_set.periods_with_inequality = s.active_set.inequalities_max = s.active_set.changes_max = 0;
   qp::Problem problem;
   long solved = 0, with_inequality = 0, inequalities = 0, inequality_changes = 0;
 
@@ -183,11 +183,8 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir, R
     controller_us += out.controller_us;
     iterations += out.qp_iterations;
     s.qp_failures += out.qp_failed ? 1 : 0;
-    s.qp_iterations_max = std::max(s.qp_iterations_max, out.qp_iterations);
-    if (!out.qp_failed) {
-      s.qp_active_inequality_periods += info.active_inequalities > 0;
-      s.active_inequalities_max = std::max(s.active_inequalities_max, info.active_inequalities);
-    }
+    s.active_set.changes_max = std::max(s.active_set.changes_max, out.qp_iterations);
+    s.active_set.periods_with_inequality += !out.qp_failed && info.active_inequalities > 0;
 
     if (!config.record_qp_dir.empty()) {  // not part of the loop's wall time
       const qp::Stopwatch recording;
@@ -257,7 +254,10 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir, R
     // Written last: its presence means the run finished and its files are complete.
     write_file_atomic(out_dir + "/summary.json", j.dump(2) + "\n");
   }
-  if (trace) scenario->hand_over(*trace);
+  if (trace) {
+    scenario->hand_over(*trace);
+    trace->final_q = sim.q();
+  }
   return s;
 }
 

@@ -75,16 +75,23 @@ struct Measure {
   bool lower_bound = false;
   bool met() const { return lower_bound ? stat.min > threshold : stat.max < threshold; }
 };
-// The solver's active sets over a run's solved QPs: inequalities (rows or bounds at one side, beyond
-// the equalities and fixed variables) and the active-set changes they cost.
+// Where the constraints bind: the solver's active sets over a run's solved QPs (a failed QP counts
+// in changes_max only): inequalities (rows or bounds at one side, beyond the equalities and fixed
+// variables) and the active-set changes they cost. summary.json's "active_set".
 struct ActiveSetStats {
-  double inequality_share = 0;       // share of the QPs with at least one active inequality
+  // Periods whose solved QP has an inequality in its active set; -1: not recorded (a summary written
+  // before it existed).
+  int periods_with_inequality = -1;
+  double inequality_share = 0;       // share of the solved QPs with at least one active inequality
   double inequalities_mean = 0;      // active inequalities per QP
-  int inequalities_max = 0;
+  int inequalities_max = 0;          // the most in one QP
   // Changes beyond the equalities per QP: the solver's iterations minus the equalities of its final
   // active set, exact for cold starts (each equality is added once); NaN for warm-started runs.
   double inequality_changes_mean = std::numeric_limits<double>::quiet_NaN();
   int inequality_changes_max = 0;
+  // The most active-set changes (adds + drops, Info::iterations) of one solve, the equalities included
+  // when it starts cold; -1: not recorded.
+  int changes_max = -1;
 };
 // What a walk adds to its summary.
 struct WalkOutcome {
@@ -122,13 +129,6 @@ struct RunSummary {
   // speed [m/s]; whether a pushed robot came back to rest (study_push.hpp). NaN when not finite.
   double final_com_error_m = std::numeric_limits<double>::quiet_NaN();
   double final_com_speed_mps = std::numeric_limits<double>::quiet_NaN();
-  // Where the constraints bind: periods whose solved QP (not failed) has an inequality in its active set
-  // (a bound or a row at its lower or upper side, not an equality), and the most active inequalities in
-  // one QP, the largest active-set changes (adds + drops) of one solve. -1: not recorded (a summary
-  // written before these fields existed).
-  int qp_active_inequality_periods = -1;
-  int active_inequalities_max = -1;
-  int qp_iterations_max = -1;
 };
 nlohmann::json to_json(const RunSummary& s);     // the summary.json layout of the README
 RunSummary summary_from_json(const nlohmann::json& j);
@@ -173,6 +173,7 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir,
 struct RunTrace {
   std::vector<TrajectorySample> square;
   std::vector<WalkSample> walk;
+  Eigen::VectorXd final_q;   // the simulated configuration after the last period (frugal convention)
 };
 RunSummary run_simulation(const RunConfig& config, const std::string& out_dir, RunTrace* trace);
 // The CSV text of a time series (header + one line per sample, shortest round-trip decimals).

@@ -3,12 +3,14 @@
 #include <stdexcept>
 
 #include "experiment/io.hpp"
+#include "experiment/study_scenario.hpp"
 
 namespace frugal::experiment {
 
 namespace {
 constexpr StudyKind kKinds[] = {StudyKind::Noise,    StudyKind::Ratio,  StudyKind::Frequency, StudyKind::Cheapest,
-                                StudyKind::Headline, StudyKind::Square, StudyKind::Push,      StudyKind::All};
+                                StudyKind::Headline, StudyKind::Square, StudyKind::Push,      StudyKind::Gait,
+                                StudyKind::All};
 }  // namespace
 
 std::string to_string(StudyKind kind) {
@@ -20,6 +22,7 @@ std::string to_string(StudyKind kind) {
     case StudyKind::Headline: return "headline";
     case StudyKind::Square: return "square";
     case StudyKind::Push: return "push";
+    case StudyKind::Gait: return "gait";
     case StudyKind::All: return "all";
   }
   return "?";
@@ -48,6 +51,7 @@ nlohmann::json run_study(StudyKind kind, const StudyOptions& o) {
     case StudyKind::Headline: return to_json(run_headline(o));
     case StudyKind::Square: return to_json(run_square_study(o));
     case StudyKind::Push: return to_json(run_push_study(o));
+    case StudyKind::Gait: return to_json(run_gait_study(o.base.scenario == Scenario::walk ? o : scenario_options(o, Scenario::walk)));
     case StudyKind::All: return to_json(run_all_studies(o));
   }
   throw std::invalid_argument("run_study: unknown kind");

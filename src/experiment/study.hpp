@@ -9,6 +9,7 @@
 //   square     (study_square.hpp, Fig. 6)     the hand's path, reference against the cheapest case
 //   push       (study_push.hpp)               the largest push on the torso survived, per direction,
 //              reference and cheapest case, beside the capture-point bound of the support polygon
+//   gait       (study_gait.hpp)               the walk's figures: CoM and ZMP from above, feet, a step
 //   all        (study_all.hpp, report.hpp)    everything, DIR/summary.json and DIR/report.md
 // Each returns its typed result (with to_json) and writes DIR/<study>/{*.csv, *.dat, *.gp, *.png,
 // summary.json}; finished runs stay in DIR/<study>/runs/<key>.json, so an interrupted study resumes
@@ -23,11 +24,11 @@
 
 namespace frugal::experiment {
 
-enum class StudyKind { Noise, Ratio, Frequency, Cheapest, Headline, Square, Push, All };
+enum class StudyKind { Noise, Ratio, Frequency, Cheapest, Headline, Square, Push, Gait, All };
 // Throws std::invalid_argument listing the valid names.
 StudyKind parse_study_kind(const std::string& name);
 std::string to_string(StudyKind kind);
-// "noise, ratio, frequency, cheapest, headline, square, push, all"
+// "noise, ratio, frequency, cheapest, headline, square, push, gait, all"
 std::string study_kind_names(const char* separator = ", ");
 
 // Dispatches on the kind; returns the study's summary (its summary.json content).

@@ -1,6 +1,10 @@
 #include "experiment/study_all.hpp"
 
 #include "experiment/report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
 #include "qp/stopwatch.hpp"
 
 namespace frugal::experiment {
@@ -11,6 +15,41 @@ using nlohmann::json;
 bool AllResult::meets_accuracy() const {
   const TimedConfig* c = headline.cheapest();
   return c && c->meets_accuracy() && headline.reference.meets_accuracy();
+}
+
+ScenarioStudies run_scenario_studies(const StudyOptions& o, Scenario scenario) {
+  const qp::Stopwatch wall;
+  ScenarioStudies r;
+  r.options = scenario_options(o, scenario);
+  // A walk run is longer than a square's (9.2 s and more contacts): fewer seeds keep `make run` short.
+  r.options.seeds = std::min(o.seeds, kScenarioSeeds);
+  log_line(o, fmt::format("frugal: the studies of {}", study_scenario(scenario).title));
+  r.noise = run_noise_study(r.options);
+  r.ratio = run_ratio_study(r.options);
+  r.frequency = run_frequency_study(r.options);
+  if (scenario == Scenario::walk && !o.run) r.gait = run_gait_study(r.options);
+  if (scenario == Scenario::walk) r.push = run_push_study(r.options);
+  r.wall_time_s = wall.elapsed_s();
+  return r;
+}
+
+json to_json(const ScenarioStudies& r) {
+  const json noise = to_json(r.noise), ratio = to_json(r.ratio);
+  return {{"scenario", to_string(r.options.base.scenario)},
+          {"duration_s", r.options.duration_s},
+          {"noise", noise.at("largest_noise_meeting")},
+          {"ratio", {{"r", r.ratio.choice.r}, {"update_frequency_hz", ratio.at("update_frequency_hz")}}},
+          {"frequency", to_json(r.frequency).at("table3_markdown")},
+          {"gait", r.gait ? to_json(*r.gait) : json(nullptr)},
+          {"push", r.push ? json{{"summary", "walk/push/summary.json"},
+                                 {"smallest_margin_ratio", nan_to_null(r.push->smallest_margin_ratio())}}
+                          : json(nullptr)},
+          {"reference_meets_accuracy", r.ratio.at_r1 && r.ratio.at_r1->run.meets_accuracy},
+          {"wall_time_s", r.wall_time_s},
+          {"summaries",
+           {{"noise", fmt::format("{0}/noise/summary.json", to_string(r.options.base.scenario))},
+            {"ratio", fmt::format("{0}/ratio/summary.json", to_string(r.options.base.scenario))},
+            {"frequency", fmt::format("{0}/frequency/summary.json", to_string(r.options.base.scenario))}}}};
 }
 
 AllResult run_all_studies(const StudyOptions& o) {
@@ -30,6 +69,7 @@ AllResult run_all_studies(const StudyOptions& o) {
   const TimedConfig* cheapest = r.headline.cheapest();
   r.square = run_square_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
   r.push = run_push_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
+  if (o.all_walk) r.walk = run_scenario_studies(o, Scenario::walk);
   r.wall_time_s = wall.elapsed_s();
   r.finished = std::time(nullptr);
   r.machine = machine_info();
@@ -43,7 +83,7 @@ json to_json(const AllResult& r) {
   const StudyOptions& o = r.options;
   const MachineInfo& m = r.machine;
   json largest = to_json(r.noise).at("largest_noise_meeting");
-  return {{"effort_reduction", headline.at("effort_reduction")},
+  json j = {{"effort_reduction", headline.at("effort_reduction")},
           {"reference", headline.at("reference")},
           {"cheapest", headline.at("cheapest")},
           {"cheapest_config", headline.at("cheapest_config")},
@@ -74,6 +114,8 @@ json to_json(const AllResult& r) {
              {{"smallest_margin_ratio", nan_to_null(r.push.smallest_margin_ratio())},
               {"cheapest_keeps_most_of_the_margin", r.push.cheapest_keeps_most_of_the_margin()},
               {"summary", "push/summary.json"}}}}}};
+  if (r.walk) j["scenarios"]["walk"] = to_json(*r.walk);
+  return j;
 }
 
 }  // namespace frugal::experiment

@@ -1,20 +1,40 @@
 #pragma once
-// `frugal study all`: every study in turn — noise, ratio, frequency, the cheapest search, the
-// sequential headline of its candidates, the square and the pushes of the headline's cheapest case — then
-// DIR/summary.json and DIR/report.md.
+// `frugal study all`: every study of the square in turn — noise, ratio, frequency, the cheapest search,
+// the sequential headline of its candidates, the square and the pushes of the headline's cheapest case —,
+// then the walk's noise, ratio and frequency studies (DIR/walk/), then DIR/summary.json and DIR/report.md
+// (a section per scenario).
 #include <ctime>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "experiment/machine.hpp"
 #include "experiment/study_cheapest.hpp"
 #include "experiment/study_frequency.hpp"
+#include "experiment/study_gait.hpp"
 #include "experiment/study_headline.hpp"
 #include "experiment/study_noise.hpp"
 #include "experiment/study_push.hpp"
 #include "experiment/study_ratio.hpp"
+#include "experiment/study_scenario.hpp"
 #include "experiment/study_square.hpp"
 
 namespace frugal::experiment {
+
+// The studies of a scenario other than the square, in DIR/<scenario>/: noise, ratio, frequency. Its
+// cheapest configuration and headline (the tuner's, issue 20) have their place in the report.
+struct ScenarioStudies {
+  StudyOptions options;       // scenario_options(…): its base configuration and run duration
+  NoiseResult noise;
+  RatioResult ratio;
+  FrequencyResult frequency;
+  std::optional<GaitResult> gait;   // the walk's figures (the real loop only: they need its trajectories)
+  std::optional<PushResult> push;   // the walk: mid-step pushes of its reference
+  double wall_time_s = 0;
+};
+// With at most kScenarioSeeds seeds per noise level.
+ScenarioStudies run_scenario_studies(const StudyOptions& o, Scenario s);
+inline constexpr int kScenarioSeeds = 3;
+nlohmann::json to_json(const ScenarioStudies& r);
 
 struct AllResult {
   StudyOptions options;
@@ -25,6 +45,7 @@ struct AllResult {
   HeadlineResult headline;
   SquareResult square;
   PushResult push;
+  std::optional<ScenarioStudies> walk;   // when options.all_walk
   double wall_time_s = 0;
   std::time_t finished = 0;
   MachineInfo machine;

@@ -35,7 +35,9 @@ json to_json(const RunRecord& r) {
   const RunSummary& s = r.run;
   json j;
   j["control_frequency_hz"] = c.controller.control_frequency_hz;
-  j["hand_gain"] = c.controller.hand.gain;
+  if (c.scenario == Scenario::square) j["hand_gain"] = c.controller.hand.gain;
+  j["scenario"] = to_string(c.scenario);
+  j["tracked_gain"] = tracked_gain(c.scenario, c.controller);
   j["update_ratio"] = c.controller.update_ratio;
   j["update_frequency_hz"] = c.controller.control_frequency_hz / c.controller.update_ratio;
   j["warm_start"] = c.controller.warm_start;
@@ -46,7 +48,10 @@ json to_json(const RunRecord& r) {
   j["qp_failures"] = s.qp_failures;
   j["meets_accuracy"] = s.meets_accuracy;
   json& e = j["errors"];
-  for (const auto& m : accuracy_measures()) e[m.name] = {{"mean", (s.*m.stat).mean}, {"max", (s.*m.stat).max}};
+  for (const auto& m : accuracy_measures(c.scenario)) {
+    const Stat st = stat_of(s, m);
+    e[m.name] = {{"mean", st.mean}, {m.worst_name(), worst_of(s, m)}};
+  }
   j["qp_solve_ms_per_s"] = s.qp_solve_ms_per_s;
   j["controller_ms_per_s"] = s.controller_ms_per_s;
   j["qp_iterations_mean"] = s.qp_iterations_mean;
@@ -54,23 +59,15 @@ json to_json(const RunRecord& r) {
 }
 
 std::string describe(const RunConfig& c, const char* warm) {
-  return fmt::format("{:g} Hz, k = {:g}, r = {}{}", c.controller.control_frequency_hz, c.controller.hand.gain,
-                     c.controller.update_ratio, c.controller.warm_start ? warm : "");
+  return fmt::format("{:g} Hz, k = {:g}, r = {}{}", c.controller.control_frequency_hz,
+                     tracked_gain(c.scenario, c.controller), c.controller.update_ratio, c.controller.warm_start ? warm : "");
 }
 
 std::string describe_standard() {
   return fmt::format("{:g} Hz, k = {:g}, r = 1", paper::kStandardFrequency_hz, paper::kStandardHandGain);
 }
 
-const std::vector<AccuracyMeasure>& accuracy_measures() {
-  static const std::vector<AccuracyMeasure> m = {
-      {"hand_position_m", "hand position error [m]", "position", kHandPositionThreshold_m, &RunSummary::hand_position_m},
-      {"hand_orientation_rad", "hand orientation error [rad]", "orientation", kHandOrientationThreshold_rad,
-       &RunSummary::hand_orientation_rad},
-      {"com_m", "CoM error [m]", "CoM", kComThreshold_m, &RunSummary::com_m},
-      {"posture_m", "posture error [m]", "posture", kPostureThreshold_m, &RunSummary::posture_m}};
-  return m;
-}
+const std::vector<AccuracyMeasure>& accuracy_measures(Scenario s) { return study_scenario(s).measures; }
 
 namespace detail {
 
@@ -82,7 +79,11 @@ const std::vector<std::string>& sharing_studies() {
 }
 }  // namespace
 
-std::string study_dir(const StudyOptions& o, const std::string& name) { return (fs::path(o.out_dir) / name).string(); }
+std::string study_dir(const StudyOptions& o, const std::string& name) {
+  fs::path dir(o.out_dir);
+  if (o.base.scenario != Scenario::square) dir /= to_string(o.base.scenario);
+  return (dir / name).string();
+}
 
 RunStore store_for(const StudyOptions& o, const std::string& name) {
   std::vector<std::string> others;
@@ -103,7 +104,7 @@ RunConfig make_config(const StudyOptions& o, double f_hz, double k, int r, bool 
   c.push.reset();
   c.record_qp_dir.clear();
   c.controller.control_frequency_hz = f_hz;
-  c.controller.hand.gain = k;
+  set_tracked_gain(c.scenario, c.controller, k);
   c.controller.update_ratio = r;
   c.controller.warm_start = warm;
   c.controller.noise = noise;
@@ -112,7 +113,7 @@ RunConfig make_config(const StudyOptions& o, double f_hz, double k, int r, bool 
 }
 
 RunConfig reference_config(const StudyOptions& o) {
-  return make_config(o, paper::kStandardFrequency_hz, paper::kStandardHandGain, 1, false, 0, 0);
+  return make_config(o, paper::kStandardFrequency_hz, study_scenario(o.base.scenario).standard_gain, 1, false, 0, 0);
 }
 
 std::vector<RunSummary> batch(const StudyOptions& o, const RunStore& store, const std::vector<RunJob>& jobs,
@@ -136,29 +137,40 @@ std::vector<RunRecord> run_configs(const StudyOptions& o, const RunStore& store,
   return out;
 }
 
-const std::vector<std::string>& run_columns() {
-  static const std::vector<std::string> cols = {
-      "control_frequency_hz", "hand_gain", "update_ratio", "warm_start", "noise", "seed", "duration_s", "fell",
-      "fall_time_s", "qp_failures", "meets_accuracy", "hand_position_mean_m", "hand_position_max_m",
-      "hand_orientation_mean_rad", "hand_orientation_max_rad", "com_mean_m", "com_max_m", "posture_mean_m",
-      "posture_max_m", "qp_solve_ms_per_s", "controller_ms_per_s", "qp_iterations_mean"};
+namespace {
+std::vector<std::string> make_run_columns(Scenario scenario) {
+  std::vector<std::string> cols = {"control_frequency_hz", "hand_gain", "update_ratio", "warm_start", "noise", "seed",
+                                   "duration_s", "fell", "fall_time_s", "qp_failures", "meets_accuracy"};
+  if (scenario != Scenario::square) cols[1] = "tracked_gain";
+  for (const auto& m : accuracy_measures(scenario)) {
+    cols.push_back(m.stem() + "_mean_" + m.unit());
+    cols.push_back(m.stem() + "_" + m.worst_name() + "_" + m.unit());
+  }
+  for (const char* c : {"qp_solve_ms_per_s", "controller_ms_per_s", "qp_iterations_mean"}) cols.push_back(c);
   return cols;
+}
+}  // namespace
+
+const std::vector<std::string>& run_columns(Scenario s) {
+  static const std::vector<std::string> square = make_run_columns(Scenario::square),
+                                        walk = make_run_columns(Scenario::walk);
+  return s == Scenario::walk ? walk : square;
 }
 
 void add_run_cells(Table& t, const RunRecord& r) {
   const auto& k = r.config.controller;
   const RunSummary& s = r.run;
-  t.add(k.control_frequency_hz).add(k.hand.gain).add(k.update_ratio).add(k.warm_start).add(k.noise)
+  t.add(k.control_frequency_hz).add(tracked_gain(r.config.scenario, k)).add(k.update_ratio).add(k.warm_start).add(k.noise)
       .add(static_cast<int>(k.seed)).add(r.config.duration_s).add(s.fell);
   if (s.fell) t.add(s.fall_time_s);
   else t.add_empty();
   t.add(s.qp_failures).add(s.meets_accuracy);
-  for (const auto& m : accuracy_measures()) t.add((s.*m.stat).mean).add((s.*m.stat).max);
+  for (const auto& m : accuracy_measures(r.config.scenario)) t.add(stat_of(s, m).mean).add(worst_of(s, m));
   t.add(s.qp_solve_ms_per_s).add(s.controller_ms_per_s).add(s.qp_iterations_mean);
 }
 
-std::vector<std::string> with_run_columns(std::vector<std::string> first) {
-  first.insert(first.end(), run_columns().begin(), run_columns().end());
+std::vector<std::string> with_run_columns(std::vector<std::string> first, Scenario s) {
+  first.insert(first.end(), run_columns(s).begin(), run_columns(s).end());
   return first;
 }
 

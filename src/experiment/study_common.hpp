@@ -10,6 +10,7 @@
 #include "experiment/plot.hpp"
 #include "experiment/run.hpp"
 #include "experiment/study_options.hpp"
+#include "experiment/study_scenario.hpp"
 #include "experiment/table.hpp"
 
 namespace frugal::experiment {
@@ -19,33 +20,30 @@ struct RunRecord {
   RunConfig config;
   RunSummary run;
 };
-// The per-run layout of the study summaries: the swept parameters, the outcome, the four errors
-// {mean, max} and the effort.
+// The per-run layout of the study summaries: the swept parameters, the outcome, the scenario's errors
+// {mean, max} ({mean, min} for a margin) and the effort.
 nlohmann::json to_json(const RunRecord& r);
 
-// "50 Hz, k = 1150, r = 5, warm start": a configuration's swept parameters, for labels and tables.
+// "50 Hz, k = 1150, r = 5, warm start": a configuration's swept parameters, for labels and tables
+// (k: the scenario's tracked gain, study_scenario.hpp).
 std::string describe(const RunConfig& c, const char* warm = ", warm start");
 // The standard controller's, "200 Hz, k = 18000, r = 1".
 std::string describe_standard();
 
-// Table I's four measures as a list, so that a study loops over them instead of naming each.
-struct AccuracyMeasure {
-  const char* name;         // JSON / CSV stem, e.g. "hand_position_m"
-  const char* label;        // axis label with its unit
-  const char* short_name;   // in figure keys
-  double threshold;         // Table I
-  Stat RunSummary::*stat;
-};
-const std::vector<AccuracyMeasure>& accuracy_measures();
+// A scenario's accuracy measures (study_scenario.hpp; the square's: Table I's four).
+const std::vector<AccuracyMeasure>& accuracy_measures(Scenario s = Scenario::square);
 
 namespace detail {
 
+// DIR/<name> for the square, DIR/<scenario>/<name> for another scenario (o.base.scenario).
 std::string study_dir(const StudyOptions& o, const std::string& name);
 // DIR/<name>/runs, reading also the other studies' runs of the same DIR (shared configurations run once).
 RunStore store_for(const StudyOptions& o, const std::string& name);
 RunFunction runner(const StudyOptions& o);
+// A run of the options' scenario (o.base.scenario) with its tracked task's gain k.
 RunConfig make_config(const StudyOptions& o, double f_hz, double k, int r, bool warm, double noise, std::uint64_t seed);
-// The standard controller on the solver's cold path: 200 Hz, k = 18000, r = 1, no warm start, default settings.
+// The standard controller on the solver's cold path: 200 Hz, the scenario's standard gain (the square:
+// k = 18000), r = 1, no warm start, default settings.
 RunConfig reference_config(const StudyOptions& o);
 
 std::vector<RunSummary> batch(const StudyOptions& o, const RunStore& store, const std::vector<RunJob>& jobs,
@@ -54,10 +52,10 @@ std::vector<RunSummary> batch(const StudyOptions& o, const RunStore& store, cons
 std::vector<RunRecord> run_configs(const StudyOptions& o, const RunStore& store, const std::vector<RunConfig>& configs,
                                    const std::string& label);
 
-// The per-run CSV columns (configuration, outcome, the four errors, effort) and their cells.
-const std::vector<std::string>& run_columns();
+// The per-run CSV columns (configuration, outcome, the scenario's errors, effort) and their cells.
+const std::vector<std::string>& run_columns(Scenario s = Scenario::square);
 void add_run_cells(Table& t, const RunRecord& r);
-std::vector<std::string> with_run_columns(std::vector<std::string> first);
+std::vector<std::string> with_run_columns(std::vector<std::string> first, Scenario s = Scenario::square);
 // 1-based gnuplot column of a table column; throws when absent (a typo in a figure is a bug).
 int col(const Table& t, const std::string& name);
 

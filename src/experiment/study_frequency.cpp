@@ -26,7 +26,7 @@ double update_frequency(const SweepResult& s) {
 }
 
 Table gain_table(const FrequencyResult& r) {
-  Table t(with_run_columns({"f_hz", "k", "is_table_gain", "is_best", "tracking_cost"}));
+  Table t(with_run_columns({"f_hz", "k", "is_table_gain", "is_best", "tracking_cost"}, r.scenario));
   for (const auto& p : r.points)
     for (const auto& [k, run] : p.gains.tried) {
       t.row().add(p.f_hz).add(k).add(k == p.gains.k_center).add(k == p.gains.k_best).add(tracking_cost(run.run));
@@ -36,7 +36,7 @@ Table gain_table(const FrequencyResult& r) {
 }
 
 Table sweep_table(const FrequencyResult& r) {
-  Table t(with_run_columns({"f_hz", "gain_source", "r", "within_5pct"}));
+  Table t(with_run_columns({"f_hz", "gain_source", "r", "within_5pct"}, r.scenario));
   const auto add = [&](double f, const char* source, const SweepResult& s) {
     for (const auto& run : s.runs) {
       const RatioPoint p = ratio_point(run.run);
@@ -58,8 +58,11 @@ Table figure_table(const FrequencyResult& r) {
   for (const auto& p : r.points) {
     t.row().add(p.f_hz);
     for (const SweepResult* s : {&p.table_gain, &p.tuned()}) {
-      t.add(s->base.controller.hand.gain).add(s->choice.r);
-      if (const auto a = s->at_choice()) t.add(a->run.hand_position_m.max).add(a->run.hand_orientation_rad.max).add(a->run.qp_solve_ms_per_s);
+      t.add(tracked_gain(s->base.scenario, s->base.controller)).add(s->choice.r);
+      if (const auto a = s->at_choice()) {
+        const RatioPoint pt = ratio_point(a->run);
+        t.add(pt.position_max_m).add(pt.orientation_max_rad).add(a->run.qp_solve_ms_per_s);
+      }
       else t.add_empty().add_empty().add_empty();
     }
     for (const SweepResult* s : {&p.table_gain, &p.tuned()}) {
@@ -81,7 +84,7 @@ Panel frequency_panel(const Table& fig_t, const Table& std_t, const std::string&
   // key at the top right would hide the standard point.
   p.key = threshold > 0 ? "top right" : "bottom right";
   const auto column = [&](const char* which) { return fmt::format(fmt::runtime(stem), which); };
-  p.series.push_back({"Table III gain, r* by the 5 % rule", "frequency.dat",
+  p.series.push_back({"gain at the search's centre, r* by the 5 % rule", "frequency.dat",
                       fmt::format("{}:{}", col(fig_t, "f_hz"), col(fig_t, column("table"))), "linespoints", "lw 2 pt 7"});
   p.series.push_back({"searched gain, r*", "frequency.dat",
                       fmt::format("{}:{}", col(fig_t, "f_hz"), col(fig_t, column("tuned"))), "linespoints", "lw 2 dt 2 pt 5"});
@@ -95,10 +98,13 @@ Panel frequency_panel(const Table& fig_t, const Table& std_t, const std::string&
 
 // The gain search: tracking cost against k per frequency.
 Figure gain_figure(const FrequencyResult& r, const Table& gain_t) {
+  const StudyScenario& sc = study_scenario(r.scenario);
+  const AccuracyMeasure &mp = sc.measures[sc.tracked_position], &mo = sc.measures[sc.tracked_orientation];
   Panel gp;
-  gp.title = "Hand-gain search at r = 1 (cost = max(e_x,max / 1 mm, e_r,max / 1 mrad))";
-  gp.xlabel = "hand gain k [1/s^2]";
-  gp.ylabel = "tracking cost [-] (1 = at the Table I thresholds)";
+  gp.title = fmt::format("{}: {} gain search at r = 1 (cost = max(e_x,max / {:g} {}, e_r,max / {:g} {}))", sc.title,
+                         sc.tracked_task, mp.threshold, mp.unit(), mo.threshold, mo.unit());
+  gp.xlabel = fmt::format("{} gain k [1/s^2]", sc.tracked_task);
+  gp.ylabel = fmt::format("tracking cost [-] (1 = at {})", sc.thresholds_name);
   gp.logx = gp.logy = true;
   gp.key = "top left";
   for (const auto& p : r.points)
@@ -106,7 +112,7 @@ Figure gain_figure(const FrequencyResult& r, const Table& gain_t) {
                          fmt::format("(${} == {} ? ${} : 1/0):{}", col(gain_t, "f_hz"), p.f_hz, col(gain_t, "k"),
                                      col(gain_t, "tracking_cost")),
                          "linespoints", "lw 2 pt 7"});
-  gp.thresholds.push_back({1.0, "Table I thresholds"});
+  gp.thresholds.push_back({1.0, "thresholds"});
   Figure fig;
   fig.width_px = 1000;
   fig.height_px = 600;
@@ -115,12 +121,14 @@ Figure gain_figure(const FrequencyResult& r, const Table& gain_t) {
 }
 
 json sweep_json(const SweepResult& s) {
-  json j = {{"hand_gain", s.base.controller.hand.gain},
+  json j = {{s.base.scenario == Scenario::square ? "hand_gain" : "tracked_gain",
+             tracked_gain(s.base.scenario, s.base.controller)},
             {"r", s.choice.r},
             {"update_frequency_hz", nan_to_null(update_frequency(s))},
             {"highest_r_within", s.choice.highest_r},
             {"first_violation", s.choice.first_violation},
-            {"highest_r_meeting_table1", s.highest_meeting_r},
+            {s.base.scenario == Scenario::square ? "highest_r_meeting_table1" : "highest_r_meeting_thresholds",
+             s.highest_meeting_r},
             {"swept_r_max", s.swept_r_max()}};
   if (const auto a = s.at_choice()) j["at_r"] = to_json(*a);
   return j;
@@ -152,7 +160,7 @@ Table FrequencyResult::table3() const {
   for (const auto& p : points) {
     t.row().add(p.f_hz);
     for (const SweepResult* s : {&p.table_gain, &p.tuned()})
-      t.add(s->base.controller.hand.gain).add(s->choice.r).add(update_frequency(*s));
+      t.add(tracked_gain(s->base.scenario, s->base.controller)).add(s->choice.r).add(update_frequency(*s));
     if (p.paper) t.add(p.paper->k).add(p.paper->r).add(p.paper->f_u_hz);
     else t.add_empty().add_empty().add_empty();
   }
@@ -162,9 +170,12 @@ Table FrequencyResult::table3() const {
 FrequencyResult measure_frequency(const StudyOptions& o) {
   validate(o);
   const RunStore store = store_for(o, "frequency");
-  const std::vector<double> freqs = o.quick ? std::vector<double>{200, 50} : std::vector<double>{200, 150, 100, 50, 25};
+  const std::vector<double> freqs = o.quick                                ? std::vector<double>{200, 50}
+                                    : o.base.scenario == Scenario::walk ? std::vector<double>{200, 100, 50, 25}
+                                                                        : std::vector<double>{200, 150, 100, 50, 25};
   std::vector<double> centers;
-  for (double f : freqs) centers.push_back(paper::table3_row(f)->k);
+  const StudyScenario& sc = study_scenario(o.base.scenario);
+  for (double f : freqs) centers.push_back(sc.gain_center(f));
   const auto gains = search_gains(o, store, freqs, centers, "gains");
   // r sweeps by the 5 % rule, with Table III's gain and, where the search moved it, the searched one.
   std::vector<SweepSpec> specs;
@@ -174,10 +185,11 @@ FrequencyResult measure_frequency(const StudyOptions& o) {
       specs.push_back({make_config(o, g.f_hz, g.k_best, 1, false, 0, 0), sweep_r_max(o, g.f_hz)});
   }
   const auto sweeps = sweep_ratios(o, store, specs, SweepRule::FivePercent, "r sweeps");
-  FrequencyResult r{o.quick, o.duration_s, o.robot, o.max_update_ratio, {}, {}};
+  FrequencyResult r{o.base.scenario, o.quick, o.duration_s, o.robot, o.max_update_ratio, {}, {}};
   std::size_t si = 0;
   for (const auto& g : gains) {
-    FrequencyPoint p{g.f_hz, g, sweeps[si++], std::nullopt, paper::table3_row(g.f_hz)};
+    FrequencyPoint p{g.f_hz, g, sweeps[si++], std::nullopt,
+                     sc.scenario == Scenario::square ? paper::table3_row(g.f_hz) : std::nullopt};
     if (si < sweeps.size() && sweeps[si].base.controller.control_frequency_hz == g.f_hz) p.tuned_gain = sweeps[si++];
     r.points.push_back(std::move(p));
   }
@@ -195,16 +207,23 @@ void write_frequency(const StudyOptions& o, const FrequencyResult& r) {
   write_text(dir + "/table3.csv", r.table3().csv());
   write_text(dir + "/frequency.csv", fig_t.csv());
   write_text(dir + "/frequency.dat", fig_t.dat());
-  Table std_t(with_run_columns({}));
+  Table std_t(with_run_columns({}, r.scenario));
   add_run_cells(std_t.row(), r.standard);
   write_text(dir + "/standard.dat", std_t.dat());
+  const StudyScenario& sc = study_scenario(r.scenario);
+  const AccuracyMeasure &mp = sc.measures[sc.tracked_position], &mo = sc.measures[sc.tracked_orientation];
+  const auto thr = [&](const AccuracyMeasure& m) {
+    return fmt::format("{}: {:g} {}", r.scenario == Scenario::square ? "Table I" : "threshold", m.threshold, m.unit());
+  };
   const Figure fig = panel_row(
-      fmt::format("Errors and QP effort for varying f, k and r (Table III); {} s runs, effort from parallel runs",
+      fmt::format("{}: errors and QP effort for varying f, k and r; {} s runs, effort from parallel runs", sc.title,
                   r.duration_s),
-      {frequency_panel(fig_t, std_t, "(a) hand position", "hand position error, max [m]", "pos_max_{}_m",
-                       "hand_position_max_m", kHandPositionThreshold_m, "Table I: 10^{-3} m"),
-       frequency_panel(fig_t, std_t, "(b) hand orientation", "hand orientation error, max [rad]", "ori_max_{}_rad",
-                       "hand_orientation_max_rad", kHandOrientationThreshold_rad, "Table I: 10^{-3} rad"),
+      {frequency_panel(fig_t, std_t, fmt::format("(a) {} position", sc.tracked_task),
+                       fmt::format("{}, max [{}]", mp.label, mp.unit()), "pos_max_{}_m", mp.stem() + "_max_" + mp.unit(),
+                       mp.threshold, thr(mp)),
+       frequency_panel(fig_t, std_t, fmt::format("(b) {} orientation", sc.tracked_task),
+                       fmt::format("{}, max [{}]", mo.label, mo.unit()), "ori_max_{}_rad", mo.stem() + "_max_" + mo.unit(),
+                       mo.threshold, thr(mo)),
        frequency_panel(fig_t, std_t, "(c) QP effort", "QP solve time per second of motion [ms/s]", "qp_ms_per_s_{}",
                        "qp_solve_ms_per_s", 0, "")});
   render_figure(fig, dir, "frequency");
@@ -218,6 +237,7 @@ json to_json(const FrequencyResult& r) {
   json per_f = json::array();
   for (const auto& p : r.points) per_f.push_back(point_json(p));
   return {{"study", "frequency"},
+          {"scenario", to_string(r.scenario)},
           {"figure", "frequency/frequency.png"},
           {"gain_figure", "frequency/gain_search.png"},
           {"quick", r.quick},

@@ -1,7 +1,8 @@
 #pragma once
-// The frequency study (paper Table III, Fig. 5): per control frequency of Table III, the hand gain
-// searched at r = 1 around Table III's, and for Table III's gain and the searched one the highest r
-// by the 5 % rule; the standard point (200 Hz, r = 1) for comparison. Writes DIR/frequency/
+// The frequency study (paper Table III, Fig. 5): per control frequency of Table III, the tracked task's
+// gain (study_scenario.hpp: the square's hand, the walk's swing feet) searched at r = 1 around the
+// scenario's centre (the square: Table III's), and for that gain and the searched one the highest r by
+// the 5 % rule; the standard point (200 Hz, r = 1) for comparison. Writes DIR/frequency/
 // {table3.csv, gain_search.csv, ratio_sweeps.csv, frequency.csv, *.dat, *.gp, frequency.png,
 // gain_search.png, summary.json}.
 #include <nlohmann/json.hpp>
@@ -18,15 +19,16 @@ namespace frugal::experiment {
 
 struct FrequencyPoint {
   double f_hz = 0;
-  GainSearch gains;                        // at r = 1, centered on Table III's gain
-  SweepResult table_gain;                  // r swept with Table III's gain
+  GainSearch gains;                        // at r = 1, centered on the scenario's gain_center (Table III's)
+  SweepResult table_gain;                  // r swept with that centre gain
   std::optional<SweepResult> tuned_gain;   // and with the searched one, when the search moved it
-  std::optional<paper::Table3Row> paper;
+  std::optional<paper::Table3Row> paper;   // the square's Table III row
 
   const SweepResult& tuned() const { return tuned_gain ? *tuned_gain : table_gain; }
 };
 
 struct FrequencyResult {
+  Scenario scenario = Scenario::square;
   bool quick = false;
   double duration_s = 0;
   std::string robot;

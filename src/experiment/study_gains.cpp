@@ -38,14 +38,15 @@ void run_gains(const StudyOptions& o, const RunStore& store, std::vector<GainSea
       k = round_sig3(k);
       if (gs[i].tried.count(k)) continue;
       if (std::any_of(configs.begin(), configs.end(), [&](const RunConfig& c) {
-            return c.controller.control_frequency_hz == gs[i].f_hz && c.controller.hand.gain == k;
+            return c.controller.control_frequency_hz == gs[i].f_hz && tracked_gain(c.scenario, c.controller) == k;
           }))
         continue;
       configs.push_back(make_config(o, gs[i].f_hz, k, 1, false, 0, 0));
       owner.push_back(i);
     }
   const auto runs = run_configs(o, store, configs, label);
-  for (std::size_t j = 0; j < runs.size(); ++j) gs[owner[j]].tried[runs[j].config.controller.hand.gain] = runs[j];
+  for (std::size_t j = 0; j < runs.size(); ++j)
+    gs[owner[j]].tried[tracked_gain(runs[j].config.scenario, runs[j].config.controller)] = runs[j];
   for (auto& g : gs) pick_best(g);
 }
 

@@ -13,11 +13,11 @@ namespace frugal::experiment {
 
 // The push study's (study_push.hpp): horizontal pushes on the torso, in the world frame.
 struct PushStudyOptions {
-  // The scenario the pushed robot runs: "square" (standing on both feet, the hand on its square) is the
-  // one there is. A walking scenario plugs in here: its runs, its support polygon at start_s (for the
-  // capture-point bound) and a start_s inside a single-support phase (study_push.hpp).
+  // The scenario the pushed robot runs: "square" (standing on both feet, the hand on its square) or
+  // "walk" (mid-step: the push in a single support, the bound from the stance sole; study_push.hpp).
+  // The study's options' scenario (StudyOptions::base.scenario) must be the same.
   std::string scenario = "square";
-  double start_s = 1.0;         // when the push starts in the scenario [s]
+  double start_s = 1.0;         // when the push starts in the scenario [s] (the walk: see walk_push_start_s)
   double duration_s = 0.2;      // push duration T [s]: constant force F, impulse J = F·T
   double recovery_s = 3.0;      // after the push: a survived run did not fall and is back at rest at its end [s]
   double resolution = 0.02;     // the bisection stops when its bracket is narrower than this × its lower end
@@ -44,6 +44,9 @@ struct StudyOptions {
   int max_update_ratio = 40;    // upper end of the r sweeps
   bool render_snapshot = true;  // square: also a robot snapshot with the square (sim::render_png, EGL)
   PushStudyOptions push;        // push study
+  // study all: after the square's studies, the walk's noise, ratio and frequency studies in DIR/walk/
+  // (study_all.hpp); the CLI's `study all --scenario square` turns them off.
+  bool all_walk = true;
   RunFunction run;              // empty: run_simulation (the CLI never sets it; tests inject fakes)
 };
 // Throws std::invalid_argument with a clear message (empty out_dir, jobs < 1, seeds < 1, ...).

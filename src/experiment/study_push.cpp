@@ -11,6 +11,9 @@
 #include "experiment/io.hpp"
 #include "experiment/study_cheapest.hpp"
 #include "experiment/study_rules.hpp"
+#include "experiment/support_polygon.hpp"
+#include "model/model.hpp"
+#include "sim/simulator.hpp"
 #include "qp/stopwatch.hpp"
 
 namespace frugal::experiment {
@@ -72,10 +75,10 @@ std::string com_dat(const std::string& trajectory_csv, const StandingGeometry& g
 json constraint_json(const RunSummary& s) {
   return {{"control_periods", s.control_periods},
           {"qp_failures", s.qp_failures},
-          {"qp_active_inequality_periods", s.qp_active_inequality_periods},
+          {"qp_active_inequality_periods", s.active_set.periods_with_inequality},
           {"active_inequality_share", nan_to_null(active_inequality_share(s))},
-          {"active_inequalities_max", s.active_inequalities_max},
-          {"qp_iterations_max", s.qp_iterations_max}};
+          {"active_inequalities_max", s.active_set.inequalities_max},
+          {"qp_iterations_max", s.active_set.changes_max}};
 }
 
 std::string describe_case(const PushCase& c) { return c.role + " (" + describe(c.config, ", warm") + ")"; }
@@ -109,15 +112,14 @@ const PushDirection& push_direction(const std::string& name) {
 }
 
 const std::vector<std::string>& push_scenarios() {
-  static const std::vector<std::string> s = {"square"};
+  static const std::vector<std::string> s = {"square", "walk"};
   return s;
 }
 
 void validate(const PushStudyOptions& p) {
   if (std::find(push_scenarios().begin(), push_scenarios().end(), p.scenario) == push_scenarios().end())
-    throw std::invalid_argument(fmt::format("push study: unknown scenario '{}' (expected one of: {}; pushes of the "
-                                            "walking robot need the walk scenario)",
-                                            p.scenario, fmt::join(push_scenarios(), ", ")));
+    throw std::invalid_argument(fmt::format("push study: unknown scenario '{}' (expected one of: {})", p.scenario,
+                                            fmt::join(push_scenarios(), ", ")));
   const auto positive = [](const char* flag, double x, const char* unit) {
     if (!(std::isfinite(x) && x > 0))
       throw std::invalid_argument(fmt::format("push study: {} must be > 0 {}, got {}", flag, unit, x));
@@ -145,12 +147,59 @@ bool back_at_rest(const RunSummary& s, double omega0_per_s) {
 }
 
 double active_inequality_share(const RunSummary& s) {
-  return s.qp_active_inequality_periods >= 0 && s.control_periods > 0
-             ? static_cast<double>(s.qp_active_inequality_periods) / s.control_periods
+  return s.active_set.periods_with_inequality >= 0 && s.control_periods > 0
+             ? static_cast<double>(s.active_set.periods_with_inequality) / s.control_periods
              : kNaN;
 }
 
-bool push_survived(const RunSummary& s, double omega0_per_s) { return !s.fell && back_at_rest(s, omega0_per_s); }
+bool walk_survived(const RunSummary& s) {
+  return !s.fell && s.walk && s.walk->steps_completed == s.walk->steps_planned && s.walk->stopped_on_both_feet;
+}
+
+bool push_survived(const RunSummary& s, double omega0_per_s) {
+  if (s.scenario == Scenario::walk) return walk_survived(s);
+  return !s.fell && back_at_rest(s, omega0_per_s);
+}
+
+double walk_push_start_s(const WalkConfig& walk, double push_duration_s) {
+  const control::walking::FootstepPlanConfig& p = walk.plan;
+  const int step = (p.steps + 1) / 2;  // 1-based
+  const double lift = p.initial_double_support_s + (step - 1) * p.step_duration_s;
+  return lift + 0.5 * (p.step_duration_s - p.double_support_s) - 0.5 * push_duration_s;
+}
+
+StandingGeometry measure_walking_geometry(const RunConfig& walk, double t_s) {
+  RunConfig c = walk;
+  c.push.reset();
+  c.record_qp_dir.clear();
+  c.duration_s = t_s;
+  RunTrace trace;
+  const RunSummary s = run_simulation(c, "", &trace);
+  if (s.fell || trace.walk.empty())
+    throw std::runtime_error(fmt::format("push study: the unpushed walk fell before t = {:g} s", t_s));
+  const model::Model model = model::Model::load(c.robot.empty() ? model::default_robot_path() : c.robot);
+  sim::Simulator simulator(model.description());
+  simulator.reset(trace.final_q, Eigen::VectorXd::Zero(model.nv()));
+  model::Data data(model);
+  model::compute_terms(model, data, trace.final_q, Eigen::VectorXd::Zero(model.nv()));
+  StandingGeometry g;
+  g.mass_kg = model.total_mass();
+  g.gravity_mps2 = model.gravity().norm();
+  g.com_m = data.com;
+  g.push_point_m = simulator.body_com();
+  const std::vector<Eigen::Vector3d> corners = simulator.contact_points();  // left 4, right 4
+  const WalkSample& at = trace.walk.back();
+  const std::size_t half = corners.size() / 2;
+  for (std::size_t i = 0; i < corners.size(); ++i)
+    if (i < half ? at.left_active : at.right_active) g.contact_points_m.push_back(corners[i]);
+  std::vector<Eigen::Vector2d> xy;
+  for (const auto& p : g.contact_points_m) {
+    g.support_height_m += p.z() / static_cast<double>(g.contact_points_m.size());
+    xy.push_back(p.head<2>());
+  }
+  g.support_polygon = convex_hull(xy);
+  return g;
+}
 
 PushBound push_bound(const StandingGeometry& g, const PushDirection& d, double duration_s) {
   PushBound b;
@@ -173,7 +222,8 @@ double PushLimit::limit_impulse_Ns() const {
 
 RunConfig push_run_config(const RunConfig& base, const PushStudyOptions& p, const PushDirection& d, double force_N) {
   RunConfig c = base;
-  c.duration_s = run_duration_s(p);
+  // The walk runs its whole plan: survived means it completes its steps and stops.
+  c.duration_s = base.scenario == Scenario::walk ? 0 : run_duration_s(p);
   c.record_qp_dir.clear();
   c.push = sim::Push{Eigen::Vector3d(d.u.x() * force_N, d.u.y() * force_N, 0), p.start_s, p.duration_s, ""};
   return c;
@@ -211,11 +261,15 @@ bool PushResult::cheapest_keeps_most_of_the_margin() const { return smallest_mar
 PushResult measure_push(const StudyOptions& o, const std::vector<std::pair<std::string, RunConfig>>& cases) {
   validate(o);
   validate(o.push);
+  if (o.push.scenario != to_string(o.base.scenario))
+    throw std::invalid_argument(fmt::format("push study: the pushes' scenario '{}' is not the study's '{}'",
+                                            o.push.scenario, to_string(o.base.scenario)));
   const qp::Stopwatch wall;
   PushResult r;
   r.options = o.push;
   r.quick = o.quick;
-  r.geometry = measure_standing_geometry(o.robot);
+  r.geometry = o.base.scenario == Scenario::walk ? measure_walking_geometry(reference_config(o), o.push.start_s)
+                                                 : measure_standing_geometry(o.robot);
   for (const auto& name : o.push.directions) {
     r.directions.push_back(push_direction(name));
     r.bounds.push_back(push_bound(r.geometry, r.directions.back(), o.push.duration_s));
@@ -240,7 +294,7 @@ PushResult measure_push(const StudyOptions& o, const std::vector<std::pair<std::
   std::vector<RunJob> jobs;
   for (const auto& [role, config] : cases) {
     RunConfig c = config;
-    c.duration_s = run_duration_s(o.push);
+    c.duration_s = c.scenario == Scenario::walk ? 0 : run_duration_s(o.push);
     c.record_qp_dir.clear();
     c.push.reset();
     jobs.push_back(RunJob{c, "", "", true});
@@ -326,8 +380,8 @@ void write_push(const StudyOptions& o, const PushResult& r) {
         const RunSummary& s = l.runs[i].run;
         trials.row().add(pc.role).add(l.direction.name).add(static_cast<int>(i + 1)).add(t.force_N).add(t.force_N * T)
             .add(t.survived).add(back_at_rest(s, omega0)).add(s.final_com_error_m).add(s.final_com_speed_mps)
-            .add(s.control_periods).add(s.qp_active_inequality_periods).add(active_inequality_share(s))
-            .add(s.active_inequalities_max).add(s.qp_iterations_max);
+            .add(s.control_periods).add(s.active_set.periods_with_inequality).add(active_inequality_share(s))
+            .add(s.active_set.inequalities_max).add(s.active_set.changes_max);
         add_run_cells(trials, l.runs[i]);
       }
       const PushBound& b = r.bounds[d];
@@ -344,7 +398,7 @@ void write_push(const StudyOptions& o, const PushResult& r) {
       else limits.add_empty();
       limits.add(active_inequality_share(pc.unpushed.run));
       if (const RunRecord* a = run_of(l, at)) {
-        limits.add(active_inequality_share(a->run)).add(a->run.active_inequalities_max).add(a->run.qp_iterations_max);
+        limits.add(active_inequality_share(a->run)).add(a->run.active_set.inequalities_max).add(a->run.active_set.changes_max);
       } else {
         limits.add_empty().add_empty().add_empty();
       }
@@ -446,7 +500,9 @@ PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheape
   validate(o);
   validate(o.push);
   std::string source = "given";
-  if (!cheapest) cheapest = find_cheapest_config(o, source);
+  // The walk's cheapest configuration comes from the tuner (issue 20): pushed only when given.
+  if (!cheapest && o.base.scenario == Scenario::walk) source = "none";
+  else if (!cheapest) cheapest = find_cheapest_config(o, source);
   std::vector<std::pair<std::string, RunConfig>> cases = {{"reference", reference_config(o)}};
   if (cheapest) cases.emplace_back("cheapest", *cheapest);
   PushResult r = measure_push(o, cases);

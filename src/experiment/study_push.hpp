@@ -11,11 +11,12 @@
 // runs at each limit and just above it are run again for their trajectories (the CoM figure).
 // Writes DIR/push/{trials.csv, limits.csv, limits.dat, limits.gp, limits.png, com_*.dat, com.gp,
 // com.png, <role>/<direction>_{limit,above}/ (simulate outputs), summary.json}. Method: docs/pushes.md.
-// Scenarios (PushStudyOptions::scenario): only the standing square runs today. A walking scenario
-// plugs in by giving (1) its RunConfig (the search only adds the push and the duration), (2) the
-// support polygon and CoM at the push's start for the bound (measure_standing_geometry is the
-// square's: both feet at the nominal state), (3) a start_s inside single support; the force search,
-// the store, the criterion and the report are the scenario's as they are.
+// Scenarios (PushStudyOptions::scenario): the standing square, and the walk pushed mid-step: the push
+// starts inside a single support (walk_push_start_s), each run is the whole walk (its plan and settle
+// time), the bound comes from the stance sole's polygon and the CoM at the push's start, measured on the
+// unpushed walk (measure_walking_geometry), and a run is survived when the robot completes every step and
+// stops on both feet without falling (walk_survived). The force search, the store and the report are the
+// square's.
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -38,7 +39,7 @@ const std::vector<PushDirection>& push_directions();
 const PushDirection& push_direction(const std::string& name);
 // A push run's simulated duration: start + T + recovery [s].
 double run_duration_s(const PushStudyOptions& p);
-// The scenarios a push study runs: {"square"}.
+// The scenarios a push study runs: {"square", "walk"}.
 const std::vector<std::string>& push_scenarios();
 // Throws std::invalid_argument naming the bad field (scenario, times, resolution, directions, check fractions).
 void validate(const PushStudyOptions& p);
@@ -50,7 +51,16 @@ void validate(const PushStudyOptions& p);
 // CoM threshold, because the unpushed scenario itself keeps the CoM only within that threshold.
 inline constexpr double kRecoveredOffset_m = 2 * kComThreshold_m;
 bool back_at_rest(const RunSummary& s, double omega0_per_s);
+// The walk's rule: not fallen, every planned step completed, stopped on both feet.
+bool walk_survived(const RunSummary& s);
+// The square's rule, or for a walk's summary walk_survived.
 bool push_survived(const RunSummary& s, double omega0_per_s);
+// The middle of the single support of the walk's middle step (⌈steps / 2⌉), less half the push: a push
+// that lies in single support when it fits in it [s].
+double walk_push_start_s(const WalkConfig& walk, double push_duration_s);
+// The walking robot at t (the unpushed walk run up to t): its CoM, the torso's CoM and the sole corners of
+// the feet whose contacts are active then (at a push start in single support: the stance foot's).
+StandingGeometry measure_walking_geometry(const RunConfig& walk, double t_s);
 // Share of a run's control periods whose QP had an inequality in its active set; NaN when not recorded.
 double active_inequality_share(const RunSummary& s);
 

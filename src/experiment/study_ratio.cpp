@@ -15,7 +15,7 @@ namespace {
 int ratio_of(const RunRecord& r) { return r.config.controller.update_ratio; }
 
 Table ratio_table(const RatioResult& r) {
-  Table t(with_run_columns({"r", "update_frequency_hz", "within_5pct"}));
+  Table t(with_run_columns({"r", "update_frequency_hz", "within_5pct"}, r.scenario));
   for (const auto& run : r.runs) {
     t.row().add(ratio_of(run)).add(run.config.controller.control_frequency_hz / ratio_of(run))
         .add(within(ratio_point(run.run), r.choice));
@@ -29,15 +29,17 @@ void mark_choice(Panel& p, int r) {
   p.commands.push_back(fmt::format("set arrow from {0}, graph 0 to {0}, graph 1 nohead dt 3 lw 1.5 lc rgb '#555555'", r));
 }
 
-// Panels (a) and (b): the maximum and mean of one hand error against r, with the 5 % limit and Table I.
-Panel errors_panel(const RatioResult& r, const Table& t, const std::string& title, const std::string& stem,
-                   const std::string& unit, double limit, double threshold) {
+// Panels (a) and (b): the deciding statistic and the mean of one tracked error against r, with the 5 %
+// limit and the scenario's threshold.
+Panel errors_panel(const RatioResult& r, const Table& t, const std::string& title, const AccuracyMeasure& m,
+                   double limit) {
+  const std::string unit = m.unit();
   Panel p;
   p.title = title;
   p.xlabel = "update ratio r [-] (G, C refreshed every r-th period, f = 200 Hz)";
   p.ylabel = title.substr(4) + " error [" + unit + "]";
   p.logy = true;
-  const std::string max_col = stem + "_max_" + unit, mean_col = stem + "_mean_" + unit;
+  const std::string max_col = m.stem() + "_max_" + unit, mean_col = m.stem() + "_mean_" + unit;
   p.series.push_back({"max over the run", "ratio.dat", fmt::format("{}:{}", col(t, "r"), col(t, max_col)), "linespoints",
                       "lw 2 pt 7"});
   p.series.push_back({"mean over the run", "ratio.dat", fmt::format("{}:{}", col(t, "r"), col(t, mean_col)),
@@ -46,7 +48,8 @@ Panel errors_panel(const RatioResult& r, const Table& t, const std::string& titl
                       fmt::format("{}:(${} > 0.5 ? ${} : 1/0)", col(t, "r"), col(t, "fell"), col(t, max_col)), "points",
                       "pt 2 ps 2 lc rgb '#cc0000'"});
   if (limit > 0) p.thresholds.push_back({limit, "max at r = 1 + 5 %", "#ff9900"});
-  p.thresholds.push_back({threshold, "Table I: 10^{-3} " + unit});
+  p.thresholds.push_back({m.threshold, fmt::format("{}: {:g} {}", r.scenario == Scenario::square ? "Table I" : "threshold",
+                                                   m.threshold, unit)});
   mark_choice(p, r.choice.r);
   if (r.choice.r > 0)
     p.commands.push_back(fmt::format("set label 'r* = {0}' at {0}, graph 0.95 offset 0.5,0 font ',10'", r.choice.r));
@@ -93,10 +96,14 @@ double RatioResult::effort_reduction() const {
 std::vector<RunConfig> ratio_configs(const StudyOptions& o) {
   std::vector<RunConfig> configs;
   const auto add = [&](int r) {
-    configs.push_back(make_config(o, paper::kStandardFrequency_hz, paper::kStandardHandGain, r, false, 0, 0));
+    configs.push_back(make_config(o, paper::kStandardFrequency_hz, study_scenario(o.base.scenario).standard_gain, r, false, 0, 0));
   };
   if (o.quick) {
     for (int r : {1, 2, 4})
+      if (r <= o.max_update_ratio) add(r);
+  } else if (o.base.scenario == Scenario::walk) {
+    // The walk's runs are longer: every r up to 6, then about 25 % apart (the rule takes every swept r').
+    for (int r : {1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64})
       if (r <= o.max_update_ratio) add(r);
   } else {
     for (int r = 1; r <= o.max_update_ratio; ++r) add(r);
@@ -106,6 +113,8 @@ std::vector<RunConfig> ratio_configs(const StudyOptions& o) {
 
 RatioResult compose_ratio(const StudyOptions& o, const std::vector<RunRecord>& runs) {
   RatioResult r;
+  r.scenario = o.base.scenario;
+  r.reference = reference_config(o);
   r.duration_s = o.duration_s;
   r.runs = runs;
   std::vector<RatioPoint> points;
@@ -128,13 +137,15 @@ void write_ratio(const StudyOptions& o, const RatioResult& r) {
   const Table t = ratio_table(r);
   write_text(dir + "/ratio.csv", t.csv());
   write_text(dir + "/ratio.dat", t.dat());
+  const StudyScenario& sc = study_scenario(r.scenario);
   const Figure fig = panel_row(
-      fmt::format("Hand tracking errors and QP effort against the update ratio r ({:g} Hz, k = {:g}, {} s runs; "
+      fmt::format("{}: {} errors and QP effort against the update ratio r ({}, {} s runs; "
                   "effort from parallel runs, indicative)",
-                  paper::kStandardFrequency_hz, paper::kStandardHandGain, r.duration_s),
-      {errors_panel(r, t, "(a) hand position", "hand_position", "m", r.choice.limit_position_m, kHandPositionThreshold_m),
-       errors_panel(r, t, "(b) hand orientation", "hand_orientation", "rad", r.choice.limit_orientation_rad,
-                    kHandOrientationThreshold_rad),
+                  sc.title, sc.tracked_task, describe(r.reference), r.duration_s),
+      {errors_panel(r, t, fmt::format("(a) {} position", sc.tracked_task), sc.measures[sc.tracked_position],
+                    r.choice.limit_position_m),
+       errors_panel(r, t, fmt::format("(b) {} orientation", sc.tracked_task), sc.measures[sc.tracked_orientation],
+                    r.choice.limit_orientation_rad),
        effort_panel(r, t)});
   render_figure(fig, dir, "ratio");
   write_json(dir + "/summary.json", to_json(r));
@@ -144,20 +155,25 @@ RatioResult run_ratio_study(const StudyOptions& o) { return measure_and_write(o,
 
 json to_json(const RatioResult& r) {
   const RatioChoice& c = r.choice;
+  const StudyScenario& sc = study_scenario(r.scenario);
   json j = {{"study", "ratio"},
+            {"scenario", sc.name},
+            {"tracked_task", sc.tracked_task},
             {"figure", "ratio/ratio.png"},
             {"control_frequency_hz", paper::kStandardFrequency_hz},
-            {"hand_gain", paper::kStandardHandGain},
+            {r.scenario == Scenario::square ? "hand_gain" : "tracked_gain", sc.standard_gain},
             {"duration_s", r.duration_s},
             {"ratios", r.ratios()},
-            {"rule", "highest r such that every r' <= r keeps both hand maxima within 5 % of r = 1 (fallen or "
-                     "QP-failing runs never qualify)"},
+            {"rule", fmt::format("highest r such that every r' <= r keeps both {} maxima (position, orientation) "
+                                 "within 5 % of r = 1 (fallen or QP-failing runs never qualify)",
+                                 sc.tracked_task)},
             {"r", c.r},
             {"highest_r_within", c.highest_r},
             {"first_violation", c.first_violation},
             {"update_frequency_hz", c.r > 0 ? json(paper::kStandardFrequency_hz / c.r) : json(nullptr)},
-            {"limit_hand_position_m", c.limit_position_m},
-            {"limit_hand_orientation_rad", c.limit_orientation_rad},
+            {r.scenario == Scenario::square ? "limit_hand_position_m" : "limit_position_m", c.limit_position_m},
+            {r.scenario == Scenario::square ? "limit_hand_orientation_rad" : "limit_orientation_rad",
+             c.limit_orientation_rad},
             {"fallen_ratios", r.fallen_ratios()},
             {"paper",
              {{"r", paper::kUpdateRatio},

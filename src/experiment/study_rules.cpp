@@ -7,15 +7,19 @@
 #include <limits>
 #include <stdexcept>
 
+#include "experiment/study_scenario.hpp"
+
 namespace frugal::experiment {
 
 RatioPoint ratio_point(const RunSummary& s) {
-  return RatioPoint{s.update_ratio, s.hand_position_m.max, s.hand_orientation_rad.max, !s.fell && s.qp_failures == 0};
+  const StudyScenario& sc = study_scenario(s.scenario);
+  return RatioPoint{s.update_ratio, worst_of(s, sc.measures[sc.tracked_position]),
+                    worst_of(s, sc.measures[sc.tracked_orientation]), !s.fell && s.qp_failures == 0};
 }
 
 bool within(const RatioPoint& p, const RatioChoice& c) {
-  return c.limit_position_m > 0 && p.valid && p.hand_position_max_m <= c.limit_position_m &&
-         p.hand_orientation_max_rad <= c.limit_orientation_rad;
+  return c.limit_position_m > 0 && p.valid && p.position_max_m <= c.limit_position_m &&
+         p.orientation_max_rad <= c.limit_orientation_rad;
 }
 
 RatioChoice choose_update_ratio(std::vector<RatioPoint> points, double tolerance) {
@@ -26,12 +30,12 @@ RatioChoice choose_update_ratio(std::vector<RatioPoint> points, double tolerance
       throw std::invalid_argument(fmt::format("choose_update_ratio: r = {} appears twice", points[i].r));
   RatioChoice c;
   if (points.empty() || points.front().r != 1 || !points.front().valid) return c;
-  c.limit_position_m = (1 + tolerance) * points.front().hand_position_max_m;
-  c.limit_orientation_rad = (1 + tolerance) * points.front().hand_orientation_max_rad;
+  c.limit_position_m = (1 + tolerance) * points.front().position_max_m;
+  c.limit_orientation_rad = (1 + tolerance) * points.front().orientation_max_rad;
   bool violated = false;
   for (const auto& p : points) {
-    const bool ok = p.valid && p.hand_position_max_m <= c.limit_position_m &&
-                    p.hand_orientation_max_rad <= c.limit_orientation_rad;
+    const bool ok = p.valid && p.position_max_m <= c.limit_position_m &&
+                    p.orientation_max_rad <= c.limit_orientation_rad;
     if (ok) {
       c.highest_r = p.r;
       if (!violated) c.r = p.r;
@@ -57,8 +61,9 @@ double largest_passing_level(const std::vector<double>& levels, const std::vecto
 
 double tracking_cost(const RunSummary& s) {
   if (s.fell || s.qp_failures > 0) return std::numeric_limits<double>::infinity();
-  const double c = std::max(s.hand_position_m.max / kHandPositionThreshold_m,
-                            s.hand_orientation_rad.max / kHandOrientationThreshold_rad);
+  const StudyScenario& sc = study_scenario(s.scenario);
+  const AccuracyMeasure &p = sc.measures[sc.tracked_position], &o = sc.measures[sc.tracked_orientation];
+  const double c = std::max(worst_of(s, p) / p.threshold, worst_of(s, o) / o.threshold);
   return std::isfinite(c) ? c : std::numeric_limits<double>::infinity();
 }
 

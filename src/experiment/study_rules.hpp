@@ -6,10 +6,11 @@
 
 namespace frugal::experiment {
 
-// One point of an update-ratio sweep at fixed f and k.
+// One point of an update-ratio sweep at fixed f and k: the maxima of the scenario's tracked task
+// (study_scenario.hpp: the square's left hand, the walk's swing foot).
 struct RatioPoint {
   int r = 1;
-  double hand_position_max_m = 0, hand_orientation_max_rad = 0;
+  double position_max_m = 0, orientation_max_rad = 0;
   bool valid = true;            // false when the robot fell or a QP failed: such a run never qualifies
 };
 RatioPoint ratio_point(const RunSummary& s);
@@ -32,8 +33,8 @@ bool within(const RatioPoint& p, const RatioChoice& choice);
 // level such that it and every smaller level pass; NaN when the smallest level fails.
 double largest_passing_level(const std::vector<double>& levels, const std::vector<bool>& pass);
 
-// Gain-search objective: the larger of the hand position and orientation maxima, each relative to its
-// Table I threshold; +inf when the robot fell or a QP failed.
+// Gain-search objective: the larger of the tracked task's position and orientation maxima, each relative
+// to its threshold (the square: Table I's hand thresholds); +inf when the robot fell or a QP failed.
 double tracking_cost(const RunSummary& s);
 
 // Rounds to 3 significant digits (clean, reproducible gains in keys and tables).

@@ -43,7 +43,7 @@ control::ControllerConfig walk_controller_config() {
   // The feet: stiff SE(3) tasks, present in both phases (held where the contact holds them in stance).
   // The torso's orientation: without it the floating base may roll and pitch freely, and the angular
   // momentum that costs moves the measured ZMP to the edge of the stance foot (docs/walking.md).
-  c.frame_tasks = {{"left_foot", 1000, 1e4, 1e4}, {"right_foot", 1000, 1e4, 1e4}, {"torso_site", 400, 0, 1000}};
+  c.frame_tasks = {{"left_foot", 1000, 1e4, 1e4}, {"right_foot", 1000, 1e4, 1e4}, {"torso", 400, 0, 1000}};
   return c;
 }
 

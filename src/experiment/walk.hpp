@@ -39,7 +39,7 @@ double walk_duration_s(const WalkConfig& config);
 // low enough for the CoM and the feet to move them, the CoM task stiffer and heavier than Table
 // II–III's, one frame task per foot (frame tasks 1 and 2: left_foot, right_foot) that tracks the
 // swing trajectory while its contact is inactive, and an orientation task on the torso (frame task
-// 3: torso_site, held where it starts).
+// 3: the description's frames.torso, held where it starts).
 control::ControllerConfig walk_controller_config();
 // The walk needs a frame task on each foot; the indices of those on "left_foot" and "right_foot"
 // among the controller's frame tasks (0 is the hand), -1 when missing.

@@ -128,6 +128,7 @@ Model Model::load(const std::string& robot_description_path) {
   impl->left_hand = built.left_hand;
   impl->right_hand = built.right_hand;
   impl->left_foot = built.left_foot;
+  impl->torso = built.torso;
   impl->right_foot = built.right_foot;
   impl->left_contacts = std::move(built.left_contacts);
   impl->right_contacts = std::move(built.right_contacts);
@@ -192,6 +193,7 @@ std::string Model::frame_name(FrameId frame) const {
 FrameId Model::left_hand() const { return impl_->left_hand; }
 FrameId Model::right_hand() const { return impl_->right_hand; }
 FrameId Model::left_foot() const { return impl_->left_foot; }
+FrameId Model::torso() const { return impl_->torso; }
 FrameId Model::right_foot() const { return impl_->right_foot; }
 const std::vector<FrameId>& Model::contact_points() const { return impl_->contact_points; }
 const std::vector<FrameId>& Model::left_foot_contacts() const { return impl_->left_contacts; }

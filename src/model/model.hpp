@@ -81,6 +81,7 @@ class Model {
   FrameId frame(std::string_view site_name) const;       // throws std::invalid_argument if unknown
   // The description's frames; right_hand() is -1 when the description gives none.
   FrameId left_hand() const, right_hand() const, left_foot() const, right_foot() const;
+  FrameId torso() const;  // the description's frames.torso; -1 when it gives none
   const std::vector<FrameId>& contact_points() const;    // the left foot's points, then the right foot's
   const std::vector<FrameId>& left_foot_contacts() const;   // the left foot's part of contact_points()
   const std::vector<FrameId>& right_foot_contacts() const;  // the right foot's part

@@ -20,7 +20,7 @@ struct ModelImpl {
   std::vector<int> joint_mj_id;      // MuJoCo joint id of joints[j]
   std::vector<int> servoed, passive, mimic;  // indices into joints by kind
   std::vector<FrameId> contact_points, left_contacts, right_contacts;
-  FrameId left_hand = -1, right_hand = -1, left_foot = -1, right_foot = -1;
+  FrameId left_hand = -1, right_hand = -1, left_foot = -1, right_foot = -1, torso = -1;
   Eigen::VectorXd nominal_q;
   double total_mass = 0;
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();

@@ -664,7 +664,8 @@ BuiltRobot build_robot(const RobotDescription& d, ProblemList& problems) {
   }
   check_structure(c, raw, base0);
   for (const auto& [field, f] : {std::pair{"frames.left_hand", &d.left_hand}, {"frames.right_hand", &d.right_hand},
-                                 {"frames.left_foot", &d.left_foot}, {"frames.right_foot", &d.right_foot}})
+                                 {"frames.left_foot", &d.left_foot}, {"frames.right_foot", &d.right_foot},
+                                 {"frames.torso", &d.torso}})
     check_frame(c, m0, *f, field);
   check_contacts(c, m0, d.left_foot_contacts, "contacts.left_foot");
   check_contacts(c, m0, d.right_foot_contacts, "contacts.right_foot");
@@ -688,7 +689,7 @@ BuiltRobot build_robot(const RobotDescription& d, ProblemList& problems) {
   // The edits, each skipped where its names were wrong (already reported).
   std::vector<std::pair<std::string, const FrameSpec*>> body_frames;
   for (const auto& [role, f] : {std::pair{"left_hand", &d.left_hand}, {"right_hand", &d.right_hand},
-                                {"left_foot", &d.left_foot}, {"right_foot", &d.right_foot}})
+                                {"left_foot", &d.left_foot}, {"right_foot", &d.right_foot}, {"torso", &d.torso}})
     if (!f->body.empty() && mj_name2id(m0, mjOBJ_BODY, f->body.c_str()) >= 0) body_frames.emplace_back(role, f);
   std::vector<std::pair<std::string, const ContactSpec*>> body_contacts;
   for (const auto& [foot, s] : {std::pair{"left_foot", &d.left_foot_contacts}, {"right_foot", &d.right_foot_contacts}})
@@ -777,6 +778,7 @@ BuiltRobot build_robot(const RobotDescription& d, ProblemList& problems) {
   r.right_hand = site_of(d.right_hand, "right_hand");
   r.left_foot = site_of(d.left_foot, "left_foot");
   r.right_foot = site_of(d.right_foot, "right_foot");
+  r.torso = site_of(d.torso, "torso");
   std::set<int> contact_bodies;
   for (const auto& [foot, s, out] : {std::tuple{"left_foot", &d.left_foot_contacts, &r.left_contacts},
                                      {"right_foot", &d.right_foot_contacts, &r.right_contacts}}) {

@@ -32,7 +32,7 @@ struct BuiltRobot {
   std::vector<int> joint_mj_id;                   // MuJoCo joint id of joints[j]
   std::vector<int> servoed, passive, mimic;       // indices into joints by kind
   int base_body = -1, torso_body = -1;            // MuJoCo body ids
-  FrameId left_hand = -1, right_hand = -1, left_foot = -1, right_foot = -1;  // site ids
+  FrameId left_hand = -1, right_hand = -1, left_foot = -1, right_foot = -1, torso = -1;  // site ids
   std::vector<FrameId> left_contacts, right_contacts;                        // site ids
   std::vector<int> floor_contact_bodies;          // bodies that may touch the floor (no fall)
   std::vector<int> floor_geoms;                   // the world's planes

@@ -508,12 +508,13 @@ RobotDescription parse_robot_description(const std::string& path, ProblemList& p
     if (!frames->is_object()) {
       problems.add("frames", "expected an object, got " + frames->dump(), "see docs/robot_description.md");
     } else {
-      r.known_keys(*frames, "frames", {"left_hand", "right_hand", "left_foot", "right_foot"});
+      r.known_keys(*frames, "frames", {"left_hand", "right_hand", "left_foot", "right_foot", "torso"});
       const std::string body_fix = "add {\"body\": \"<body>\", \"pos\": [x, y, z], \"rpy\": [r, p, y]} or {\"site\": \"<site>\"}";
       d.left_hand = parse_frame(r, r.member(*frames, "left_hand", "frames", true,
                                             body_fix + "; the scenario needs it: the hand task's frame (the square)"),
                                 "frames.left_hand");
       d.right_hand = parse_frame(r, r.member(*frames, "right_hand", "frames", false), "frames.right_hand");
+      d.torso = parse_frame(r, r.member(*frames, "torso", "frames", false), "frames.torso");
       d.left_foot = parse_frame(r, r.member(*frames, "left_foot", "frames", true,
                                             body_fix + "; the scenario needs it: the left foot's contact task frame (sole center)"),
                                 "frames.left_foot");

@@ -128,6 +128,7 @@ struct RobotDescription {
   std::string base_body, torso_body;
   FloorMode floor = FloorMode::automatic;
   FrameSpec left_hand, right_hand, left_foot, right_foot;  // right_hand optional
+  FrameSpec torso;  // optional: the walk's torso orientation task frame (frames.torso)
   ContactSpec left_foot_contacts, right_foot_contacts;
   std::vector<std::string> floor_contact_bodies;           // empty: the contact bodies
   NominalPostureSpec nominal;

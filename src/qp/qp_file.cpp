@@ -447,7 +447,10 @@ void write_qp_file(const std::string& path, const Problem& p, const std::string&
   out += "c0 ";
   append_number(out, p.c0);
   out += "\nend\n";
+  write_file_atomic(path, out);
+}
 
+void write_file_atomic(const std::string& path, std::string_view out) {
   // Atomic: a reader (or a crash) never sees a half-written file.
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   std::FILE* f = std::fopen(tmp.c_str(), "wb");

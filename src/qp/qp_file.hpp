@@ -57,5 +57,7 @@ std::string read_text_file(const std::string& path);
 // Throws std::invalid_argument for inconsistent sizes, NaN, non-finite G/C/a/c0 or an asymmetric G
 // (so that whatever it writes reads back), std::runtime_error when the file cannot be written.
 void write_qp_file(const std::string& path, const Problem& p, const std::string& comment = "");
+// Writes bytes to path through a temporary file and a rename (std::runtime_error naming the file).
+void write_file_atomic(const std::string& path, std::string_view bytes);
 
 }  // namespace frugal::qp

@@ -120,9 +120,17 @@ void add_polyline(mjvScene& scene, const std::vector<Eigen::Vector3d>& points, d
 
 void render_png(const model::RobotDescription& robot, const Eigen::Ref<const Eigen::VectorXd>& q,
                 const RenderOptions& options, const std::string& png_path) {
+  render_png_sequence(robot, {Eigen::VectorXd(q)}, options, png_path);
+}
+
+void render_png_sequence(const model::RobotDescription& robot, const std::vector<Eigen::VectorXd>& qs,
+                         const RenderOptions& options, const std::string& png_path) {
   if (options.width < 16 || options.height < 16 || options.width > 8192 || options.height > 8192)
     throw std::invalid_argument("render: width and height must be within [16, 8192] pixels");
-  if (!q.allFinite()) throw std::invalid_argument("render: q has a NaN or infinite entry");
+  if (qs.empty() || static_cast<long>(qs.size()) * options.width > 32768)
+    throw std::invalid_argument("render: between 1 and 32768 / width frames, got " + std::to_string(qs.size()));
+  for (const auto& q : qs)
+    if (!q.allFinite()) throw std::invalid_argument("render: q has a NaN or infinite entry");
   if (!(options.distance_m > 0 && std::isfinite(options.distance_m)) || !std::isfinite(options.azimuth_deg) ||
       !std::isfinite(options.elevation_deg) || !options.lookat.allFinite())
     throw std::invalid_argument(
@@ -136,15 +144,13 @@ void render_png(const model::RobotDescription& robot, const Eigen::Ref<const Eig
   } file{open_for_writing(png_path)};
   // A simulator knows the state layout; its model is ours to adjust for the picture.
   Simulator sim(robot);
-  if (q.size() != sim.nq())
-    throw std::invalid_argument("render: q has size " + std::to_string(q.size()) + ", expected " + std::to_string(sim.nq()));
+  for (const auto& q : qs)
+    if (q.size() != sim.nq())
+      throw std::invalid_argument("render: q has size " + std::to_string(q.size()) + ", expected " + std::to_string(sim.nq()));
   SimImpl& s = sim.impl();
   mjModel* m = s.m;
   mjData* d = s.d;
-  Eigen::VectorXd v = Eigen::VectorXd::Zero(sim.nv());
-  to_mujoco(s.layout, q, v, d->qpos, d->qvel);
-  mj_forward(m, d);
-  // The offscreen buffer is exactly the picture (software rendering pays for every sample).
+  // The offscreen buffer is exactly one frame (software rendering pays for every sample).
   m->vis.global.offwidth = options.width;
   m->vis.global.offheight = options.height;
 
@@ -176,23 +182,29 @@ void render_png(const model::RobotDescription& robot, const Eigen::Ref<const Eig
   camera.elevation = options.elevation_deg;
   camera.distance = options.distance_m;
   for (int k = 0; k < 3; ++k) camera.lookat[k] = options.lookat[k];
-  mjv_updateScene(m, d, &vopt, nullptr, &camera, mjCAT_ALL, &scene);
   const float green[4] = {0.1f, 0.75f, 0.2f, 1.0f};
   const float orange[4] = {0.95f, 0.45f, 0.05f, 1.0f};
-  add_polyline(scene, options.polyline, 0.006, green);
-  add_polyline(scene, options.trace, 0.004, orange);
-
   const mjrRect viewport = {0, 0, options.width, options.height};
-  mjr_render(viewport, &scene, &context);
-  std::vector<unsigned char> rgb(static_cast<size_t>(options.width) * options.height * 3);
-  mjr_readPixels(rgb.data(), nullptr, viewport, &context);
-  // OpenGL rows start at the bottom; PNG rows at the top.
-  const size_t row = static_cast<size_t>(options.width) * 3;
-  for (int r = 0; r < options.height / 2; ++r)
-    std::swap_ranges(rgb.begin() + r * row, rgb.begin() + (r + 1) * row, rgb.begin() + (options.height - 1 - r) * row);
+  const int total_width = options.width * static_cast<int>(qs.size());
+  const size_t frame_row = static_cast<size_t>(options.width) * 3, total_row = static_cast<size_t>(total_width) * 3;
+  std::vector<unsigned char> frame(frame_row * options.height), rgb(total_row * options.height);
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(sim.nv());
+  for (size_t i = 0; i < qs.size(); ++i) {
+    to_mujoco(s.layout, qs[i], v, d->qpos, d->qvel);
+    mj_forward(m, d);
+    mjv_updateScene(m, d, &vopt, nullptr, &camera, mjCAT_ALL, &scene);
+    add_polyline(scene, options.polyline, 0.006, green);
+    add_polyline(scene, options.trace, 0.004, orange);
+    mjr_render(viewport, &scene, &context);
+    mjr_readPixels(frame.data(), nullptr, viewport, &context);
+    // OpenGL rows start at the bottom; PNG rows at the top. Frame i is the i-th column of the picture.
+    for (int r = 0; r < options.height; ++r)
+      std::copy_n(frame.begin() + static_cast<long>((options.height - 1 - r) * frame_row), frame_row,
+                  rgb.begin() + static_cast<long>(r * total_row + i * frame_row));
+  }
   FILE* f = file.f;
   file.f = nullptr;  // write_png closes it
-  write_png(f, png_path, options.width, options.height, rgb);
+  write_png(f, png_path, total_width, options.height, rgb);
 }
 
 }  // namespace frugal::sim

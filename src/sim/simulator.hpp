@@ -107,5 +107,9 @@ struct RenderOptions {
 // Throws std::runtime_error with a clear message when EGL or the file fails.
 void render_png(const model::RobotDescription& robot, const Eigen::Ref<const Eigen::VectorXd>& q,
                 const RenderOptions& options, const std::string& png_path);
+// The frames of several configurations (e.g. a step) side by side in one PNG, left to right, each
+// options.width × options.height with the same camera and overlays.
+void render_png_sequence(const model::RobotDescription& robot, const std::vector<Eigen::VectorXd>& qs,
+                         const RenderOptions& options, const std::string& png_path);
 
 }  // namespace frugal::sim

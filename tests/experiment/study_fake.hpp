@@ -15,6 +15,7 @@
 #include "experiment/io.hpp"
 #include "experiment/run.hpp"
 #include "experiment/study.hpp"
+#include "experiment/study_scenario.hpp"
 
 namespace frugal::testing {
 
@@ -36,6 +37,7 @@ struct FakeLoop {
     ++calls;
     const auto& k = c.controller;
     experiment::RunSummary s;
+    s.scenario = c.scenario;
     s.control_frequency_hz = k.control_frequency_hz;
     s.hand_gain = k.hand.gain;
     s.update_ratio = k.update_ratio;
@@ -43,7 +45,10 @@ struct FakeLoop {
     s.seed = k.seed;
     s.duration_s = c.duration_s;
     const double f = k.control_frequency_hz;
-    const double dk = std::log2(k.hand.gain / k_opt(f));
+    // The scenario's tracked gain (the walk: the feet's) around an optimum scaled from the square's.
+    const experiment::StudyScenario& sc = experiment::study_scenario(c.scenario);
+    const double dk = std::log2(experiment::tracked_gain(c.scenario, k) /
+                                (k_opt(f) * sc.standard_gain / experiment::paper::kStandardHandGain));
     const double knee = k.update_ratio > r_knee(f) ? 1 + 0.3 * (k.update_ratio - r_knee(f)) : 1.0;
     // A seed-dependent factor only where noise is present (the real loop's seed drives the noise only).
     const double jitter = k.noise > 0 ? 1 + 0.1 * static_cast<double>(k.seed % 3) : 1.0;
@@ -53,14 +58,14 @@ struct FakeLoop {
     s.com_m = {1e-4 + k.noise * 1e-3 * jitter, 2e-4 + k.noise * 3e-3 * jitter};
     s.posture_m = {5e-4 + k.noise * 1e-3 * jitter, 1e-3 + k.noise * 2e-3 * jitter};
     s.fell = k.noise >= 1 || dk > 2.2;
-    s.qp_active_inequality_periods = s.active_inequalities_max = 0;
-    s.qp_iterations_max = 18;
+    s.active_set.periods_with_inequality = s.active_set.inequalities_max = 0;
+    s.active_set.changes_max = 18;
     if (c.push) {
       const double J = c.push->force_world_N.norm() * c.push->duration_s;
       s.fell = s.fell || J > push_limit_Ns(c);
-      s.qp_active_inequality_periods = static_cast<int>(std::lround(J * k.control_frequency_hz / 100));
-      s.active_inequalities_max = 4;
-      s.qp_iterations_max = 30;
+      s.active_set.periods_with_inequality = static_cast<int>(std::lround(J * k.control_frequency_hz / 100));
+      s.active_set.inequalities_max = 4;
+      s.active_set.changes_max = 30;
       s.qp_failures = J > 0.9 * push_limit_Ns(c) ? 1 : 0;
     }
     s.fall_time_s = s.fell ? 0.5 * c.duration_s : -1;
@@ -76,6 +81,19 @@ struct FakeLoop {
     s.meets_accuracy = !s.fell && s.hand_position_m.max < experiment::kHandPositionThreshold_m &&
                        s.hand_orientation_rad.max < experiment::kHandOrientationThreshold_rad &&
                        s.com_m.max < experiment::kComThreshold_m && s.posture_m.max < experiment::kPostureThreshold_m;
+    if (c.scenario == experiment::Scenario::walk) {
+      // The walk's measures from the same shapes, within its thresholds at the standard point.
+      const auto& w = sc.measures;
+      s.measures = {{w[0].name, s.com_m, w[0].threshold},
+                    {w[1].name, s.hand_position_m, w[1].threshold},
+                    {w[2].name, {10 * s.hand_orientation_rad.mean, 10 * s.hand_orientation_rad.max}, w[2].threshold},
+                    {w[3].name, s.posture_m, w[3].threshold},
+                    {w[4].name, {1e-4, 2e-4}, w[4].threshold},
+                    {w[5].name, {0.04, 0.05, 0.03 - k.noise * 0.1}, w[5].threshold, true}};
+      s.walk = experiment::WalkOutcome{8, s.fell ? 3 : 8, !s.fell, 0.0, 0};
+      s.meets_accuracy = !s.fell;
+      for (const auto& m : s.measures) s.meets_accuracy = s.meets_accuracy && m.met();
+    }
     if (!out_dir.empty()) {
       // A square in the y–z plane, tracked with a small lag, in the runner's trajectory format.
       std::vector<experiment::TrajectorySample> samples;

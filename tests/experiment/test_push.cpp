@@ -248,9 +248,9 @@ TEST(PushStudy, SurvivedMeansUpAndBackAtRest) {
   s.final_com_error_m = kNaN;  // a state that was not finite
   EXPECT_FALSE(push_survived(s, w));
   s.control_periods = 100;
-  s.qp_active_inequality_periods = 25;
+  s.active_set.periods_with_inequality = 25;
   EXPECT_DOUBLE_EQ(active_inequality_share(s), 0.25);
-  s.qp_active_inequality_periods = -1;
+  s.active_set.periods_with_inequality = -1;
   EXPECT_TRUE(std::isnan(active_inequality_share(s)));
 }
 

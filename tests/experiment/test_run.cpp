@@ -420,6 +420,31 @@ TEST(RunSummaryJson, LayoutAndRoundTrip) {
   EXPECT_TRUE(std::isnan(b.posture_m.max));  // NaN is written as null and read back as NaN
   EXPECT_EQ(b.qp_iterations_mean, 11.75);
   EXPECT_EQ(b.control_periods, 470);
+  // One active-set summary: "active_set" (the walk's statistics and the push study's counts, folded),
+  // no "constraints"; a summary from before the fold keeps its counts under "constraints".
+  EXPECT_FALSE(j.contains("constraints"));
+  for (const char* key : {"periods_with_inequality", "inequality_share", "inequalities_max", "changes_max"})
+    EXPECT_TRUE(j.at("active_set").contains(key)) << key;
+  {
+    RunSummary c = s;
+    c.active_set.periods_with_inequality = 7;
+    c.active_set.inequalities_max = 5;
+    c.active_set.changes_max = 31;
+    const RunSummary back = summary_from_json(nlohmann::json::parse(to_json(c).dump()));
+    EXPECT_EQ(back.active_set.periods_with_inequality, 7);
+    EXPECT_EQ(back.active_set.inequalities_max, 5);
+    EXPECT_EQ(back.active_set.changes_max, 31);
+    nlohmann::json old = to_json(c);
+    old["active_set"].erase("periods_with_inequality");
+    old["active_set"].erase("changes_max");
+    old["constraints"] = {{"qp_active_inequality_periods", 9}, {"active_inequalities_max", 6}, {"qp_iterations_max", 40}};
+    const RunSummary o = summary_from_json(old);
+    EXPECT_EQ(o.active_set.periods_with_inequality, 9);
+    EXPECT_EQ(o.active_set.inequalities_max, 6);
+    EXPECT_EQ(o.active_set.changes_max, 40);
+    old.erase("constraints");
+    EXPECT_EQ(summary_from_json(old).active_set.periods_with_inequality, -1);  // not recorded
+  }
   nlohmann::json missing = j;
   missing["errors"].erase("com_m");
   try {

@@ -75,7 +75,7 @@ TEST(RatioRule, OrderOfPointsDoesNotMatter) {
 
 TEST(RatioRule, NonMonotoneStopsAtFirstViolationButReportsHighest) {
   auto pts = flat_then_growing(12, 100, 0);
-  pts[4].hand_position_max_m *= 1.2;  // r = 5 exceeds by 20 %, later ones are fine again
+  pts[4].position_max_m *= 1.2;  // r = 5 exceeds by 20 %, later ones are fine again
   const auto c = choose_update_ratio(pts);
   EXPECT_EQ(c.r, 4);
   EXPECT_EQ(c.first_violation, 5);
@@ -84,7 +84,7 @@ TEST(RatioRule, NonMonotoneStopsAtFirstViolationButReportsHighest) {
 
 TEST(RatioRule, OrientationAloneCanViolate) {
   auto pts = flat_then_growing(10, 100, 0);
-  pts[6].hand_orientation_max_rad = 1.06 * pts[0].hand_orientation_max_rad;  // r = 7
+  pts[6].orientation_max_rad = 1.06 * pts[0].orientation_max_rad;  // r = 7
   EXPECT_EQ(choose_update_ratio(pts).r, 6);
 }
 
@@ -98,7 +98,7 @@ TEST(RatioRule, ExactlyFivePercentQualifiesJustAboveDoesNot) {
 TEST(RatioRule, AFallenRunNeverQualifies) {
   auto pts = flat_then_growing(6, 100, 0);
   pts[2].valid = false;  // r = 3 fell, with errors that look fine (measured until the fall)
-  pts[2].hand_position_max_m = pts[2].hand_orientation_max_rad = 0;
+  pts[2].position_max_m = pts[2].orientation_max_rad = 0;
   const auto c = choose_update_ratio(pts);
   EXPECT_EQ(c.r, 2);
   EXPECT_EQ(c.first_violation, 3);
@@ -483,8 +483,13 @@ TEST(Study, AllWritesReportSummaryAndResumesOnlyTheTimingRuns) {
   const json s = to_json(run_all_studies(o));
   for (const char* f : {"report.md", "summary.json", "noise/noise.png", "ratio/ratio.png", "frequency/frequency.png",
                         "square/square.png", "square/reference/trajectory.csv", "square/cheapest/trajectory.csv",
-                        "headline/headline.csv", "cheapest/candidates.csv"})
+                        "headline/headline.csv", "cheapest/candidates.csv", "walk/noise/noise.png",
+                        "walk/ratio/ratio.png", "walk/frequency/frequency.png", "walk/noise/summary.json"})
     EXPECT_TRUE(fs::is_regular_file(dir + "/" + std::string(f))) << f;
+  // The walk's studies ran on the walk: their runs are the walk's configurations, under DIR/walk/.
+  const json walk_noise = json::parse(read_file(dir + "/walk/noise/summary.json"));
+  EXPECT_EQ(walk_noise.at("scenario"), "walk");
+  EXPECT_TRUE(walk_noise.at("largest_noise_meeting").contains("zmp_margin_m"));
   const json file = json::parse(read_file(dir + "/summary.json"));
   EXPECT_EQ(file.at("effort_reduction"), s.at("effort_reduction"));
   for (const char* key : {"control_frequency_hz", "hand_gain", "update_ratio", "qp_solve_ms_per_s"})
@@ -509,7 +514,8 @@ TEST(Study, AllWritesReportSummaryAndResumesOnlyTheTimingRuns) {
   EXPECT_EQ(file.at("cheapest").at("update_ratio").get<int>(), 3);
   const std::string report = read_file(dir + "/report.md");
   for (const char* part : {"91.9 ms", "noise/noise.png", "ratio/ratio.png", "frequency/frequency.png", "square/square.png",
-                           "| f_hz |", "Machine:"})
+                           "| f_hz |", "Machine:", "## The walk (beyond the paper)", "walk/ratio/ratio.png",
+                           "### Cheapest configuration and headline", "`zmp_margin_m` | min > 0.01 m"})
     EXPECT_NE(report.find(part), std::string::npos) << part;
   // Second invocation: only the headline's timing runs (never cached) are executed again.
   const int before = fake.calls.load();

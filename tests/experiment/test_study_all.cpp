@@ -193,7 +193,7 @@ void check_composed_again_from_the_store(const StudyAllRun& r) {
 TEST(StudyAll, QuickRunOnTheClosedLoop) {
   StudyAllRun r{fs::temp_directory_path() / ("frugal_test_study_all_" + std::to_string(::getpid())), ""};
   fs::remove_all(r.dir);
-  ASSERT_EQ(run_frugal("study all --quick --jobs 2 --no-progress --push-directions +y --out '" + r.dir.string() + "' 2>&1",
+  ASSERT_EQ(run_frugal("study all --quick --scenario square --jobs 2 --no-progress --push-directions +y --out '" + r.dir.string() + "' 2>&1",
                        r.out),
             0)
       << r.out;

@@ -9,7 +9,8 @@ model::FrameId resolve_frame(const model::Model& model, const std::string& name)
   const std::pair<const char*, model::FrameId> named[] = {{"left_hand", model.left_hand()},
                                                           {"right_hand", model.right_hand()},
                                                           {"left_foot", model.left_foot()},
-                                                          {"right_foot", model.right_foot()}};
+                                                          {"right_foot", model.right_foot()},
+                                                          {"torso", model.torso()}};
   for (const auto& [key, id] : named) {
     if (name != key) continue;
     if (id < 0) throw std::invalid_argument("the robot description " + model.description().path + " gives no frame '" + name + "'");
@@ -20,7 +21,7 @@ model::FrameId resolve_frame(const model::Model& model, const std::string& name)
   } catch (const std::invalid_argument&) {
     throw std::invalid_argument("no frame '" + name +
                                 "' (neither a frame of the robot description: left_hand, right_hand, left_foot, "
-                                "right_foot, nor a site of " + model.description().model_path + ")");
+                                "right_foot, torso, nor a site of " + model.description().model_path + ")");
   }
 }
 

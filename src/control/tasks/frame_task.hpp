@@ -16,7 +16,7 @@
 namespace frugal::control {
 
 struct FrameTaskConfig {
-  // A frame of the robot description ("left_hand", "right_hand", "left_foot", "right_foot") or an
+  // A frame of the robot description ("left_hand", "right_hand", "left_foot", "right_foot", "torso") or an
   // MJCF site name.
   std::string frame = "left_hand";
   double gain = 18000;              // k [1/s²] of position and orientation (paper Table III, 200 Hz)

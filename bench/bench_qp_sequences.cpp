@@ -1,0 +1,123 @@
+// Benchmark of the QP solver on recorded closed-loop QP sequences (bench/data/qp_sequences/, how they
+// were recorded in its README.md): the QPs where inequalities bind, unlike the standing square's.
+//
+//   walk    a stretch of the walk at 200 Hz, r = 1, across lift-offs and touch-downs
+//   push    the standing robot pushed on the torso near its limit (friction and force bounds active)
+//
+// per sequence, solved in order as the controller would:
+//   Cold/<seq>              factorize + cold solve, every problem
+//   Frozen/<seq>/R          G, C factorized on every R-th problem only (frozen in between), cold solve
+//   WarmFrozen/<seq>/R      the same, warm-started from the previous active set (R = 1: warm only)
+//
+// One benchmark iteration is one problem (cycling over the sequence). Each solve is also timed with a
+// steady clock; the counters give per solve the median and p99 including the factorization of the
+// solves that do one (median_us, p99_us) and of the solve alone (median_solve_us), the active-set
+// changes (adds + drops, Info::iterations: mean and max), the active inequalities at the solution
+// (mean, max), the solves not optimal, and what freezing costs: max ‖x − x_exact‖∞ over the sequence.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "qp/qp_sequence.hpp"
+#include "qp/replay.hpp"
+#include "qp/solver.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using frugal::qp::Problem;
+
+const char* const kSequences[] = {"walk", "push"};
+
+std::string data_dir() {
+  if (const char* d = std::getenv("FRUGAL_BENCHDATA")) return d;
+  return FRUGAL_BENCHDATA_DIR;
+}
+
+const std::vector<Problem>& sequence(int which) {
+  static std::map<int, std::vector<Problem>> cache;
+  auto& seq = cache[which];
+  if (seq.empty()) seq = frugal::qp::read_qp_sequence(data_dir() + "/qp_sequences/" + kSequences[which] + ".qps");
+  return seq;
+}
+
+void run(benchmark::State& state, int which, int update_ratio, bool warm_start) {
+  const std::vector<Problem>& seq = sequence(which);
+  state.SetLabel(kSequences[which]);
+  frugal::qp::Solver solver;
+  solver.setup(seq.front().n(), seq.front().m());
+  std::vector<frugal::qp::ActiveConstraint> warm;
+  warm.reserve(std::size_t(seq.front().n() + seq.front().m()));
+  bool have_warm = false, factorized = false;
+  std::vector<double> total_us, solve_us;
+  total_us.reserve(1 << 16);
+  solve_us.reserve(1 << 16);
+  double changes = 0, inequalities = 0;
+  int changes_max = 0, inequalities_max = 0;
+  long not_optimal = 0;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const Problem& p = seq[k];
+    const auto t0 = Clock::now();
+    if (k % std::size_t(update_ratio) == 0 || !factorized) {
+      solver.factorize(p.G, p.C);
+      factorized = solver.factorized();
+    }
+    const auto t1 = Clock::now();
+    const auto status = solver.solve(p.a, p.l, p.u, p.xl, p.xu, warm_start && have_warm ? &warm : nullptr);
+    const auto t2 = Clock::now();
+    benchmark::DoNotOptimize(solver.x().data());
+    total_us.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
+    solve_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+    const int it = solver.info().iterations, ineq = frugal::qp::active_inequalities(solver.active_set());
+    changes += it;
+    changes_max = std::max(changes_max, it);
+    inequalities += ineq;
+    inequalities_max = std::max(inequalities_max, ineq);
+    have_warm = status == frugal::qp::Status::Optimal;
+    not_optimal += !have_warm;
+    if (have_warm) warm.assign(solver.active_set().begin(), solver.active_set().end());
+    k = (k + 1) % seq.size();
+  }
+  const double count = double(total_us.size());
+  state.counters["qps"] = double(seq.size());
+  state.counters["median_us"] = frugal::qp::median(total_us);
+  state.counters["p99_us"] = frugal::qp::percentile_nearest_rank(total_us, 0.99);
+  state.counters["median_solve_us"] = frugal::qp::median(solve_us);
+  state.counters["changes_mean"] = changes / count;
+  state.counters["changes_max"] = changes_max;
+  state.counters["active_ineq_mean"] = inequalities / count;
+  state.counters["active_ineq_max"] = inequalities_max;
+  state.counters["not_optimal"] = double(not_optimal);
+  frugal::qp::ReplayOptions options;  // accuracy cost of the schedule, outside the timed loop
+  options.update_ratio = update_ratio;
+  options.warm_start = warm_start;
+  state.counters["dev_max"] = frugal::qp::replay(seq, options).max_deviation_inf;
+}
+
+void Cold(benchmark::State& state) { run(state, int(state.range(0)), 1, false); }
+void Frozen(benchmark::State& state) { run(state, int(state.range(0)), int(state.range(1)), false); }
+void WarmFrozen(benchmark::State& state) { run(state, int(state.range(0)), int(state.range(1)), true); }
+
+// Two passes over each sequence (their lengths are in bench/data/qp_sequences/README.md).
+constexpr benchmark::IterationCount kIterations = 2 * 300;
+BENCHMARK(Cold)->ArgName("seq")->Arg(0)->Arg(1)->Iterations(kIterations)->Unit(benchmark::kMicrosecond);
+BENCHMARK(Frozen)
+    ->ArgNames({"seq", "R"})
+    ->ArgsProduct({{0, 1}, {5, 20}})
+    ->Iterations(kIterations)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(WarmFrozen)
+    ->ArgNames({"seq", "R"})
+    ->ArgsProduct({{0, 1}, {1, 5, 20}})
+    ->Iterations(kIterations)
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
