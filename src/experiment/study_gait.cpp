@@ -160,9 +160,10 @@ void render_step(const StudyOptions& o, const RunConfig& c, const std::vector<Wa
     ro.height = 620;
     ro.azimuth_deg = 90;   // from the robot's right side, the walk going left to right
     ro.elevation_deg = -8;
-    ro.distance_m = 2.4;
-    const double x_mid = 0.5 * (rows.front().com_m.x() + c.walk.plan.step_length_m);
-    ro.lookat = Eigen::Vector3d(x_mid, rows.front().com_m.y(), 0.55 * rows.front().com_m.z() + 0.1);
+    ro.distance_m = 3.0;
+    // The step's middle at the CoM's height: the whole robot in each frame, the swing foot's path below.
+    const double x_mid = rows.front().com_m.x() + 0.5 * c.walk.plan.step_length_m;
+    ro.lookat = Eigen::Vector3d(x_mid, rows.front().com_m.y(), 0.9 * rows.front().com_m.z());
     for (const WalkSample& w : rows)
       if (w.t_s >= r.frame_times_s.front() && w.t_s <= r.frame_times_s.back() && std::isfinite(w.swing_reference_m.x()))
         ro.polyline.push_back(w.swing_reference_m);
