@@ -105,7 +105,7 @@ void Frozen(benchmark::State& state) { run(state, int(state.range(0)), int(state
 void WarmFrozen(benchmark::State& state) { run(state, int(state.range(0)), int(state.range(1)), true); }
 
 // Two passes over each sequence (their lengths are in bench/data/qp_sequences/README.md).
-constexpr benchmark::IterationCount kIterations = 2 * 300;
+constexpr benchmark::IterationCount kIterations = 2 * 100;
 BENCHMARK(Cold)->ArgName("seq")->Arg(0)->Arg(1)->Iterations(kIterations)->Unit(benchmark::kMicrosecond);
 BENCHMARK(Frozen)
     ->ArgNames({"seq", "R"})

@@ -11,6 +11,7 @@
 #include "experiment/io.hpp"
 #include "experiment/study_cheapest.hpp"
 #include "experiment/study_rules.hpp"
+#include "experiment/study_scenario.hpp"
 #include "experiment/support_polygon.hpp"
 #include "model/model.hpp"
 #include "sim/simulator.hpp"
@@ -361,7 +362,8 @@ void write_push(const StudyOptions& o, const PushResult& r) {
   Table trials(with_run_columns({"role", "direction", "trial", "force_N", "impulse_Ns", "survived", "back_at_rest",
                                  "final_com_error_m", "final_com_speed_mps", "control_periods",
                                  "qp_active_inequality_periods", "active_inequality_share", "active_inequalities_max",
-                                 "qp_iterations_max"}));
+                                 "qp_iterations_max"},
+                                parse_scenario(r.options.scenario)));
   Table limits({"role", "direction", "edge_distance_m", "bound_impulsive_Ns", "bound_Ns", "bound_at_push_height_Ns",
                 "initial_N", "lower_N", "upper_N", "limit_N", "limit_impulse_Ns", "limit_over_bound",
                 "limit_over_bound_at_push_height", "non_monotone",
