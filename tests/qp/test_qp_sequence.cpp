@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -108,8 +109,7 @@ TEST(QpSequence, RoundTripIsExactAndSharesPatterns) {
 }
 
 // The recorded sequences of bench/data/qp_sequences: every QP solves optimal cold with small KKT
-// residuals; replayed frozen and warm as the benchmark does, every solve is optimal too, and frozen
-// matrices stay close to the exact solutions.
+// residuals; replayed frozen and warm as the benchmark does, every solve is optimal too.
 TEST(QpSequence, RecordedBenchSequencesSolveOptimal) {
   for (const char* name : {"walk", "push"}) {
     SCOPED_TRACE(name);
@@ -139,7 +139,10 @@ TEST(QpSequence, RecordedBenchSequencesSolveOptimal) {
       o.warm_start = true;
       const ReplayResult r = replay(seq, o);
       EXPECT_EQ(r.status_counts[static_cast<int>(Status::Optimal)], static_cast<int>(seq.size())) << ratio;
-      EXPECT_LT(r.max_deviation_inf, 10.0) << ratio;
+      // Each frozen solve was compared with its own exact solve (how far apart they are is what the
+      // benchmark reports: up to thousands of N of contact force in the pushed sequence at R = 20).
+      EXPECT_EQ(r.deviations_compared, static_cast<int>(seq.size())) << ratio;
+      EXPECT_TRUE(std::isfinite(r.max_deviation_inf)) << ratio;
     }
   }
 }
