@@ -39,6 +39,13 @@ std::string data_dir() {
   return FRUGAL_BENCHDATA_DIR;
 }
 
+// Inequalities in a final active set: rows or bounds at one side, not equalities or fixed variables.
+int active_inequalities(const std::vector<frugal::qp::ActiveConstraint>& set) {
+  int n = 0;
+  for (const auto& a : set) n += a.side != frugal::qp::ActiveConstraint::Side::Equal;
+  return n;
+}
+
 const std::vector<Problem>& sequence(int which) {
   static std::map<int, std::vector<Problem>> cache;
   auto& seq = cache[which];
@@ -74,7 +81,7 @@ void run(benchmark::State& state, int which, int update_ratio, bool warm_start) 
     benchmark::DoNotOptimize(solver.x().data());
     total_us.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
     solve_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
-    const int it = solver.info().iterations, ineq = frugal::qp::active_inequalities(solver.active_set());
+    const int it = solver.info().iterations, ineq = active_inequalities(solver.active_set());
     changes += it;
     changes_max = std::max(changes_max, it);
     inequalities += ineq;

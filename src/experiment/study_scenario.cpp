@@ -118,9 +118,9 @@ StudyOptions scenario_options(const StudyOptions& o, Scenario s, bool keep_durat
     if (o.quick) {
       control::walking::FootstepPlanConfig& p = w.base.walk.plan;
       p.steps = kQuickWalkSteps;
-      p.initial_double_support_s = 0.5;
-      p.final_double_support_s = 0.5;
-      w.base.walk.settle_s = 0.3;
+      p.initial_double_support_s = 0.6;
+      p.final_double_support_s = 0.6;
+      w.base.walk.settle_s = 0.4;
     }
     w.duration_s = walk_duration_s(w.base.walk);
   }

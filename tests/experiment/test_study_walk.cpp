@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -50,11 +51,11 @@ TEST(StudyScenario, TheWalkHasItsOwnMeasuresTrackedTaskAndGain) {
   EXPECT_DOUBLE_EQ(study_scenario(Scenario::square).gain_center(50), 1150);
   EXPECT_THROW(parse_scenario("run"), std::invalid_argument);
 
-  control::ControllerConfig c = walk_controller_config();
+  frugal::control::ControllerConfig c = walk_controller_config();
   set_tracked_gain(Scenario::walk, c, 123);
   EXPECT_DOUBLE_EQ(tracked_gain(Scenario::walk, c), 123);
-  EXPECT_DOUBLE_EQ(c.frame_tasks[static_cast<std::size_t>(foot_task_index(c, control::walking::Foot::right) - 1)].gain, 123);
-  EXPECT_DOUBLE_EQ(c.hand.gain, control::ControllerConfig{}.hand.gain);  // the square's hand untouched
+  EXPECT_DOUBLE_EQ(c.frame_tasks[static_cast<std::size_t>(foot_task_index(c, frugal::control::walking::Foot::right) - 1)].gain, 123);
+  EXPECT_DOUBLE_EQ(c.hand.gain, frugal::control::ControllerConfig{}.hand.gain);  // the square's hand untouched
 
   // A margin is met from above, an error from below; NaN never.
   RunSummary s;
