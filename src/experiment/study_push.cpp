@@ -88,6 +88,14 @@ std::string describe_case(const PushCase& c) { return c.role + " (" + describe(c
 
 double run_duration_s(const PushStudyOptions& p) { return p.start_s + p.duration_s + p.recovery_s; }
 
+namespace {
+// A push run's simulated time in a result: the walk's runs are its whole walk.
+double runs_duration_s(const PushResult& r) {
+  return r.options.scenario == "walk" && !r.cases.empty() ? run_duration_s(r.cases.front().config)
+                                                          : run_duration_s(r.options);
+}
+}  // namespace
+
 PushStudyOptions PushStudyOptions::quick_defaults() {
   PushStudyOptions p;
   p.resolution = 0.1;
@@ -458,7 +466,7 @@ void write_push(const StudyOptions& o, const PushResult& r) {
     c.ylabel = "along the push [m] (from the nominal CoM)";
     c.key = "top left";
     const double t0 = r.options.start_s, t1 = r.options.start_s + T;
-    c.commands = {fmt::format("set xrange [{}:{}]", std::max(0.0, t0 - 0.3), run_duration_s(r.options)),
+    c.commands = {fmt::format("set xrange [{}:{}]", std::max(0.0, t0 - 0.3), runs_duration_s(r)),
                   fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead lc rgb '#999999'", t0),
                   fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead lc rgb '#999999'", t1),
                   fmt::format("set yrange [*:{}]", 2.5 * r.bounds[d].edge_distance_m)};
@@ -589,7 +597,7 @@ json to_json(const PushResult& r) {
             {"start_s", r.options.start_s},
             {"duration_s", r.options.duration_s},
             {"recovery_s", r.options.recovery_s},
-            {"run_duration_s", run_duration_s(r.options)},
+            {"run_duration_s", runs_duration_s(r)},
             {"resolution", r.options.resolution},
             {"check_fractions", r.options.check_fractions},
             {"body", "torso"}}},
