@@ -2,23 +2,34 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "experiment/io.hpp"
+#include "experiment/study_all.hpp"
+#include "experiment/study_scenario.hpp"
 
 namespace frugal::experiment {
 
 namespace {
 constexpr StudyKind kKinds[] = {StudyKind::Noise,    StudyKind::Ratio,  StudyKind::Frequency, StudyKind::Cheapest,
-                                StudyKind::Headline, StudyKind::Square, StudyKind::Push,      StudyKind::All};
+                                StudyKind::Headline, StudyKind::Square, StudyKind::Push,      StudyKind::Gait,
+                                StudyKind::All};
 // A share of `all` (--shard) goes as far as the split runs go: noise, ratio, frequency and the cheapest
-// search. The headline re-measures its candidates sequentially in one process, and the square and the
+// search, then the walk's noise, ratio and frequency. The headline re-measures its candidates sequentially in one process, and the square and the
 // push study start from the headline's cheapest case: they belong to the compose step (or, the push
 // study, to a second sharded pass after `study headline`: docs/studies_at_scale.md).
 void run_share_of_all(const StudyOptions& o) {
   run_noise_study(o);
   run_ratio_study(o);
   run_cheapest_search(o);
+  if (o.all_walk) {
+    StudyOptions walk = scenario_options(o, Scenario::walk);
+    walk.seeds = std::min(o.seeds, kScenarioSeeds);  // as run_scenario_studies
+    run_noise_study(walk);
+    run_ratio_study(walk);
+    run_frequency_study(walk);
+  }
   throw ShardStop(fmt::format("shard {} of all: this share's runs of noise, ratio, frequency and cheapest are done; "
                               "the headline's timing runs are sequential: compose with `frugal study all` (it runs "
                               "the headline, the square and the push study) once every share is done",
@@ -37,6 +48,7 @@ std::string to_string(StudyKind kind) {
     case StudyKind::Headline: return "headline";
     case StudyKind::Square: return "square";
     case StudyKind::Push: return "push";
+    case StudyKind::Gait: return "gait";
     case StudyKind::All: return "all";
   }
   return "?";
@@ -69,6 +81,7 @@ nlohmann::json run_study(StudyKind kind, const StudyOptions& o) {
     case StudyKind::Headline: return to_json(run_headline(o));
     case StudyKind::Square: return to_json(run_square_study(o));
     case StudyKind::Push: return to_json(run_push_study(o));
+    case StudyKind::Gait: return to_json(run_gait_study(o.base.scenario == Scenario::walk ? o : scenario_options(o, Scenario::walk)));
     case StudyKind::All: return to_json(run_all_studies(o));
   }
   throw std::invalid_argument("run_study: unknown kind");
