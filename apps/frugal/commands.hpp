@@ -13,5 +13,6 @@ void add_qp_commands(CLI::App& app, Action& action);        // frugal qp solve|r
 void add_render_command(CLI::App& app, Action& action);     // frugal render            (cmd_render.cpp)
 void add_simulate_command(CLI::App& app, Action& action);   // frugal simulate          (cmd_simulate.cpp)
 void add_study_command(CLI::App& app, Action& action);      // frugal study             (cmd_study.cpp)
+void add_tune_command(CLI::App& app, Action& action);       // frugal tune              (cmd_tune.cpp)
 // A --config file (the run configuration JSON of docs/controller.md); errors name the file and the key.
 }  // namespace frugal::cli

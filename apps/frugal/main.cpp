@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   frugal::cli::add_render_command(app, action);
   frugal::cli::add_simulate_command(app, action);
   frugal::cli::add_study_command(app, action);
+  frugal::cli::add_tune_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -30,40 +30,66 @@ std::string header(const AllResult& r) {
   return s;
 }
 
-std::string candidate_row(const TimedConfig& c) {
-  const RunSummary& s = c.repetitions.front();
-  return fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", c.role, describe(c.config), or_dash(c.qp_median()),
-                     or_dash(c.controller_median()), or_dash(s.hand_position_m.max), or_dash(s.hand_orientation_rad.max),
-                     or_dash(s.com_m.max), or_dash(s.posture_m.max));
+// "6.52 (6.31–6.90)": a median with its range over the repetitions.
+std::string spread_cell(const Spread& x) {
+  return fmt::format("{} ({}–{})", or_dash(x.median), or_dash(x.min), or_dash(x.max));
+}
+
+std::string candidate_row(const TimedConfig& c, const Budget& budget) {
+  std::string margins;
+  for (std::size_t i = 0; i < budget.thresholds.size() && i < c.margins.size(); ++i)
+    margins += fmt::format("{}{} {}", margins.empty() ? "" : ", ", budget.thresholds[i].measure,
+                           std::isfinite(c.margins[i]) ? fmt::format("{:.0f} %", 100 * c.margins[i]) : "–");
+  const int b = c.judgement.binding;
+  return fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", c.role, describe(c.config), spread_cell(c.qp()),
+                     spread_cell(c.controller()), c.meets_accuracy() ? "yes" : "no: " + c.judgement.failure, margins,
+                     b >= 0 ? budget.thresholds[static_cast<std::size_t>(b)].measure : "–");
 }
 
 std::string headline_section(const AllResult& all) {
   const HeadlineResult& h = all.headline;
   const TimedConfig* ch = h.cheapest();
-  std::string s = "## Headline: QP effort at equal motion accuracy\n\n";
+  std::string s = "## Headline: effort at equal motion accuracy\n\n";
   s += h.method() + ". The reference is the standard controller on the solver's cold "
        "path: " + describe_standard() + " (G, C and their factorization refreshed every period), no warm start, default "
-       "solver settings. The cheapest case is the configuration with the least QP time per second of motion that "
-       "meets all four Table I thresholds (maximum over the run), found by the search below.\n\n";
-  s += "| | paper | frugal |\n|---|---|---|\n";
+       "solver settings. The cheapest case is the tuner's (below): the configuration with the least whole-controller "
+       "time per second of motion that meets all four Table I thresholds (maximum over the run) in every "
+       "repetition.\n\n";
+  s += "| | paper | frugal: median (min–max) |\n|---|---|---|\n";
   s += fmt::format("| reference configuration | {} | {} |\n", describe_standard(), describe(h.reference.config));
   s += fmt::format("| reference QP time per second of motion | {:g} ms | {} ms |\n", paper::kReferenceQp_ms_per_s,
-                   or_dash(h.reference.qp_median()));
+                   spread_cell(h.reference.qp()));
+  s += fmt::format("| reference whole-controller time per second of motion | – | {} ms |\n",
+                   spread_cell(h.reference.controller()));
   s += fmt::format("| cheapest configuration meeting Table I | {:g} Hz, k = {:g}, r = {} | {} |\n",
                    paper::kCheapestFrequency_hz, paper::kCheapestHandGain, paper::kCheapestUpdateRatio,
                    ch ? describe(ch->config) : "none");
   s += fmt::format("| cheapest QP time per second of motion | {:g} ms | {} ms |\n", paper::kCheapestQp_ms_per_s,
-                   ch ? or_dash(ch->qp_median()) : "–");
-  s += fmt::format("| effort reduction | > {:g} ({:g} / {:g} = {:.1f}) | {} |\n", paper::kEffortReductionMoreThan,
-                   paper::kReferenceQp_ms_per_s, paper::kCheapestQp_ms_per_s,
-                   paper::kReferenceQp_ms_per_s / paper::kCheapestQp_ms_per_s, or_dash(h.effort_reduction(), "{:.1f}"));
+                   ch ? spread_cell(ch->qp()) : "–");
+  s += fmt::format("| cheapest whole-controller time per second of motion | – | {} ms |\n",
+                   ch ? spread_cell(ch->controller()) : "–");
+  s += fmt::format("| QP effort reduction (ratio of medians; per-repetition ratio's range) | > {:g} ({:g} / {:g} = {:.1f}) | "
+                   "{} ({}–{}) |\n",
+                   paper::kEffortReductionMoreThan, paper::kReferenceQp_ms_per_s, paper::kCheapestQp_ms_per_s,
+                   paper::kReferenceQp_ms_per_s / paper::kCheapestQp_ms_per_s, or_dash(h.effort_reduction(), "{:.1f}"),
+                   or_dash(h.qp_ratio().min, "{:.1f}"), or_dash(h.qp_ratio().max, "{:.1f}"));
+  s += fmt::format("| whole-controller effort reduction | – | {} ({}–{}) |\n",
+                   or_dash(h.controller_effort_reduction(), "{:.1f}"), or_dash(h.controller_ratio().min, "{:.1f}"),
+                   or_dash(h.controller_ratio().max, "{:.1f}"));
   s += fmt::format("| cheapest meets Table I | yes | {} |\n", yes_no(all.meets_accuracy()));
   s += fmt::format("| reference meets Table I | yes | {} |\n\n", yes_no(h.reference.meets_accuracy()));
-  s += "Re-measured candidates (medians of the sequential repetitions):\n\n";
-  s += "| role | configuration | QP ms/s | controller ms/s | e_x max [m] | e_r max [rad] | CoM max [m] | posture max [m] |\n";
-  s += "|---|---|---|---|---|---|---|---|\n";
-  s += candidate_row(h.reference);
-  for (const auto& c : h.candidates) s += candidate_row(c);
+  if (ch) {
+    const int b = ch->judgement.binding;
+    s += fmt::format("The cheapest case's least margin to a threshold over its repetitions is {:.0f} % ({} binds).\n\n",
+                     100 * ch->judgement.worst_margin,
+                     b >= 0 ? h.budget.thresholds[static_cast<std::size_t>(b)].measure : "–");
+  }
+  s += "Re-measured configurations (ms per second of motion, median and min–max of the sequential repetitions; "
+       "margin: relative distance to each threshold, least over the repetitions):\n\n";
+  s += "| role | configuration | QP ms/s | controller ms/s | meets Table I | margins | binding |\n";
+  s += "|---|---|---|---|---|---|---|\n";
+  s += candidate_row(h.reference, h.budget);
+  for (const auto& c : h.candidates) s += candidate_row(c, h.budget);
   s += fmt::format("\nTable I thresholds: hand position {} m, hand orientation {} rad, CoM {} m, posture {} m.\n"
                    "Effort figures elsewhere in this report come from runs executed in parallel and are indicative only; "
                    "only the table above is measured for comparison.\n\n",
@@ -125,23 +151,27 @@ std::string frequency_section(const FrequencyResult& f) {
 
 std::string cheapest_section(const CheapestResult& c) {
   std::string s = "## The cheapest configuration meeting Table I\n\n";
-  s += "Beyond the paper: the frequencies of Table III plus 40, 30, 20 and 15 Hz (gain searched at r = 1, centered "
-       "on k ∝ f² from the nearest feasible higher frequency), r swept cold at every feasible frequency up to 50 Hz "
-       "(at least the two lowest), up to the largest r for which every r' ≤ r meets all four Table I thresholds (not "
-       "only the 5 % rule), again with the gain √2 lower where r stayed below the sweep's end, then warm start of the "
-       "active set at that r and just below. Every run samples the servo references at the servo rate "
-       "(docs/controller.md), the reference included.\n\n";
-  s += "| f [Hz] | hand gain k (searched) |\n|---|---|\n";
-  for (const auto& f : c.feasible) s += fmt::format("| {:g} | {:g} |\n", f.f_hz, f.hand_gain);
-  if (!c.sweeps.empty()) {
-    s += "\n| f [Hz] | k | highest r meeting Table I | swept up to r |\n|---|---|---|---|\n";
-    for (const auto& sw : c.sweeps)
-      s += fmt::format("| {:g} | {:g} | {} | {} |\n", sw.base.controller.control_frequency_hz,
-                       sw.base.controller.hand.gain, sw.highest_meeting_r, sw.swept_r_max());
+  s += "Found by the tuner (`frugal tune`, docs/tuning.md): coordinate descent from the reference, bisecting each lever "
+       "toward its cheap end for the farthest value that still meets Table I, then a local search over combinations; "
+       "minimized: the whole controller's time per second of motion (screened in parallel runs). Levers: ";
+  for (std::size_t i = 0; i < c.levers.size(); ++i)
+    s += fmt::format("{}{} ({} values{})", i ? ", " : "", c.levers[i].name, c.levers[i].grid.size(),
+                     c.levers[i].cost_neutral ? ", cost-neutral" : "");
+  s += fmt::format(". {} configurations evaluated in {:.0f} s.\n\n", c.points.size(), c.wall_s);
+  if (!c.path.empty()) {
+    s += "Each lever's move on the way from the reference (screened effort of the point reached):\n\n";
+    s += "| lever | from | to | controller ms/s | QP ms/s | least margin |\n|---|---|---|---|---|---|\n";
+    for (const auto& st : c.path) {
+      const TunePoint& p = c.points[static_cast<std::size_t>(st.point)];
+      s += fmt::format("| {} | {:g} | {:g} | {} | {} | {:.0f} % |\n", st.lever, st.from, st.to, or_dash(p.cost()),
+                       or_dash(p.run.qp_solve_ms_per_s), 100 * p.judgement.worst_margin);
+    }
+    s += "\n";
   }
-  s += fmt::format("\n{} runs met all four thresholds; the best {} by parallel-run effort (at most two per frequency) "
-                   "were re-measured above. Data: `cheapest/candidates.csv`.\n\n",
-                   c.meeting.size(), c.candidates.size());
+  for (const auto& n : c.notes) s += "- " + n + "\n";
+  if (!c.notes.empty()) s += "\n";
+  s += "![pareto](cheapest/pareto.png)\n\nData: `cheapest/candidates.csv`, `cheapest/summary.json`, the "
+       "configuration `cheapest/tuned.json` (for `frugal simulate --config`).\n\n";
   return s;
 }
 

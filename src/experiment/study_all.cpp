@@ -21,12 +21,10 @@ AllResult run_all_studies(const StudyOptions& o) {
   r.noise = run_noise_study(o);
   r.ratio = run_ratio_study(o);
   r.frequency = run_frequency_study(o);
-  r.cheapest = run_cheapest_search(o, r.frequency);
-  if (r.cheapest.candidates.empty())
+  r.cheapest = run_cheapest_search(o);  // the tuner; its sequential re-measurement is the headline
+  r.headline = r.cheapest.headline;
+  if (!r.headline.cheapest())
     log_line(o, "frugal: no configuration met all four Table I thresholds; the headline has no cheapest case");
-  std::vector<RunConfig> candidates;
-  for (const auto& c : r.cheapest.candidates) candidates.push_back(c.config);
-  r.headline = run_headline(o, candidates);
   const TimedConfig* cheapest = r.headline.cheapest();
   r.square = run_square_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
   r.push = run_push_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
@@ -44,6 +42,10 @@ json to_json(const AllResult& r) {
   const MachineInfo& m = r.machine;
   json largest = to_json(r.noise).at("largest_noise_meeting");
   return {{"effort_reduction", headline.at("effort_reduction")},
+          {"controller_effort_reduction", headline.at("controller_effort_reduction")},
+          {"qp_ratio", headline.at("qp_ratio")},
+          {"controller_ratio", headline.at("controller_ratio")},
+          {"budget", headline.at("budget")},
           {"reference", headline.at("reference")},
           {"cheapest", headline.at("cheapest")},
           {"cheapest_config", headline.at("cheapest_config")},

@@ -395,56 +395,35 @@ TEST(Study, RatioChoosesByTheRuleAndMatchesTheCsv) {
   EXPECT_EQ(fake.calls.load(), 30);
 }
 
-TEST(Study, CheapestSearchTriesLowerFrequenciesAndLargeRatios) {
+TEST(Study, CheapestSearchIsTheTunerOnTableI) {
   const std::string dir = fresh_dir("cheapest_full");
   frugal::testing::FakeLoop fake;
   StudyOptions o = quick_options(dir, fake);
   o.quick = false;
   o.max_update_ratio = 40;
-  const json s = to_json(run_cheapest_search(o));
-  // The fake meets Table I at 50 Hz and above only (its errors scale with 200/f): 25 Hz fails, so of the
-  // extra frequencies only those above 25 Hz are searched, centered on k ∝ f² from 50 Hz's best gain.
-  const json freq = json::parse(read_file(dir + "/frequency/summary.json"));
-  double k50 = 0;
-  for (const auto& fj : freq.at("frequencies"))
-    if (fj.at("f_hz").get<double>() == 50) k50 = fj.at("gain_search").at("best").get<double>();
-  ASSERT_GT(k50, 0);
-  const json& extra = s.at("extra_frequencies");
-  ASSERT_EQ(extra.size(), 2u);
-  EXPECT_DOUBLE_EQ(extra[0].at("f_hz").get<double>(), 40);
-  EXPECT_DOUBLE_EQ(extra[1].at("f_hz").get<double>(), 30);
-  EXPECT_DOUBLE_EQ(extra[0].at("k_center").get<double>(), round_sig3(k50 * 0.64));
-  EXPECT_DOUBLE_EQ(extra[1].at("k_center").get<double>(), round_sig3(k50 * 0.36));
-  for (const auto& e : extra) EXPECT_FALSE(e.at("meets_accuracy").get<bool>());
-  // r is swept at every feasible frequency ≤ 50 Hz, at least the two lowest (here 50 and 100 Hz), until
-  // two points past Table I's first failure.
-  // Both stop short of max_update_ratio, so each is swept again with its gain √2 lower.
-  const json& sweeps = s.at("ratio_sweeps");
-  ASSERT_EQ(sweeps.size(), 4u);
-  EXPECT_DOUBLE_EQ(sweeps[0].at("f_hz").get<double>(), 50);
-  EXPECT_DOUBLE_EQ(sweeps[1].at("f_hz").get<double>(), 100);
-  EXPECT_DOUBLE_EQ(sweeps[0].at("hand_gain").get<double>(), k50);
-  EXPECT_DOUBLE_EQ(sweeps[2].at("f_hz").get<double>(), 50);
-  EXPECT_DOUBLE_EQ(sweeps[2].at("hand_gain").get<double>(), round_sig3(k50 / std::sqrt(2.0)));
-  EXPECT_DOUBLE_EQ(sweeps[3].at("f_hz").get<double>(), 100);
-  EXPECT_EQ(sweeps[0].at("highest_r_meeting_table1").get<int>(), frugal::testing::FakeLoop::r_knee(50));
-  EXPECT_GE(sweeps[0].at("swept_r_max").get<int>(), frugal::testing::FakeLoop::r_knee(50) + 3);
-  EXPECT_LT(sweeps[0].at("swept_r_max").get<int>(), o.max_update_ratio);  // stopped after the failure
-  ASSERT_FALSE(s.at("best").is_null());
-  EXPECT_TRUE(s.at("best").at("run").at("meets_accuracy").get<bool>());
-  // Candidates for the sequential headline: cheapest first, at most two per control frequency.
-  const json& cands = s.at("candidates");
-  ASSERT_GE(cands.size(), 2u);
-  EXPECT_LE(cands.size(), 5u);
-  std::map<double, int> per_f;
-  double last = 0;
-  for (const auto& c : cands) {
-    EXPECT_TRUE(c.at("run").at("meets_accuracy").get<bool>());
-    EXPECT_LE(++per_f[c.at("run").at("control_frequency_hz").get<double>()], 2);
-    const double e = c.at("run").at("qp_solve_ms_per_s").get<double>();
-    EXPECT_GE(e, last);
-    last = e;
-  }
+  const CheapestResult r = run_cheapest_search(o);
+  // The fake meets Table I down to 42 Hz at r = 1 (its errors scale with 200/f, k ∝ f² is 1.2× below its
+  // optimum), and there up to its knee r = round(42 / 9) = 5; warm start halves its solves.
+  ASSERT_NE(r.cheapest(), nullptr);
+  const auto& k = r.cheapest()->config.controller;
+  EXPECT_DOUBLE_EQ(k.control_frequency_hz, 42);
+  EXPECT_EQ(k.update_ratio, frugal::testing::FakeLoop::r_knee(42));
+  EXPECT_TRUE(k.warm_start);
+  for (const char* f : {"tuned.json", "summary.json", "candidates.csv", "pareto.png"})
+    EXPECT_TRUE(fs::is_regular_file(dir + "/cheapest/" + f)) << f;
+  EXPECT_TRUE(fs::is_regular_file(dir + "/headline/headline.csv"));
+  const json s = json::parse(read_file(dir + "/cheapest/summary.json"));
+  EXPECT_EQ(s.at("study"), "cheapest");
+  EXPECT_FALSE(s.at("quick").get<bool>());
+  EXPECT_EQ(run_config_from_json(s.at("cheapest_config")).controller.update_ratio, k.update_ratio);
+  // Levers the fake's effort does not depend on are not moved.
+  EXPECT_EQ(k.qp.max_iterations, RunConfig{}.controller.qp.max_iterations);
+  EXPECT_DOUBLE_EQ(k.qp.feasibility_tol, RunConfig{}.controller.qp.feasibility_tol);
+  std::string source;
+  const auto found = find_cheapest_config(o, source);
+  ASSERT_TRUE(found.has_value());
+  EXPECT_EQ(source, dir + "/cheapest/summary.json");
+  EXPECT_EQ(to_json(*found), to_json(r.cheapest()->config));
 }
 
 TEST(Study, FrequencyTableAndSharedRunsWithOtherStudies) {
@@ -503,10 +482,13 @@ TEST(Study, AllWritesReportSummaryAndResumesOnlyTheTimingRuns) {
               file.at("reference").at("qp_solve_ms_per_s").get<double>() /
                   file.at("cheapest").at("qp_solve_ms_per_s").get<double>(),
               1e-12);
-  // The fake's cheapest case is warm started at the lowest feasible frequency with the largest r swept.
+  // The fake's cheapest case on the quick grids: warm started at its lowest feasible frequency (50 Hz)
+  // with the largest r meeting Table I there (its knee).
   EXPECT_TRUE(file.at("cheapest").at("warm_start").get<bool>());
   EXPECT_DOUBLE_EQ(file.at("cheapest").at("control_frequency_hz").get<double>(), 50);
-  EXPECT_EQ(file.at("cheapest").at("update_ratio").get<int>(), 3);
+  EXPECT_EQ(file.at("cheapest").at("update_ratio").get<int>(), frugal::testing::FakeLoop::r_knee(50));
+  EXPECT_GT(file.at("controller_effort_reduction").get<double>(), 1);
+  EXPECT_TRUE(file.at("controller_ratio").at("min").is_number());
   const std::string report = read_file(dir + "/report.md");
   for (const char* part : {"91.9 ms", "noise/noise.png", "ratio/ratio.png", "frequency/frequency.png", "square/square.png",
                            "| f_hz |", "Machine:"})
