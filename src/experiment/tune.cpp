@@ -68,7 +68,7 @@ std::string lever_value_text(const Lever& l, double v) {
 }  // namespace
 
 Lever field_lever(std::string name, std::string field, std::vector<double> grid) {
-  Lever l{std::move(name), field, std::move(grid), false, {}};
+  Lever l{std::move(name), field, std::move(grid), false, false, {}};
   l.apply = [field](RunConfig& c, double v, const RunConfig&) {
     json j = to_json(c);
     json& n = node_at(j, field);
@@ -87,7 +87,7 @@ std::vector<Lever> default_levers(const RunConfig& ref, bool quick, int max_upda
   // Control frequency with its gains: k ∝ f² keeps the discrete PD's k·dt² (Table III follows it).
   Lever f{"control_frequency_hz", "controller.control_frequency_hz",
           geometric(k.control_frequency_hz, quick ? 25.0 : 10.0, quick ? 2 : 8, [](double x) { return std::round(x); }),
-          false, {}};
+          false, true, {}};
   f.apply = [](RunConfig& c, double v, const RunConfig& r) {
     c.controller.control_frequency_hz = v;
     const double s = v / r.controller.control_frequency_hz;
@@ -97,6 +97,7 @@ std::vector<Lever> default_levers(const RunConfig& ref, bool quick, int max_upda
   std::vector<double> ratios;
   for (int i = k.update_ratio; i <= (quick ? std::min(8, max_update_ratio) : max_update_ratio); ++i) ratios.push_back(i);
   levers.push_back(field_lever("update_ratio", "controller.update_ratio", ratios));
+  levers.back().sure_gain = true;
   levers.push_back(field_lever("warm_start", "controller.warm_start", {k.warm_start ? 1.0 : 0.0, 1.0}));
   levers.back().grid.erase(std::unique(levers.back().grid.begin(), levers.back().grid.end()), levers.back().grid.end());
   // Decades (thirds of them with --quick) of the tolerance up to 1e-3.
@@ -108,7 +109,7 @@ std::vector<Lever> default_levers(const RunConfig& ref, bool quick, int max_upda
                                geometric(k.qp.max_iterations, 20, quick ? 0.3 : 0.6, [](double x) { return std::round(x); })));
   // The gains' factor on top of k ∝ f²: a softer gain tolerates staler G and C (more phase margin).
   Lever g{"gain_factor", "controller.hand.gain", quick ? std::vector<double>{1, 0.707} : std::vector<double>{1, 0.707, 1.41, 0.5},
-          true, {}};
+          true, false, {}};
   g.apply = [](RunConfig& c, double v, const RunConfig&) {
     const RunConfig before = c;
     scale_gains(c, before, v);
@@ -124,7 +125,7 @@ TuneOptions tune_options(const StudyOptions& study, Budget budget) {
   if (study.quick) {
     t.max_passes = 1;
     t.neighbor_rounds = 0;
-    t.finalists = 2;
+    t.finalists = 3;
   }
   return t;
 }
@@ -231,6 +232,7 @@ class Search {
     }
     const int limit = lo == start ? from : find(with(lo));
     ends_.push_back(limit);
+    limits_.push_back({L, lo});
     return limit;
   }
 
@@ -243,7 +245,7 @@ class Search {
         if (r_.levers[L].cost_neutral || static_cast<int>(L) == skip) continue;
         const int lim = bisect(L, cur, fmt::format("{} pass {}", phase, pass));
         if (lim == cur) continue;
-        if (cost(lim) < cost(cur) * (1 - o_.min_gain)) {
+        if (r_.levers[L].sure_gain || cost(lim) < cost(cur) * (1 - o_.min_gain)) {
           cur = lim;
           changed = true;
         } else {
@@ -300,6 +302,13 @@ class Search {
   // The points where a bisection or a descent stopped: the finalists come from these (a point met
   // only beyond a lever's failing bracket, found by a monotonicity check, is not one).
   const std::vector<int>& ends() const { return ends_; }
+  // The farthest grid index of lever L at which a bisection stopped (0 when it never moved).
+  int lever_limit(std::size_t L) const {
+    int best = 0;
+    for (const auto& [l, i] : limits_)
+      if (l == L) best = std::max(best, i);
+    return best;
+  }
 
   void note(const std::string& s) {
     if (std::find(r_.notes.begin(), r_.notes.end(), s) == r_.notes.end()) r_.notes.push_back(s);
@@ -325,6 +334,7 @@ class Search {
   const RunConfig reference_;
   std::map<std::vector<int>, int> index_;
   std::vector<int> ends_;
+  std::vector<std::pair<std::size_t, int>> limits_;
 };
 
 void check_options(const TuneOptions& o) {
@@ -397,17 +407,31 @@ TuneResult tune(const TuneOptions& in) {
            (r.points[0].judgement.failure.empty() ? "margin below --margin" : r.points[0].judgement.failure) +
            "); no cheaper configuration is searched");
   } else {
-    int best = s.descend(ref, -1, o.max_passes, "descent");
-    best = s.local_search(best);
+    const int descended = s.descend(ref, -1, o.max_passes, "descent");
+    const int best = s.local_search(descended);
     r.best = best;
-    // Finalists: the search's best, then the next cheapest points where a bisection or descent stopped.
-    std::vector<int> order;
-    for (int p : s.ends())
-      if (p != ref && p != best && s.meets(p) && std::find(order.begin(), order.end(), p) == order.end()) order.push_back(p);
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return s.cost(a) < s.cost(b); });
-    if (best != ref) r.finalists.push_back(best);
+    // Finalists: the search's best; the descent's when the local search moved on; the best without
+    // (or with) each lever of uncertain gain, screened first where not yet; then the cheapest points
+    // where a bisection or a descent stopped.
+    std::vector<int> order{best, descended};
+    std::vector<std::vector<int>> alternatives;
+    for (std::size_t L = 0; L < o.levers.size(); ++L) {
+      const Lever& lv = o.levers[L];
+      if (lv.sure_gain || lv.cost_neutral) continue;
+      std::vector<int> a = s.at(best);
+      const int reached = s.lever_limit(L);
+      a[L] = a[L] != 0 ? 0 : reached;
+      if (a[L] != s.at(best)[L]) alternatives.push_back(a);
+    }
+    for (int p : s.evaluate(alternatives, "finalist alternatives")) order.push_back(p);
+    std::vector<int> ends;
+    for (int p : s.ends()) ends.push_back(p);
+    std::sort(ends.begin(), ends.end(), [&](int a, int b) { return s.cost(a) < s.cost(b); });
+    order.insert(order.end(), ends.begin(), ends.end());
     for (int p : order)
-      if (static_cast<int>(r.finalists.size()) < o.finalists) r.finalists.push_back(p);
+      if (p != ref && s.meets(p) && static_cast<int>(r.finalists.size()) < o.finalists &&
+          std::find(r.finalists.begin(), r.finalists.end(), p) == r.finalists.end())
+        r.finalists.push_back(p);
   }
   std::vector<RunConfig> finalists;
   for (int p : r.finalists) finalists.push_back(r.points[static_cast<std::size_t>(p)].config);

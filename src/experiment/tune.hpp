@@ -13,11 +13,13 @@
 //   2. coordinate descent: lever after lever in the list's order, bisect from the current point toward
 //      the cheap end for the farthest grid value that still meets the budget (k-section: -j probes per
 //      round, run in parallel); the move is kept when its screened cost is lower than the current one by
-//      min_gain at least; passes repeat until one changes nothing (max_passes);
+//      min_gain at least (or at once for a lever whose cost falls by construction); passes repeat
+//      until one changes nothing (max_passes);
 //   3. local search over combinations (neighbor_rounds): from the best point, back each cost lever
 //      off by a coarse step, or set a cost-neutral lever (a gain) to another value, then descend the
 //      other levers again; a combination that ends cheaper is taken;
-//   4. finalists (the best few by screened cost) are re-measured sequentially, interleaved with the
+//   4. finalists (the search's best, the same without or with each lever of uncertain gain, then the
+//      cheapest points where a bisection stopped) are re-measured sequentially, interleaved with the
 //      reference, timing_repetitions times each (study_headline.hpp); a finalist that falls, has a
 //      failed QP or misses the budget in any repetition is rejected and reported; the cheapest by median
 //      whole-controller effort is the result.
@@ -41,6 +43,12 @@ struct Lever {
   // A lever that costs nothing itself (a gain) and matters by letting the others go further: not
   // bisected, tried in the local search at each of its grid values.
   bool cost_neutral = false;
+  // The cost falls along the grid by construction (fewer control periods, fewer factorizations): a
+  // move that meets the budget is taken without timing it. Otherwise (warm start, a tolerance, an
+  // iteration cap: they may pay or not) the move is taken when its screened effort is lower by
+  // min_gain, and either way the configuration with and without it are both re-measured as finalists,
+  // since parallel timing on a loaded machine cannot tell a few per cent.
+  bool sure_gain = false;
   // Sets the lever's value on a configuration that holds the reference's values of the levers after
   // it (the levers are applied in the list's order on a copy of the reference).
   std::function<void(RunConfig& config, double value, const RunConfig& reference)> apply;
@@ -64,7 +72,7 @@ struct TuneOptions {
   double min_margin = 0;       // each threshold met by this relative margin at least (0: just met)
   int max_passes = 3;          // coordinate-descent passes
   int neighbor_rounds = 2;     // local-search rounds (0: none)
-  int finalists = 3;           // re-measured sequentially
+  int finalists = 4;           // re-measured sequentially
   bool write_figure = true;    // the Pareto figure (gnuplot)
 };
 // The options `frugal tune` and `study all` use: --quick shortens the search (one pass, no local
