@@ -136,6 +136,23 @@ void check_headline_medians(const StudyAllRun& r) {
   EXPECT_DOUBLE_EQ(c.controller.hand.gain, ch.at("hand_gain").get<double>());
   EXPECT_EQ(c.controller.update_ratio, ch.at("update_ratio").get<int>());
   EXPECT_EQ(read_json(r.dir / "square/summary.json").at("cheapest").at("hand_gain"), ch.at("hand_gain"));
+  // The spread of the headline: medians inside their ranges, the ratio's range around its median.
+  const json& qr = s.at("qp_ratio");
+  EXPECT_LE(qr.at("min").get<double>(), qr.at("median").get<double>());
+  EXPECT_GE(qr.at("max").get<double>(), qr.at("median").get<double>());
+  EXPECT_TRUE(ch.at("binding").is_string());
+  EXPECT_GT(ch.at("margins").at(ch.at("binding").get<std::string>()).get<double>(), 0);
+  // The tuner's tuned.json round-trips: simulate --config runs it and it meets Table I.
+  const fs::path tuned = r.dir / "cheapest/tuned.json";
+  ASSERT_TRUE(fs::is_regular_file(tuned));
+  EXPECT_EQ(to_json(read_run_config(tuned.string())), s.at("cheapest_config"));
+  std::string out;
+  ASSERT_EQ(run_frugal("simulate --config '" + tuned.string() + "' --duration 2 --out '" + (r.dir / "tuned_run").string() +
+                           "' 2>&1",
+                       out),
+            0)
+      << out;
+  expect_within_table1(read_json(r.dir / "tuned_run/summary.json"), "tuned.json");
 }
 
 // The push study on the real loop, in one direction (+y, the robot's left): the reference's limit is
