@@ -506,7 +506,7 @@ TEST(Study, SquareAloneFindsItsCheapestCase) {
   const StudyOptions o = quick_options(dir, fake);
   const json s = to_json(run_square_study(o));
   EXPECT_TRUE(fs::is_regular_file(dir + "/square/square.png"));
-  EXPECT_TRUE(fs::is_regular_file(dir + "/frequency/summary.json"));  // ran the search it needed
+  EXPECT_TRUE(fs::is_regular_file(dir + "/cheapest/tuned.json"));  // ran the tuner it needed
   ASSERT_FALSE(s.at("cheapest").is_null());
   EXPECT_TRUE(s.at("cheapest").at("meets_accuracy").get<bool>());
   const auto pts = read_csv(dir + "/square/cheapest/trajectory.csv");
