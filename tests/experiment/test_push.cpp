@@ -265,7 +265,7 @@ TEST(PushStudy, BadOptionsAreClearErrors) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(message([](PushStudyOptions& p) { p.scenario = "walk"; }).find("unknown scenario 'walk'"), std::string::npos);
+  EXPECT_NE(message([](PushStudyOptions& p) { p.scenario = "run"; }).find("unknown scenario 'run' (expected one of: square, walk)"), std::string::npos);
   EXPECT_NE(message([](PushStudyOptions& p) { p.directions = {"+z"}; }).find("+x (forward)"), std::string::npos);
   EXPECT_NE(message([](PushStudyOptions& p) { p.directions = {"+x", "forward"}; }).find("twice"), std::string::npos);
   EXPECT_NE(message([](PushStudyOptions& p) { p.duration_s = 0; }).find("--push-duration"), std::string::npos);

@@ -197,7 +197,7 @@ TEST(StudyOptions, BadArgumentsAreClearErrors) {
     parse_study_kind("noize");
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("noise, ratio, frequency, cheapest, headline, square, push, all"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("noise, ratio, frequency, cheapest, headline, square, push, gait, all"), std::string::npos);
   }
 }
 
