@@ -2,7 +2,7 @@
 //   BM_AllControllerTerms: one state's worth of everything the whole-body controller reads —
 //     compute_terms (kinematics, M, h, CoM + Jacobian + drift) + left-hand pose/Jacobian/drift
 //     + both feet pose/Jacobian/drift + the 8 sole-corner point Jacobians and drifts.
-//   BM_ComputeTerms: compute_terms alone.
+//   BM_ComputeTerms: compute_terms alone; BM_ComputeTermsParts: with M and/or h skipped.
 // Each runs 10 repetitions and reports mean/median/stddev; the target is ≤ 25 µs median (Release).
 #include <benchmark/benchmark.h>
 
@@ -82,6 +82,26 @@ void BM_ComputeTerms(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ComputeTerms)->Unit(benchmark::kMicrosecond)->Repetitions(10)->ReportAggregatesOnly(true);
+
+// compute_terms with parts skipped (docs/levers.md, stale model terms): args (M, h), 1 = computed.
+void BM_ComputeTermsParts(benchmark::State& state) {
+  Fixture& f = fixture();
+  const TermSelection parts{state.range(0) != 0, state.range(1) != 0};
+  for (auto _ : state) {
+    compute_terms(f.model, f.data, f.q, f.v, parts);
+    benchmark::DoNotOptimize(f.data.M.data());
+    benchmark::DoNotOptimize(f.data.h.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_ComputeTermsParts)
+    ->ArgNames({"M", "h"})
+    ->Args({1, 1})
+    ->Args({0, 1})
+    ->Args({0, 0})
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(10)
+    ->ReportAggregatesOnly(true);
 
 void BM_FrameJacobian(benchmark::State& state) {
   Fixture& f = fixture();

@@ -26,6 +26,11 @@ struct SimulateArgs {
   std::string config_file, robot, out_dir, record_qp_dir;
   double frequency = 0, gain = 0, noise = 0, duration = 0, side = 0, lap = 0;
   int update_ratio = 0;
+  // The levers (docs/levers.md).
+  std::string model_terms, refresh_trigger;
+  int bias_update_ratio = 0, iteration_cap = 0;
+  double refresh_threshold = 0, feasibility_tol = 0;
+  CLI::Option *o_model_terms, *o_bias_ratio, *o_cap, *o_trigger, *o_threshold, *o_feasibility;
   std::string seed;  // parsed by parse_seed
   bool warm_start = false, sharp = false, feedforward = false, no_feedforward = false;
   double push_force = 0, push_start = 1.0, push_duration = 0.1;
@@ -81,6 +86,14 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
   if (*a.o_noise) c.controller.noise = a.noise;
   if (*a.o_seed) c.controller.seed = parse_seed(a.seed);
   if (a.warm_start) c.controller.warm_start = true;
+  if (*a.o_model_terms)
+    c.controller.model_terms = a.model_terms == "at_refresh" ? control::ModelTerms::AtRefresh : control::ModelTerms::EveryPeriod;
+  if (*a.o_bias_ratio) c.controller.bias_update_ratio = a.bias_update_ratio;
+  if (*a.o_cap) c.controller.iteration_cap = a.iteration_cap;
+  if (*a.o_trigger)
+    c.controller.refresh_trigger = a.refresh_trigger == "state" ? control::RefreshTrigger::State : control::RefreshTrigger::Period;
+  if (*a.o_threshold) c.controller.refresh_threshold = a.refresh_threshold;
+  if (*a.o_feasibility) c.controller.qp.feasibility_tol = a.feasibility_tol;
   if (a.feedforward && a.no_feedforward) throw std::invalid_argument("--feedforward and --no-feedforward contradict");
   if (a.feedforward) c.controller.servo.feedforward_torque = true;
   if (a.no_feedforward) c.controller.servo.feedforward_torque = false;
@@ -148,6 +161,8 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
   const std::vector<std::pair<const char*, const CLI::Option*>> flags = {
       {"controller.control_frequency_hz", a.o_frequency}, {"controller.hand.gain", a.o_gain},
       {"controller.update_ratio", a.o_ratio}, {"controller.noise", a.o_noise}, {"duration_s", a.o_duration},
+      {"controller.bias_update_ratio", a.o_bias_ratio}, {"controller.iteration_cap", a.o_cap},
+      {"controller.refresh_threshold", a.o_threshold}, {"controller.qp.feasibility_tol", a.o_feasibility},
       {"square.side_m", a.o_side}, {"square.lap_s", a.o_lap}, {"push.start_s", a.o_push_start},
       {"push.duration_s", a.o_push_duration}, {"push.force_world_N", a.o_push_force}};
   std::vector<std::string> lines;
@@ -204,7 +219,8 @@ void print_summary(const experiment::RunConfig& c, const experiment::RunSummary&
                s.walk->final_com_speed_mps, s.walk->scuff_periods);
   fmt::print("  effort per second of motion: QP solve {:.2f} ms, whole controller {:.2f} ms; {:.1f} QP iterations on average\n",
              s.qp_solve_ms_per_s, s.controller_ms_per_s, s.qp_iterations_mean);
-  fmt::print("  QP failures: {} of {} periods\n", s.qp_failures, s.control_periods);
+  fmt::print("  QP failures: {} of {} periods; capped solves (iterate used): {}; G and C refreshed in {} periods\n",
+             s.qp_failures, s.control_periods, s.qp_capped, s.refreshes);
   fmt::print("  QPs with an active inequality: {} of {} periods (at most {} at once; at most {} active-set changes in a solve)\n",
              s.qp_active_inequality_periods, s.control_periods, s.active_inequalities_max, s.qp_iterations_max);
   fmt::print("  meets {} accuracy: {}\n", walk ? "the walking" : "Table I", s.meets_accuracy ? "yes ✓" : "no ✗");
@@ -237,6 +253,24 @@ void add_simulate_command(CLI::App& app, Action& action) {
   a.o_duration = cmd->add_option("--duration", a.duration,
                                  "Simulated duration [s], in (0, 3600] and at most 1e7 physics steps (default 8; the walk: 0, its plan and settle time)");
   cmd->add_flag("--warm-start", a.warm_start, "Warm start each QP from the previous active set");
+  // The levers of inexactness (docs/levers.md); ranges are validated with the config.
+  a.o_model_terms = cmd->add_option("--model-terms", a.model_terms,
+                                    "M computed every_period (default) or at_refresh only (it enters only G and C)")
+                        ->check(CLI::IsMember({"every_period", "at_refresh"}));
+  a.o_bias_ratio = cmd->add_option("--bias-update-ratio", a.bias_update_ratio,
+                                   "Bias forces h recomputed every n-th period and at each refresh, n in [1, 1000000] (default 1)");
+  a.o_cap = cmd->add_option("--iteration-cap", a.iteration_cap,
+                            "Stop each QP after k active-set changes beyond the equalities and use its iterate, k in "
+                            "[0, 1000000]; 0: no cap (default)");
+  a.o_trigger = cmd->add_option("--refresh-trigger", a.refresh_trigger,
+                                "G and C refreshed every r-th period (period, default) or when the state moved by more "
+                                "than --refresh-threshold or a contact switched (state; r then bounds the interval)")
+                    ->check(CLI::IsMember({"period", "state"}));
+  a.o_threshold = cmd->add_option("--refresh-threshold", a.refresh_threshold,
+                                  "State trigger: sqrt(dq' M dq) over the base orientation and joints [sqrt(kg)*m], in "
+                                  "(0, 1000] (default 0.05)");
+  a.o_feasibility = cmd->add_option("--feasibility-tol", a.feasibility_tol,
+                                    "QP feasibility tolerance (relative to row norms), in (0, 1) (default 1e-9)");
   cmd->add_flag("--feedforward", a.feedforward, "Send the feed-forward torque of equation (12) to the servos");
   cmd->add_flag("--no-feedforward", a.no_feedforward, "Servo references only, no feed-forward torque");
   a.o_sampling = cmd->add_option("--reference-sampling", a.reference_sampling,

@@ -1,5 +1,6 @@
 #include "control/controller.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <random>
 #include <stdexcept>
@@ -74,6 +75,14 @@ struct ControllerImpl {
   bool have_warm = false;
   bool force_refresh = true;
 
+  // Levers (docs/levers.md). The solver's settings with the iteration cap applied; the state trigger's
+  // reference: the configuration, M and the contacts' activity at the last refresh.
+  qp::Settings capped_settings;
+  long last_refresh = 0;
+  Eigen::VectorXd q_refresh, dq, M_dq;  // nq; the model's nv; nv − 3 (base orientation and joints)
+  Eigen::MatrixXd M_refresh;
+  std::vector<char> active_at_refresh;
+
   ServoIntegrator servo;
   Eigen::VectorXd x_good;             // n: the last good solution
   Eigen::VectorXd tau_good;           // nj: the last good feed-forward torque
@@ -114,6 +123,14 @@ struct ControllerImpl {
     W = s = Ws = Eigen::VectorXd::Zero(layout.dense_rows);
     w_diag = s_diag = Eigen::VectorXd::Zero(n);
     solver.setup(n, rows, c.qp);
+    capped_settings = c.qp;
+    if (c.refresh_trigger == RefreshTrigger::State) {
+      q_refresh = m.nominal_q();
+      dq = Eigen::VectorXd::Zero(m.nv());
+      M_dq = Eigen::VectorXd::Zero(m.nv() - 3);
+      M_refresh = Eigen::MatrixXd::Zero(m.nv(), m.nv());
+    }
+    active_at_refresh.assign(contacts.size(), 1);
     warm.reserve(static_cast<std::size_t>(n + rows));
     x_good = Eigen::VectorXd::Zero(n);
     tau_good = Eigen::VectorXd::Zero(model.nj());
@@ -176,6 +193,7 @@ struct ControllerImpl {
     tau_good.setZero();
     have_warm = false;
     force_refresh = true;
+    last_refresh = 0;
     rng.seed(config.seed);
     out = StepOutput{};
     servo.reset(q, v, out.servo);
@@ -255,27 +273,96 @@ struct ControllerImpl {
     joint_limits.update_bounds(q, v, segment(qp.xl, joint_limits.variables()), segment(qp.xu, joint_limits.variables()));
   }
 
+  // Whether this period refreshes G and C: when asked to, or by the configured trigger.
+  bool refresh_due(const Eigen::Ref<const Eigen::VectorXd>& q) {
+    if (force_refresh) return true;
+    if (config.refresh_trigger == RefreshTrigger::Period) return out.period % config.update_ratio == 0;
+    if (out.period - last_refresh >= config.update_ratio) return true;
+    for (std::size_t k = 0; k < contacts.size(); ++k)
+      if ((contacts[k].active() ? 1 : 0) != active_at_refresh[k]) return true;
+    // G and C depend on q only through the base orientation and the joints (world-frame Jacobians
+    // and M do not change with the base's position): their change in M's metric.
+    model::difference(model, q_refresh, q, 1.0, dq);
+    const int k = model.nv() - 3;
+    M_dq.noalias() = M_refresh.bottomRightCorner(k, k).selfadjointView<Eigen::Lower>() * dq.tail(k);
+    return dq.tail(k).dot(M_dq) > config.refresh_threshold * config.refresh_threshold;
+  }
+
+  void remember_refresh(const Eigen::Ref<const Eigen::VectorXd>& q) {
+    last_refresh = out.period;
+    ++out.refreshes;
+    if (config.refresh_trigger != RefreshTrigger::State) return;
+    q_refresh = q;
+    M_refresh = data.M;
+    for (std::size_t k = 0; k < contacts.size(); ++k) active_at_refresh[k] = contacts[k].active() ? 1 : 0;
+  }
+
+  // Equality rows and fixed variables of this period's QP: what a solve from an empty set adds first.
+  int equality_count() const {
+    return static_cast<int>((qp.l.array() == qp.u.array()).count() + (qp.xl.array() == qp.xu.array()).count());
+  }
+  int equalities_in_set() const {
+    int n = 0;
+    for (const qp::ActiveConstraint& a : solver.active_set()) n += a.side == qp::ActiveConstraint::Side::Equal ? 1 : 0;
+    return n;
+  }
+  void set_cap(int changes) {
+    const int cap = std::min(config.qp.max_iterations, changes);
+    if (capped_settings.max_iterations == cap) return;
+    capped_settings.max_iterations = cap;
+    solver.update_settings(capped_settings);
+  }
+
+  // The solve, with the iteration cap when there is one: k changes beyond the equalities. A solve
+  // from an empty set (cold, or after a refresh) adds the equalities first and they count, so it gets
+  // E + k; a warm one under a frozen factorization has them in its set already and gets k. Should
+  // such a capped solve have restarted from an empty set (the solver rebuilds its state now and
+  // then) and left an equality out, it is done again cold with E + k.
+  QpOutcome solve_qp(bool refresh, const std::vector<qp::ActiveConstraint>* warm_set) {
+    if (config.iteration_cap == 0) return solve(solver, qp, refresh, warm_set);
+    const int equalities = equality_count();
+    const bool from_empty = refresh || warm_set == nullptr;
+    set_cap(from_empty ? equalities + config.iteration_cap : config.iteration_cap);
+    QpOutcome o = solve(solver, qp, refresh, warm_set);
+    if (o.status == qp::Status::MaxIterations && !from_empty && equalities_in_set() < equalities) {
+      set_cap(equalities + config.iteration_cap);
+      const int before = o.iterations;
+      o = solve(solver, qp, false, nullptr);
+      o.iterations += before;
+    }
+    return o;
+  }
+
   const StepOutput& step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v) {
     const Clock::time_point t0 = Clock::now();
     check_state(q, v);
     const int nv = layout.nv, nj = layout.nj;
-    model::compute_terms(model, data, q, v);
+    const bool refresh = refresh_due(q);
+    // M enters only G and C; h the bounds (docs/levers.md).
+    const model::TermSelection parts{refresh || config.model_terms == ModelTerms::EveryPeriod,
+                                     refresh || out.period % config.bias_update_ratio == 0};
+    model::compute_terms(model, data, q, v, parts);
     const std::vector<int>& variable_joints = coordinates.variable_joints();
 
-    const bool refresh = force_refresh || out.period % config.update_ratio == 0;
-    if (refresh) assemble_matrices();
+    if (refresh) {
+      assemble_matrices();
+      remember_refresh(q);
+    }
     assemble_vectors(q, v);
 
     // Solve (timed: the factorization when refreshed, and the solve).
     const Clock::time_point ts = Clock::now();
-    const QpOutcome qp_out = solve(solver, qp, refresh, config.warm_start && have_warm ? &warm : nullptr);
+    const QpOutcome qp_out = solve_qp(refresh, config.warm_start && have_warm ? &warm : nullptr);
     const Clock::time_point te = Clock::now();
     force_refresh = !qp_out.factorized;
 
     out.status = qp_out.status;
     out.refactorized = refresh;
     out.qp_iterations = qp_out.iterations;
-    out.qp_failed = qp_out.status != qp::Status::Optimal || !solver.x().allFinite();
+    const bool finite = solver.x().allFinite();
+    out.qp_capped = config.iteration_cap > 0 && qp_out.status == qp::Status::MaxIterations && finite;
+    out.qp_capped_count += out.qp_capped ? 1 : 0;
+    out.qp_failed = (qp_out.status != qp::Status::Optimal && !out.qp_capped) || !finite;
     if (!out.qp_failed) {
       out.x = solver.x();
       x_good = out.x;

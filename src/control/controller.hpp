@@ -43,13 +43,18 @@ struct StepOutput {
   model::ServoReference servo;  // what the joint servos follow over the coming period
   Eigen::VectorXd qdd;          // the model's nv: the (possibly noisy) v̇ that was integrated
   qp::Status status = qp::Status::Optimal;
-  bool qp_failed = false;       // status != Optimal: the fallback was used (docs/controller.md)
+  bool qp_failed = false;       // status != Optimal and not capped: the fallback was used (docs/controller.md)
+  // The iteration cap (ControllerConfig::iteration_cap) stopped the solve: its iterate was used, not
+  // the fallback (status MaxIterations, x finite). Never counted as a failure.
+  bool qp_capped = false;
   bool refactorized = false;    // this period refreshed G, C and the factorization
   int qp_iterations = 0;
   double qp_solve_us = 0;       // time inside the solver: factorization (when refreshed) + solve
   double controller_us = 0;     // the whole period: model terms, assembly, solve, integration
   Eigen::VectorXd x;            // the QP solution actually used, [v̇ (the QP's coordinates); f_c] (noisy; the fallback after a failure)
   int qp_failures = 0;          // failed periods since reset()
+  int qp_capped_count = 0;      // capped periods since reset()
+  long refreshes = 0;           // periods that refreshed G and C since reset()
   long period = 0;              // control period index since reset()
 };
 

@@ -22,6 +22,19 @@
 
 namespace frugal::control {
 
+// Levers of inexactness beyond the update ratio (docs/levers.md); each one's default is today's
+// exact controller.
+// What the model computes in a period that does not refresh G and C: everything (every_period), or
+// everything but the mass matrix M (at_refresh: M enters only G and C, which are frozen then, so
+// the QP is the same; a refresh computes it).
+enum class ModelTerms { EveryPeriod, AtRefresh };
+const char* to_string(ModelTerms terms);  // "every_period", "at_refresh"
+// When G and C are refreshed: every update_ratio-th period (period), or when the state has moved
+// by more than refresh_threshold in the mass-matrix metric since the last refresh or a contact
+// has switched (state; update_ratio then bounds the periods between two refreshes).
+enum class RefreshTrigger { Period, State };
+const char* to_string(RefreshTrigger trigger);  // "period", "state"
+
 struct ControllerConfig {
   double control_frequency_hz = 200;
   // Tasks. The hand is the scenario's tracked frame (frame task 0); frame_tasks are further ones
@@ -44,6 +57,18 @@ struct ControllerConfig {
   // vectors every period.
   int update_ratio = 1;
   bool warm_start = false;  // warm start the QP from the previous period's active set
+  ModelTerms model_terms = ModelTerms::EveryPeriod;
+  // The bias forces h recomputed every bias_update_ratio-th period and at every refresh, held in
+  // between (the dynamics' and torque limits' bounds then use an h that is up to that old).
+  int bias_update_ratio = 1;
+  // Iteration cap: 0 off (qp.max_iterations alone, reaching it is a QP failure); k ≥ 1: each solve
+  // stops after k active-set changes beyond the period's equality rows and its iterate is used
+  // (StepOutput::qp_capped), which satisfies the equalities and the active inequalities.
+  int iteration_cap = 0;
+  RefreshTrigger refresh_trigger = RefreshTrigger::Period;
+  // The state trigger's threshold on sqrt(Δᵀ M Δ), Δ the base orientation's and joints' change
+  // since the last refresh [rad], M the joint-space inertia at that refresh: [√kg·m].
+  double refresh_threshold = 0.05;
   qp::Settings qp;          // solver settings (iteration cap, tolerances), validated by the solver
   // Uniform noise U(−I, +I) added to every component of the QP solution (paper Fig. 2b).
   double noise = 0;

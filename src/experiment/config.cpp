@@ -104,6 +104,12 @@ class Reader {
   void operator()(const char* key, control::walking::Foot& out) {
     one_of(key, out, {{"left", control::walking::Foot::left}, {"right", control::walking::Foot::right}});
   }
+  void operator()(const char* key, control::ModelTerms& out) {
+    one_of(key, out, {{"every_period", control::ModelTerms::EveryPeriod}, {"at_refresh", control::ModelTerms::AtRefresh}});
+  }
+  void operator()(const char* key, control::RefreshTrigger& out) {
+    one_of(key, out, {{"period", control::RefreshTrigger::Period}, {"state", control::RefreshTrigger::State}});
+  }
   void operator()(const char* key, control::MimicMethod& out) {
     one_of(key, out, {{"eliminate", control::MimicMethod::Eliminate}, {"constrain", control::MimicMethod::Constrain}});
   }
@@ -194,6 +200,8 @@ class Writer {
   void operator()(const char* key, const Scenario& v) { j_[key] = to_string(v); }
   void operator()(const char* key, const control::walking::Foot& f) { j_[key] = control::walking::to_string(f); }
   void operator()(const char* key, const control::MimicMethod& m) { j_[key] = control::to_string(m); }
+  void operator()(const char* key, const control::ModelTerms& m) { j_[key] = control::to_string(m); }
+  void operator()(const char* key, const control::RefreshTrigger& m) { j_[key] = control::to_string(m); }
   void operator()(const char* key, const control::ServoConfig::Anchor& a) {
     j_[key] = a == control::ServoConfig::Anchor::Reference ? "reference" : "measured";
   }
@@ -229,6 +237,7 @@ void qp_fields(V& v, C& s) {
   v("dependency_tol", s.dependency_tol);
   v("dependent_residual_tol", s.dependent_residual_tol);
   v("stationarity_check_tol", s.stationarity_check_tol);
+  v("primal_check_tol", s.primal_check_tol);
   v("proximal", s.proximal);
   v("proximal_epsilon", s.proximal_epsilon);
   v("proximal_max_outer", s.proximal_max_outer);
@@ -272,6 +281,11 @@ void controller_fields(V& v, C& c) {
   v("mimic_joints", c.mimic_joints);
   v("update_ratio", c.update_ratio);
   v("warm_start", c.warm_start);
+  v("model_terms", c.model_terms);
+  v("bias_update_ratio", c.bias_update_ratio);
+  v("iteration_cap", c.iteration_cap);
+  v("refresh_trigger", c.refresh_trigger);
+  v("refresh_threshold", c.refresh_threshold);
   v.object("qp", c.qp, [](auto& w, auto& s) { qp_fields(w, s); });
   v("noise", c.noise);
   v("seed", c.seed);
@@ -498,6 +512,8 @@ json to_json(const RunSummary& s) {
                  {"controller_ms_per_s", s.controller_ms_per_s},
                  {"qp_iterations_mean", s.qp_iterations_mean}};
   j["qp_failures"] = s.qp_failures;
+  j["qp_capped"] = s.qp_capped;
+  j["refreshes"] = s.refreshes;
   j["control_periods"] = s.control_periods;
   j["wall_time_s"] = s.wall_time_s;
   j["final_com_error_m"] = s.final_com_error_m;   // NaN is written as null
@@ -589,6 +605,8 @@ RunSummary summary_from_json(const json& j) {
   s.qp_iterations_mean = number_or_nan(at(f, "qp_iterations_mean", "effort"), "effort.qp_iterations_mean");
   s.qp_failures = static_cast<int>(int_at("qp_failures"));
   s.control_periods = static_cast<int>(int_at("control_periods"));
+  if (j.contains("qp_capped")) s.qp_capped = static_cast<int>(int_at("qp_capped"));  // absent before the levers
+  if (j.contains("refreshes")) s.refreshes = int_at("refreshes");
   if (auto it = j.find("wall_time_s"); it != j.end()) s.wall_time_s = number_or_nan(*it, "wall_time_s");
   for (auto [key, field] : {std::pair{"final_com_error_m", &RunSummary::final_com_error_m},
                             std::pair{"final_com_speed_mps", &RunSummary::final_com_speed_mps}})

@@ -183,6 +183,8 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir, R
     controller_us += out.controller_us;
     iterations += out.qp_iterations;
     s.qp_failures += out.qp_failed ? 1 : 0;
+    s.qp_capped += out.qp_capped ? 1 : 0;
+    s.refreshes += out.refactorized ? 1 : 0;
     s.qp_iterations_max = std::max(s.qp_iterations_max, out.qp_iterations);
     if (!out.qp_failed) {
       s.qp_active_inequality_periods += info.active_inequalities > 0;

@@ -115,6 +115,9 @@ struct RunSummary {
   std::optional<WalkOutcome> walk;
   double qp_solve_ms_per_s = 0, controller_ms_per_s = 0, qp_iterations_mean = 0;
   int qp_failures = 0;
+  // Solves stopped by the iteration cap (controller.iteration_cap), whose iterate was used: not failures.
+  int qp_capped = 0;
+  long refreshes = 0;          // periods that refreshed G and C
   int control_periods = 0;
   // Added: wall time of the loop itself (controller, physics, measures; not setup, not file writing) [s].
   double wall_time_s = 0;

@@ -227,6 +227,11 @@ Data::~Data() = default;
 
 void compute_terms(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
                    const Eigen::Ref<const Eigen::VectorXd>& v) {
+  compute_terms(model, data, q, v, TermSelection{});
+}
+
+void compute_terms(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                   const Eigen::Ref<const Eigen::VectorXd>& v, TermSelection parts) {
   const ModelImpl& mi = model.impl();
   DataImpl& di = data.impl();
   check_owner(mi, di);
@@ -245,13 +250,17 @@ void compute_terms(const Model& model, Data& data, const Eigen::Ref<const Eigen:
 
   mj_kinematics(m, d);  // xpos, xmat, xipos, site poses, xanchor
   mj_comPos(m, d);      // subtree_com, cinert, cdof
-  mj_crb(m, d);         // qM (with armature)
-  // M is symmetric, so MuJoCo's row-major dense layout is also the column-major one.
-  mj_fullM(m, data.M.data(), d->qM);
+  if (parts.mass_matrix) {
+    mj_crb(m, d);       // qM (with armature)
+    // M is symmetric, so MuJoCo's row-major dense layout is also the column-major one.
+    mj_fullM(m, data.M.data(), d->qM);
+  }
   mj_comVel(m, d);      // cvel, cdof_dot
-  mj_passive(m, d);     // qfrc_passive: joint damping and springs
-  mj_rne(m, d, 0, data.h.data());  // C(q,v)v + g(q)
-  data.h -= Eigen::Map<const Eigen::VectorXd>(d->qfrc_passive, nv);
+  if (parts.bias_forces) {
+    mj_passive(m, d);   // qfrc_passive: joint damping and springs
+    mj_rne(m, d, 0, data.h.data());  // C(q,v)v + g(q)
+    data.h -= Eigen::Map<const Eigen::VectorXd>(d->qfrc_passive, nv);
+  }
 
   const int base = m->jnt_bodyid[0];
   const double mass = m->body_subtreemass[base];

@@ -131,6 +131,18 @@ class Data {
 void compute_terms(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
                    const Eigen::Ref<const Eigen::VectorXd>& v);
 
+// The parts of compute_terms that may be skipped: a skipped part keeps the value of the last call
+// that computed it (for another state). Whatever the selection, the kinematics (frame poses and
+// velocities, what frame_jacobian reads), the CoM with its Jacobian and the drifts are computed:
+// they are the cheap part. A controller whose G and C are frozen needs M only when it refreshes
+// them, and may hold h for a few periods (docs/levers.md).
+struct TermSelection {
+  bool mass_matrix = true;  // M: MuJoCo's composite rigid body pass and its dense copy
+  bool bias_forces = true;  // h: the passive forces and the recursive Newton–Euler pass
+};
+void compute_terms(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                   const Eigen::Ref<const Eigen::VectorXd>& v, TermSelection parts);
+
 // Valid after compute_terms() on the same state (a new Data holds the nominal posture at rest).
 // O(chain length) or O(1) each; no heap allocation. Throw std::invalid_argument for a frame id
 // out of range or a J with the wrong number of columns.

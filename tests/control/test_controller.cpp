@@ -459,7 +459,7 @@ TEST(Controller, MisuseThrows) {
 
 TEST(Controller, StepDoesNotAllocate) {
   const model::Model& model = humanoid();
-  for (int variant = 0; variant < 4; ++variant) {
+  for (int variant = 0; variant < 5; ++variant) {
     ControllerConfig config;
     if (variant == 1) {
       config.update_ratio = 3;
@@ -476,6 +476,15 @@ TEST(Controller, StepDoesNotAllocate) {
       config.update_ratio = 4;
       config.warm_start = true;
     }
+    if (variant == 4) {  // the levers (docs/levers.md), a contact switched as in variant 3
+      config.update_ratio = 50;
+      config.warm_start = true;
+      config.model_terms = ModelTerms::AtRefresh;
+      config.bias_update_ratio = 2;
+      config.iteration_cap = 2;
+      config.refresh_trigger = RefreshTrigger::State;
+      config.refresh_threshold = 1e-3;
+    }
     WholeBodyController controller(model, config);
     Sequence seq(model, 13);
     controller.reset(seq.q, seq.v);
@@ -489,6 +498,7 @@ TEST(Controller, StepDoesNotAllocate) {
       controller.set_frame_target(0, hand);
       com.velocity.x() = 0.01 * i;
       controller.set_com_target(com);
+      if (variant == 4) controller.set_contact_active(1, i % 3 != 0);
       if (variant == 3) {
         controller.set_frame_target(1, hand);
         controller.set_contact_active(1, i % 3 != 0);
