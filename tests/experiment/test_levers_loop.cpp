@@ -1,6 +1,6 @@
 // The levers of inexactness (docs/levers.md) in the closed loop: each at a moderate setting keeps
-// the robot up on the square and within every Table I threshold, with no QP failure; the cap's
-// solves are counted apart; the state trigger refreshes fewer times than every period.
+// the robot up on the square and within every Table I threshold, with no QP failure (a capped solve
+// is not one); the state trigger refreshes fewer times than every period and at least every r-th.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -41,7 +41,7 @@ TEST(LeversLoop, IterationCapMeetsTableI) {
   control::ControllerConfig c = moderate();
   c.iteration_cap = 2;
   const RunSummary s = run_square("iteration cap 2", c);
-  EXPECT_GE(s.qp_capped, 0);
+  EXPECT_LE(s.qp_capped, s.control_periods);
 }
 
 TEST(LeversLoop, StateTriggerMeetsTableIWithFewerRefreshes) {
