@@ -184,6 +184,8 @@ RunSummary run_simulation(const RunConfig& config, const std::string& out_dir, R
     controller_us += out.controller_us;
     iterations += out.qp_iterations;
     s.qp_failures += out.qp_failed ? 1 : 0;
+    s.qp_capped += out.qp_capped ? 1 : 0;
+    s.refreshes += out.refactorized ? 1 : 0;
     s.active_set.changes_max = std::max(s.active_set.changes_max, out.qp_iterations);
     s.active_set.periods_with_inequality += !out.qp_failed && info.active_inequalities > 0;
 
