@@ -159,6 +159,7 @@ Status Solver::dual_loop() {
         strict_dependent_ = true;
         continue;
       }
+      cx_current_ = true;  // (the selection just computed it at this x)
       return Status::Optimal;
     }
     if (!cx_partial_) {

@@ -134,13 +134,13 @@ Eigen::MatrixXd GFactor::matrix() const {
   return G;
 }
 
-// By panel products on the padded blocks of the factorization (J0_ and L_inverse_ = J0ᵀ's block):
-// their pad rows come out as the identity's and are then overwritten by the diagonal part's rows.
-// When the padded block does not fit in n rows, the product runs over the k rows themselves.
+// By panel products on the dense block of the factorization (J0_ and L_inverse_ = J0ᵀ's block), over
+// its k rows and k columns only: the pad of the padded storage is zero off its diagonal, so it
+// adds nothing to the first k rows (a partial last register block of rows is the panel's tail).
 void GFactor::inverse_transpose_t_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
-  const int k = dense_, rest = n_ - dense_, kp = cholesky_padded(k) <= n_ ? cholesky_padded(k) : k;
-  if (k > 0 && kp <= kMaxPanelRows) {
-    panel_product(kp, kp, static_cast<int>(M.cols()), L_inverse_.data(), L_inverse_.outerStride(),
+  const int k = dense_, rest = n_ - dense_;
+  if (k > 0 && k <= kMaxPanelRows) {
+    panel_product(k, k, static_cast<int>(M.cols()), L_inverse_.data(), L_inverse_.outerStride(),
                   {M.data(), 1, M.outerStride()}, KRange::All, 1.0, nullptr, 0, out.data(), out.outerStride());
   } else if (k > 0) {
     out.topRows(k).noalias() = J0_.topLeftCorner(k, k).transpose() * M.topRows(k);
@@ -149,10 +149,10 @@ void GFactor::inverse_transpose_t_times(const Eigen::Ref<const Eigen::MatrixXd>&
 }
 
 void GFactor::inverse_transpose_times(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> out) const {
-  const int k = dense_, rest = n_ - dense_, kp = cholesky_padded(k) <= n_ ? cholesky_padded(k) : k;
-  if (k > 0 && kp <= kMaxPanelRows) {
+  const int k = dense_, rest = n_ - dense_;
+  if (k > 0 && k <= kMaxPanelRows) {
     // M = V (Householder vectors): column c has entries in rows j ≥ c only.
-    panel_product(kp, kp, static_cast<int>(M.cols()), J0_.data(), J0_.outerStride(),
+    panel_product(k, k, static_cast<int>(M.cols()), J0_.data(), J0_.outerStride(),
                   {M.data(), 1, M.outerStride()}, KRange::From, 1.0, nullptr, 0, out.data(), out.outerStride());
   } else if (k > 0) {
     out.topRows(k).noalias() = J0_.topLeftCorner(k, k) * M.topRows(k);

@@ -186,6 +186,9 @@ void Solver::setup(int n, int m, const Settings& settings) {
   info_ = Info{};
   active_out_.clear();
   active_out_.reserve(n);
+  row_mult_.setZero(m);
+  bound_mult_.setZero(n);
+  dense_mult_filled_ = true;  // (zeros: nothing solved yet)
   // What every mode needs, O(n + m) or of the size of C itself: the copies of C and of G's
   // diagonal that Cx, Cᵀy and the final check read, the problem vectors, the active set.
   factor_.setup(n);
@@ -492,6 +495,7 @@ void Solver::reset_state() {
 }
 
 Status Solver::run(const Eigen::VectorXd& a, Start start, const std::vector<ActiveConstraint>* warm) {
+  cx_current_ = false;
   // A warm list that names exactly the stored state needs no targets and no changes.
   const bool same = start == Start::FromList && warm_list_is_state(*warm);
   if (!same) {
@@ -521,6 +525,7 @@ Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Re
   check_bounds(xl, xu, "xl", "xu", "variable");
   const auto t0 = Clock::now();
   a_ = a;
+  cx_current_ = false;
   bounds_.l = l;
   bounds_.u = u;
   bounds_.xl = xl;
@@ -593,13 +598,31 @@ Status Solver::conclude(Status st, const Eigen::VectorXd& a) {
   for (int look = 0;; ++look) {
     if (!kernels::all_finite(x_.data(), n_)) {
       x_.setZero();
+      cx_current_ = false;
       st = Status::NumericalFailure;
     }
     // An active bound holds exactly (the steps of the dual loop leave it off by rounding, which a
-    // linear term of 1e308 on that variable would turn into an objective off by 1e292).
-    for (int k = 0; k < active_.size(); ++k)
-      if (active_.is_bound(k))
-        x_[active_.id(k) - m_] = active_.sign(k) * bounds_.rhs(active_.id(k), active_.sign(k), active_.is_equality(k));
+    // linear term of 1e308 on that variable would turn into an objective off by 1e292). C·x from
+    // the dual loop's last selection still serves when the snap moved no column of C, or one (then
+    // updated by that column, exact to rounding); otherwise it is computed again (a C·x left at the
+    // point before the snap misreports the primal residual where the snap is more than rounding,
+    // and a strided column update per moved bound costs more than the product from the tiles).
+    int moved = 0, moved_column = -1;
+    double moved_by = 0.0;
+    for (int k = 0; k < active_.size(); ++k) {
+      if (!active_.is_bound(k)) continue;
+      const int j = active_.id(k) - m_;
+      const double on_bound = active_.sign(k) * bounds_.rhs(active_.id(k), active_.sign(k), active_.is_equality(k));
+      const double delta = on_bound - x_[j];
+      if (delta == 0.0) continue;
+      x_[j] = on_bound;
+      if (!rows_.column_used(j)) continue;
+      ++moved;
+      moved_column = j;
+      moved_by = delta;
+    }
+    if (cx_current_ && moved == 1) rows_.add_column(moved_column, moved_by, Cx_.data());
+    else if (moved > 1) cx_current_ = false;
     const bool confirmed = kkt_check(a);
     if (st == Status::Optimal && confirmed) return st;
     if (st == Status::Infeasible && certificate_ok_) return st;
@@ -611,7 +634,29 @@ Status Solver::conclude(Status st, const Eigen::VectorXd& a) {
   }
 }
 
+const Eigen::VectorXd& Solver::row_multipliers() const {
+  if (!dense_mult_filled_) fill_dense_multipliers();
+  return row_mult_;
+}
+
+const Eigen::VectorXd& Solver::bound_multipliers() const {
+  if (!dense_mult_filled_) fill_dense_multipliers();
+  return bound_mult_;
+}
+
+// From the active set's public form, whose signs (ActiveConstraint) give Cᵀy + z directly.
+void Solver::fill_dense_multipliers() const {
+  row_mult_.setZero();
+  bound_mult_.setZero();
+  for (const ActiveConstraint& c : active_out_) {
+    const double signed_mult = c.side == ActiveConstraint::Side::Upper ? -c.multiplier : c.multiplier;
+    (c.kind == ActiveConstraint::Kind::Row ? row_mult_ : bound_mult_)[c.index] += signed_mult;
+  }
+  dense_mult_filled_ = true;
+}
+
 void Solver::finish(Status st) {
+  dense_mult_filled_ = false;
   if (st == Status::NumericalFailure) state_valid_ = false;
   info_.status = st;
   info_.iterations = iterations_;
@@ -619,10 +664,12 @@ void Solver::finish(Status st) {
   active_.export_to(active_out_);
 }
 
-// The check in the caller's units (kkt_check.hpp), with C·x whole (after a partial dual loop only
-// the dead blocks would be missing; all is simpler).
+// The check in the caller's units (kkt_check.hpp), with C·x completed: after the dual loop only the
+// blocks it skipped are missing.
 bool Solver::kkt_check(const Eigen::VectorXd& a) {
-  compute_Cx();
+  if (!cx_current_) compute_Cx();
+  else if (cx_partial_) compute_Cx(TiledRows::Blocks::Dead);
+  cx_current_ = false;
   return kkt_.check({factor_, rows_, bounds_, active_, a, x_, Cx_}, settings_, info_);
 }
 

@@ -115,6 +115,14 @@ class Solver {
   const Info& info() const { return info_; }
   // The active set of the last solve, with multipliers; preallocated, valid until the next solve.
   const std::vector<ActiveConstraint>& active_set() const { return active_out_; }
+  // The multipliers of the last solve as dense vectors: y (m) for the rows of C and z (n) for the
+  // bounds, signed so that  G x + a = Cᵀy + z  at the optimum (as KKTResiduals): y_i ≥ 0 when row i
+  // is held at its lower bound l_i, ≤ 0 at its upper bound u_i, either sign for an equality, 0 for an
+  // inactive row; z_j likewise for xl_j and xu_j. In the caller's units. Filled from active_set() on
+  // the first call after a solve (O(m + n), no allocation; the solve itself does not pay for them);
+  // valid until the next solve. Not for concurrent first calls from several threads.
+  const Eigen::VectorXd& row_multipliers() const;
+  const Eigen::VectorXd& bound_multipliers() const;
   int n() const { return n_; }
   int m() const { return m_; }
   bool factorized() const { return factorized_; }
@@ -192,6 +200,9 @@ class Solver {
   Eigen::VectorXd x_;
   Info info_;
   std::vector<ActiveConstraint> active_out_;
+  void fill_dense_multipliers() const;
+  mutable Eigen::VectorXd row_mult_, bound_mult_;  // the dense multipliers (row_multipliers), filled on request
+  mutable bool dense_mult_filled_ = false;
 
   // The parts.
   GFactor factor_;          // G = LLᵀ, J0 = L⁻ᵀ, G's diagonal and dense block (copies: callers may pass temporaries)
@@ -214,6 +225,8 @@ class Solver {
   Eigen::VectorXd violation_score_;  // m+n, eligible scale · violation beyond the tolerance
   std::vector<unsigned char> row_block_live_;  // row block b of C holds a constraint the dual loop may add
   bool cx_partial_ = false;        // the dual loop's last Cx_ skipped the blocks that are not live
+  bool cx_current_ = false;        // Cx_ = C·x_ on the blocks of the dual loop's last selection (all unless
+                                   // cx_partial_): the final check then completes it instead of redoing it
   Eigen::VectorXd Cx_;             // m, C·x (in the dual loop, only of the live blocks)
   // Warm start and the dual loop's state.
   Eigen::VectorXd a_eff_, x_prox_;   // proximal mode: a − εx_k and x_k

@@ -27,6 +27,12 @@ class TiledRows {
   int row_blocks() const { return (m_ + kTile - 1) / kTile; }
   // out = C·x over all row blocks, or only those whose live[b] is nonzero (Live) or zero (Dead).
   void times(const double* x, double* out, Blocks which = Blocks::All, const unsigned char* live = nullptr) const;
+  // out += s·(column j of C), from the transpose (strided).
+  void add_column(int j, double s, double* out) const {
+    const double* p = transposed_.data() + j;
+    const Eigen::Index ld = transposed_.outerStride();
+    for (int i = 0; i < m_; ++i) out[i] += s * p[i * ld];
+  }
   // out[i] = Σ_j C(i, j)² w_j (w_j = 1 when w is nullptr), eight rows at a time.
   void row_squares(const double* w, double* out) const;
   // Row i of C, contiguous (n entries; the padding rows after them are zero).

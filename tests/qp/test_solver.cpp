@@ -197,6 +197,88 @@ TEST(Solver, HandChecked) {
   EXPECT_GE(s.info().solve_time_us, 0.0);
 }
 
+// The dense multipliers against the hand-checked optimum above (row 0 at its upper bound: y = −0.8;
+// x₁ at its lower bound: z₁ = +0.6), stationarity G x + a = Cᵀy + z on known optima of the random
+// families (separable variables and equilibration included), and zeros before any solve.
+TEST(Solver, DenseMultipliers) {
+  {
+    Solver s;
+    s.setup(2, 1);
+    EXPECT_EQ(s.row_multipliers().size(), 1);
+    EXPECT_EQ(s.row_multipliers()[0], 0.0);
+    Eigen::MatrixXd G = Eigen::MatrixXd::Identity(2, 2), C(1, 2);
+    C << 1, 1;
+    Eigen::VectorXd a(2), l(1), u(1), xl(2), xu(2);
+    a << -1, -1;
+    l << -kInf;
+    u << 1;
+    xl << -kInf, 0.8;
+    xu << kInf, kInf;
+    ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
+    ASSERT_EQ(s.solve(a, l, u, xl, xu), Status::Optimal);
+    EXPECT_NEAR(s.row_multipliers()[0], -0.8, 1e-14);
+    EXPECT_NEAR(s.bound_multipliers()[0], 0.0, 0.0);
+    EXPECT_NEAR(s.bound_multipliers()[1], 0.6, 1e-14);
+    // The same problem from the other side: −x₀ − x₁ ≥ −1 (row at its lower bound) and x₁ ≤ −0.8
+    // after x → −x: the signs flip.
+    a = -a;
+    C = -C;
+    xl << -kInf, -kInf;
+    xu << kInf, -0.8;
+    ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
+    l << -1;
+    u << kInf;
+    ASSERT_EQ(s.solve(a, l, u, xl, xu), Status::Optimal);
+    EXPECT_NEAR(s.x()[1], -0.8, 1e-14);
+    EXPECT_NEAR(s.row_multipliers()[0], 0.8, 1e-14);
+    EXPECT_NEAR(s.bound_multipliers()[1], -0.6, 1e-14);
+  }
+  std::mt19937 rng(41);
+  for (int family = 0; family < 3; ++family) {
+    RandomSpec spec;
+    spec.n = 30;
+    spec.m = 40;
+    spec.p_eq = 0.2;
+    spec.p_active = 0.3;
+    spec.p_bounded = 0.7;
+    spec.p_bound_active = 0.3;
+    spec.cond = family == 2 ? 1e6 : 1e2;
+    KnownQP k = make_known_qp(spec, rng);
+    Problem& p = k.p;
+    if (family == 1) {  // separable variables: solved in closed form beside the inner solver
+      const Eigen::VectorXd removed = p.C.col(spec.n - 1) * k.x_star[spec.n - 1];  // (x* stays feasible)
+      p.l -= removed;
+      p.u -= removed;
+      p.C.col(spec.n - 1).setZero();
+      p.G.row(spec.n - 1).setZero();
+      p.G.col(spec.n - 1).setZero();
+      p.G(spec.n - 1, spec.n - 1) = 2.0;
+    }
+    if (family == 2) p.G *= 0x1p80;  // out of band: solved equilibrated
+    Solver s;
+    s.setup(p.n(), p.m());
+    ASSERT_EQ(s.factorize(p.G, p.C), Status::NotSolved);
+    ASSERT_EQ(s.solve(p.a, p.l, p.u, p.xl, p.xu), Status::Optimal) << family;
+    const Eigen::VectorXd& y = s.row_multipliers();
+    const Eigen::VectorXd& z = s.bound_multipliers();
+    const Eigen::VectorXd res = p.G * s.x() + p.a - p.C.transpose() * y - z;
+    const double scale = std::max({1.0, p.a.lpNorm<Eigen::Infinity>(), (p.G * s.x()).lpNorm<Eigen::Infinity>()});
+    EXPECT_LE(res.lpNorm<Eigen::Infinity>(), 1e-9 * scale) << family;
+    if (family == 0) EXPECT_LE(rel_diff(s.x(), k.x_star), 1e-8);
+    // Signs: y_i ≥ 0 only where the lower side can hold, ≤ 0 the upper; zero where inactive.
+    const Eigen::VectorXd Cx = p.C * s.x();
+    for (int i = 0; i < p.m(); ++i) {
+      const double tol = 1e-7 * std::max(1.0, std::abs(Cx[i]));
+      if (y[i] > 0) EXPECT_NEAR(Cx[i], p.l[i], tol) << family << " row " << i;
+      if (y[i] < 0) EXPECT_NEAR(Cx[i], p.u[i], tol) << family << " row " << i;
+    }
+    for (int j = 0; j < p.n(); ++j) {
+      if (z[j] > 0) EXPECT_EQ(s.x()[j], p.xl[j]) << family << " bound " << j;
+      if (z[j] < 0) EXPECT_EQ(s.x()[j], p.xu[j]) << family << " bound " << j;
+    }
+  }
+}
+
 // At the vertex x = 0 of the two bounds (reached first from the unconstrained minimum (−1, −1)),
 // the row x₁ − x₂/2 ≥ δ is violated by δ = 5e-8 and depends on the active set. Skipping it as
 // redundant (its violation is below dependent_residual_tol·terms) returned x = 0 as Optimal; the
@@ -923,6 +1005,8 @@ TEST(Solver, NoAllocation) {
       s.solve(k2.p.a, k2.p.l, k2.p.u, k2.p.xl, k2.p.xu);
       s.solve(k.p.a, k.p.l, k.p.u, k.p.xl, k.p.xu);    // the second cold solve: keeps its equality block
       s.solve(k2.p.a, k2.p.l, k2.p.u, k2.p.xl, k2.p.xu);  // the third: reuses it
+      EXPECT_EQ(s.row_multipliers().size(), p.m());          // dense multipliers, filled on request
+      EXPECT_EQ(s.bound_multipliers().size(), p.n());
       eigen_or_new = scope.allocations();
       mallocs = frugal::testing::g_mallocs.load() - m0;
     }
