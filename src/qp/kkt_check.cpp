@@ -16,7 +16,7 @@ constexpr double kRoundingUlps = 64;  // the rounding of x, in units of ε·‖x
 void KktCheck::setup(int n, int m) {
   Gx_.setZero(n);
   residual_.setZero(n);
-  bound_mult_abs_.setZero(n);
+  floor_terms_.setZero(n);
   active_rows_.assign(std::min(n, m) + 1, 0);
   active_row_mult_.setZero(std::min(n, m) + 1);
 }
@@ -36,10 +36,12 @@ double objective_value(const Eigen::VectorXd& x, const Eigen::VectorXd& Gx, cons
 // problem whose data are all 1e-150 is judged as one whose data are 1), and constraint by constraint
 // or variable by variable, so that a huge term in one place does not hide a wrong answer in another
 // (a linear term of 1.8e308 on x₀ must not excuse a wrong x₁):
-//   stationarity  |(Gx + a − Cᵀy − z)_j| ≤ stationarity_check_tol · (|a_j| + |z_j| + gmax·‖x‖∞ + cmax·‖y‖∞)
-//                 for every j (gmax = max |G_jj| ≥ |G_jk|, cmax = the largest row norm of C)
-//   dual sign     max −λ_k·‖n_k‖₂ over the inequalities ≤ stationarity_check_tol · (‖a‖∞ + ‖z‖∞ +
-//                 gmax·‖x‖∞ + cmax·‖y‖∞)
+//   stationarity  |(Gx + a − Cᵀy − z)_j| ≤ stationarity_check_tol · (|a_j| + |(Gx)_j| + (|C|ᵀ|y|)_j + |z_j| +
+//                 gmax·‖x‖∞) for every j (gmax = max |G_jj| ≥ |G_jk|): the size of the terms that cancel
+//                 in component j, whose rounding is what it can reach (a componentwise backward error:
+//                 multipliers of 1e302 on rows with a coefficient of 0.01 on x₁ leave 1e284 in it)
+//   dual sign     max −λ_k·‖n_k‖₂ over the inequalities ≤ stationarity_check_tol · (‖a‖∞ + ‖Gx‖∞ + ‖z‖∞ +
+//                 gmax·‖x‖∞)
 //   primal        for every constraint, the violation beyond (feasibility_tol + 64ε‖x‖∞)·‖row‖₂ ≤
 //                 primal_check_tol · (‖row‖₂·‖x‖∞ + violation) (a bound's row is e_j)
 //   complement.   for every active constraint with λ ≠ 0, the |slack| beyond the same allowance ≤
@@ -56,7 +58,10 @@ bool KktCheck::check(const KktPoint& p, const Settings& settings, Info& info) {
   p.G.times(x, Gx_);
   const double x_inf = x.lpNorm<Eigen::Infinity>();
   residual_ = Gx_ + a;
-  bound_mult_abs_.setZero();
+  // The scale of each component's terms: |z_j| of the active bounds, then (|C|ᵀ|y|)_j of the active
+  // rows (their products cancel in stationarity, so their rounding is what component j can reach).
+  Eigen::VectorXd& floor_terms = floor_terms_;
+  floor_terms.setZero();
   KKTResiduals& kkt = info.kkt;
   KKTResiduals& rel = info.kkt_relative;
   kkt = KKTResiduals{};
@@ -73,7 +78,7 @@ bool KktCheck::check(const KktPoint& p, const Settings& settings, Info& info) {
     const double norm = id < m ? p.C.row_norm(id) : 1.0;
     if (id >= m) {
       residual_[id - m] -= lam;
-      bound_mult_abs_[id - m] += std::abs(lam);
+      floor_terms[id - m] += std::abs(lam);
     } else {
       active_rows_[rows] = id;
       active_row_mult_[rows++] = lam;
@@ -89,7 +94,8 @@ bool KktCheck::check(const KktPoint& p, const Settings& settings, Info& info) {
       sign_scaled = std::max(sign_scaled, -mult * norm);
     }
   }
-  // Cᵀy over the active rows only, by 8-row chunks in registers, reading those columns of Cᵀ only.
+  const double z_inf = floor_terms.lpNorm<Eigen::Infinity>();  // (bounds only: the dual sign's scale)
+  // Cᵀy and |C|ᵀ|y| over the active rows only, by 8-row chunks in registers, reading those columns of Cᵀ only.
   {
     using kernels::Chunk;
     const double* ct = p.C.transposed().data();
@@ -98,27 +104,39 @@ bool KktCheck::check(const KktPoint& p, const Settings& settings, Info& info) {
     const double* lam = active_row_mult_.data();
     int i = 0;
     for (; i + 8 <= n; i += 8) {
-      Chunk a0 = Chunk::Zero(), a1 = Chunk::Zero();
+      Chunk a0 = Chunk::Zero(), a1 = Chunk::Zero(), s0 = Chunk::Zero(), s1 = Chunk::Zero();
       int r = 0;
       for (; r + 2 <= rows; r += 2) {
-        a0 += lam[r] * Eigen::Map<const Chunk>(ct + ids[r] * ld + i);
-        a1 += lam[r + 1] * Eigen::Map<const Chunk>(ct + ids[r + 1] * ld + i);
+        const auto c0 = Eigen::Map<const Chunk>(ct + ids[r] * ld + i);
+        const auto c1 = Eigen::Map<const Chunk>(ct + ids[r + 1] * ld + i);
+        a0 += lam[r] * c0;
+        a1 += lam[r + 1] * c1;
+        s0 += std::abs(lam[r]) * c0.cwiseAbs();
+        s1 += std::abs(lam[r + 1]) * c1.cwiseAbs();
       }
-      if (r < rows) a0 += lam[r] * Eigen::Map<const Chunk>(ct + ids[r] * ld + i);
+      if (r < rows) {
+        const auto c0 = Eigen::Map<const Chunk>(ct + ids[r] * ld + i);
+        a0 += lam[r] * c0;
+        s0 += std::abs(lam[r]) * c0.cwiseAbs();
+      }
       residual_.segment<8>(i) -= a0 + a1;
+      floor_terms.segment<8>(i) += s0 + s1;
     }
     for (; i < n; ++i)
-      for (int r = 0; r < rows; ++r) residual_[i] -= lam[r] * ct[ids[r] * ld + i];
+      for (int r = 0; r < rows; ++r) {
+        residual_[i] -= lam[r] * ct[ids[r] * ld + i];
+        floor_terms[i] += std::abs(lam[r] * ct[ids[r] * ld + i]);
+      }
   }
   kkt.stationarity = residual_.lpNorm<Eigen::Infinity>();
   info.objective = objective_value(x, Gx_, a, x_inf);
   const double g_terms = p.G.max_diagonal() * x_inf;
   rel.stationarity = (residual_.array().abs() /
-                      (a.array().abs() + Gx_.array().abs() + bound_mult_abs_.array() + g_terms).max(kTiny))
+                      (a.array().abs() + Gx_.array().abs() + floor_terms.array() + g_terms).max(kTiny))
                          .maxCoeff();
   rel.dual_sign = sign_scaled == 0.0 ? 0.0
                                      : sign_scaled / std::max(a.lpNorm<Eigen::Infinity>() + Gx_.lpNorm<Eigen::Infinity>() +
-                                                                  bound_mult_abs_.lpNorm<Eigen::Infinity>() + g_terms,
+                                                                  z_inf + g_terms,
                                                               kTiny);
   // Primal, absolute then relative (vectorized: a free side is ∓inf, whose violation −inf gives 0).
   if (m > 0) {

@@ -36,7 +36,7 @@ class KktCheck {
  private:
   Eigen::VectorXd Gx_;
   Eigen::VectorXd residual_;        // G x + a − Cᵀy − z
-  Eigen::VectorXd bound_mult_abs_;  // |z_j| of the active bounds
+  Eigen::VectorXd floor_terms_;     // the size of the terms of each component: |z_j| + (|C|ᵀ|y|)_j
   std::vector<int> active_rows_;    // the active rows of C and their signed multipliers,
   Eigen::VectorXd active_row_mult_; // gathered for Cᵀy
 };

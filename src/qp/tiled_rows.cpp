@@ -18,7 +18,6 @@ void TiledRows::setup(int n, int m, int padded_n) {
   packed_ = false;
   tile_values_.setZero(static_cast<Eigen::Index>(row_blocks()) * n * kTile);
   row_norm_.setZero(m);
-  max_row_norm_ = 0;
 }
 
 void TiledRows::assign(const Eigen::Ref<const Eigen::MatrixXd>& C, double zero_row_tol) {
@@ -49,7 +48,6 @@ void TiledRows::norms(double zero_row_tol) {
     }
     row_norm_[i] = nrm > zero_row_tol ? nrm : 0.0;
   }
-  max_row_norm_ = m_ > 0 ? row_norm_.maxCoeff() : 0.0;
 }
 
 void TiledRows::row_squares(const double* w, double* out) const {

@@ -40,10 +40,9 @@ class TiledRows {
   Eigen::Map<const Eigen::VectorXd> row_vector(int i) const { return {row(i), n_}; }
   Eigen::Index row_stride() const { return transposed_.outerStride(); }
   const Eigen::MatrixXd& transposed() const { return transposed_; }  // padded_n × m, rows past n zero
-  // ‖row i‖₂ (0 for a row skipped as all-zero) and the largest of them.
+  // ‖row i‖₂ (0 for a row skipped as all-zero).
   const Eigen::VectorXd& row_norms() const { return row_norm_; }
   double row_norm(int i) const { return row_norm_[i]; }
-  double max_row_norm() const { return max_row_norm_; }
   // Whether column j of C has a nonzero tile (in the last pattern: a tile that became zero since keeps
   // its column marked).
   bool column_used(int j) const { return column_used_[j] != 0; }
@@ -62,7 +61,6 @@ class TiledRows {
   bool packed_ = false;
   std::vector<unsigned char> column_used_;
   Eigen::VectorXd row_norm_;
-  double max_row_norm_ = 0;
 };
 
 }  // namespace frugal::qp

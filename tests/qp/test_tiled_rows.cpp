@@ -30,7 +30,6 @@ TEST(TiledRows, ProductsAndNormsMatchTheDenseMatrix) {
     rows.times(x.data(), Cx.data());
     EXPECT_LE((Cx - C * x).lpNorm<Eigen::Infinity>(), 1e-13);
     EXPECT_LE((rows.row_norms() - C.rowwise().norm()).lpNorm<Eigen::Infinity>(), 1e-14);
-    EXPECT_DOUBLE_EQ(rows.max_row_norm(), C.rowwise().norm().maxCoeff());
     const Eigen::VectorXd w = Eigen::VectorXd::Random(n).cwiseAbs();
     Eigen::VectorXd sq(m);
     rows.row_squares(w.data(), sq.data());
