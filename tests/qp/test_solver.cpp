@@ -219,10 +219,9 @@ TEST(Solver, DenseMultipliers) {
     EXPECT_NEAR(s.row_multipliers()[0], -0.8, 1e-14);
     EXPECT_NEAR(s.bound_multipliers()[0], 0.0, 0.0);
     EXPECT_NEAR(s.bound_multipliers()[1], 0.6, 1e-14);
-    // The same problem from the other side: −x₀ − x₁ ≥ −1 (row at its lower bound) and x₁ ≤ −0.8
-    // after x → −x: the signs flip.
+    // The same problem in w = −x: w₀ + w₁ ≥ −1 (the row at its lower bound) and w₁ ≤ −0.8 (the
+    // bound at its upper side): the signs flip.
     a = -a;
-    C = -C;
     xl << -kInf, -kInf;
     xu << kInf, -0.8;
     ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
