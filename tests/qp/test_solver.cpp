@@ -191,14 +191,17 @@ TEST(Solver, HandChecked) {
       EXPECT_NEAR(c.multiplier, 0.6, 1e-14);
     }
   }
+  // The same as dense multipliers (row at its upper bound: y < 0; x₁ at its lower bound: z₁ > 0).
+  EXPECT_NEAR(s.row_multipliers()[0], -0.8, 1e-14);
+  EXPECT_EQ(s.bound_multipliers()[0], 0.0);
+  EXPECT_NEAR(s.bound_multipliers()[1], 0.6, 1e-14);
   EXPECT_NEAR(s.info().objective, 0.5 * (0.04 + 0.64) - 1.0, 1e-14);
   EXPECT_EQ(s.info().active_set_size, 2);
   EXPECT_GT(s.info().iterations, 0);
   EXPECT_GE(s.info().solve_time_us, 0.0);
 }
 
-// The dense multipliers against the hand-checked optimum above (row 0 at its upper bound: y = −0.8;
-// x₁ at its lower bound: z₁ = +0.6), stationarity G x + a = Cᵀy + z on known optima of the random
+// The dense multipliers: the hand-checked optimum mirrored (the signs flip), stationarity G x + a = Cᵀy + z on known optima of the random
 // families (separable variables and equilibration included), and zeros before any solve.
 TEST(Solver, DenseMultipliers) {
   {
@@ -206,22 +209,11 @@ TEST(Solver, DenseMultipliers) {
     s.setup(2, 1);
     EXPECT_EQ(s.row_multipliers().size(), 1);
     EXPECT_EQ(s.row_multipliers()[0], 0.0);
+    // HandChecked's problem in w = −x: w₀ + w₁ ≥ −1 (the row at its lower bound) and w₁ ≤ −0.8 (the
+    // bound at its upper side): the signs flip.
     Eigen::MatrixXd G = Eigen::MatrixXd::Identity(2, 2), C(1, 2);
     C << 1, 1;
-    Eigen::VectorXd a(2), l(1), u(1), xl(2), xu(2);
-    a << -1, -1;
-    l << -kInf;
-    u << 1;
-    xl << -kInf, 0.8;
-    xu << kInf, kInf;
-    ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
-    ASSERT_EQ(s.solve(a, l, u, xl, xu), Status::Optimal);
-    EXPECT_NEAR(s.row_multipliers()[0], -0.8, 1e-14);
-    EXPECT_NEAR(s.bound_multipliers()[0], 0.0, 0.0);
-    EXPECT_NEAR(s.bound_multipliers()[1], 0.6, 1e-14);
-    // The same problem in w = −x: w₀ + w₁ ≥ −1 (the row at its lower bound) and w₁ ≤ −0.8 (the
-    // bound at its upper side): the signs flip.
-    a = -a;
+    Eigen::VectorXd a = Eigen::VectorXd::Ones(2), l(1), u(1), xl(2), xu(2);
     xl << -kInf, -kInf;
     xu << kInf, -0.8;
     ASSERT_EQ(s.factorize(G, C), Status::NotSolved);
