@@ -101,6 +101,10 @@ foreach(layer qp model sim control experiment)
 endforeach()
 # The end-to-end study test runs the CLI.
 add_dependencies(test_experiment frugal)
+# A study sharded over GNU parallel (and the Slurm scripts) composes to the unsharded summary.
+add_test(NAME experiment.shard_parallel COMMAND ${CMAKE_SOURCE_DIR}/tests/experiment/shard_parallel.sh
+         ${CMAKE_SOURCE_DIR} $<TARGET_FILE:frugal>)
+set_tests_properties(experiment.shard_parallel PROPERTIES TIMEOUT 600)
 
 # Benchmarks: bench/bench_<name>.cpp -> bench_<name>
 file(GLOB bsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.cpp)
@@ -112,6 +116,8 @@ foreach(b ${bsrcs})
     set(blib frugal_experiment)
   endif()
   target_link_libraries(${bname} PRIVATE ${blib} benchmark::benchmark)
+  # Recorded data the benchmarks read (bench/data; FRUGAL_BENCHDATA overrides it at run time).
+  target_compile_definitions(${bname} PRIVATE FRUGAL_BENCHDATA_DIR="${CMAKE_SOURCE_DIR}/bench/data")
   set_target_properties(${bname} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endforeach()
 # Measurements (the benchmarks, the solver A/B, the benchmark survey) run from `make bench`
