@@ -107,6 +107,13 @@ std::vector<Lever> default_levers(const RunConfig& ref, bool quick, int max_upda
   levers.push_back(field_lever("feasibility_tol", "controller.qp.feasibility_tol", tols));
   levers.push_back(field_lever("max_iterations", "controller.qp.max_iterations",
                                geometric(k.qp.max_iterations, 20, quick ? 0.3 : 0.6, [](double x) { return std::round(x); })));
+  // The model terms kept between refreshes: M enters only G and C, so at_refresh gives the same QPs
+  // for less work (docs/levers.md).
+  Lever terms{"model_terms", "controller.model_terms", {0.0, 1.0}, false, true, {}};
+  terms.apply = [](RunConfig& c, double v, const RunConfig&) {
+    c.controller.model_terms = v != 0 ? control::ModelTerms::AtRefresh : control::ModelTerms::EveryPeriod;
+  };
+  if (k.model_terms == control::ModelTerms::EveryPeriod) levers.push_back(terms);
   // The gains' factor on top of k ∝ f²: a softer gain tolerates staler G and C (more phase margin).
   Lever g{"gain_factor", "controller.hand.gain", quick ? std::vector<double>{1, 0.707} : std::vector<double>{1, 0.707, 1.41, 0.5},
           true, false, {}};
