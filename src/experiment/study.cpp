@@ -22,6 +22,7 @@ constexpr StudyKind kKinds[] = {StudyKind::Noise,    StudyKind::Ratio,  StudyKin
 void run_share_of_all(const StudyOptions& o) {
   run_noise_study(o);
   run_ratio_study(o);
+  run_frequency_study(o);  // (the tuner behind the cheapest search does not run it)
   run_cheapest_search(o);
   if (o.all_walk) {
     StudyOptions walk = scenario_options(o, Scenario::walk);

@@ -588,7 +588,7 @@ void write_tune(const TuneOptions& o, const TuneResult& r) {
   const std::string dir = tune_dir(o);
   const json s = to_json(r);
   write_text(dir + "/candidates.csv", candidates_table(r).csv());
-  write_summary(dir, "tune", s);
+  write_summary(dir, "cheapest", s);  // (frugal tune and study all's cheapest search: one format)
   if (const TimedConfig* c = r.cheapest()) write_json(dir + "/tuned.json", to_json(c->config));
   else if (fs::exists(dir + "/tuned.json")) fs::remove(dir + "/tuned.json");  // never a stale result
   write_headline(o.study, r.headline);

@@ -9,6 +9,7 @@
 
 #include "experiment/io.hpp"
 #include "experiment/study_common.hpp"
+#include "experiment/study_scenario.hpp"
 
 namespace frugal::experiment {
 
@@ -20,7 +21,7 @@ namespace {
 std::vector<Measure> summary_measures(const RunSummary& s) {
   if (!s.measures.empty()) return s.measures;
   std::vector<Measure> out;
-  for (const auto& m : accuracy_measures()) out.push_back({m.name, s.*m.stat, m.threshold, false});
+  for (const auto& m : accuracy_measures()) out.push_back({m.name, stat_of(s, m), m.threshold, m.lower_bound});
   return out;
 }
 

@@ -251,16 +251,22 @@ TEST(Shard, AllStopsBeforeTheSequentialHeadlineWhichIsNotSharded) {
   EXPECT_THROW(run_study(StudyKind::Headline, o), std::invalid_argument);
   o.shard = {};
   run_shares(StudyKind::All, o, 2, false);
-  for (const char* f : {"noise/summary.json", "ratio/summary.json", "frequency/summary.json", "cheapest/summary.json"})
+  for (const char* f : {"noise/summary.json", "ratio/summary.json", "frequency/summary.json"})
     EXPECT_TRUE(fs::is_regular_file(dir + "/" + std::string(f))) << f;
-  for (const char* f : {"headline/summary.json", "square/summary.json", "push/summary.json", "summary.json"})
+  // The cheapest search is the tuner, whose finalists are re-measured sequentially: its summary comes
+  // with the compose step.
+  for (const char* f : {"cheapest/summary.json", "headline/summary.json", "square/summary.json", "push/summary.json",
+                        "summary.json"})
     EXPECT_FALSE(fs::exists(dir + "/" + std::string(f))) << f << ": not a share's";
-  // The compose step runs the headline's timing runs, the square and the push study, nothing before.
+  // The compose step runs the tuner's sequential re-measurement, the square and the push study,
+  // nothing before.
   const auto before = all_stored_runs(dir);
   run_study(StudyKind::All, o);
   for (const auto& [key, share] : all_stored_runs(dir))
     if (!before.count(key))
-      EXPECT_TRUE(key.rfind("headline/", 0) == 0 || key.rfind("square/", 0) == 0 || key.rfind("push/", 0) == 0) << key;
+      EXPECT_TRUE(key.rfind("cheapest/", 0) == 0 || key.rfind("headline/", 0) == 0 || key.rfind("square/", 0) == 0 ||
+                  key.rfind("push/", 0) == 0)
+          << key;
   EXPECT_TRUE(fs::is_regular_file(dir + "/report.md"));
 }
 

@@ -85,7 +85,10 @@ TEST(Tune, FindsTheKnownCheapestOfAMonotoneSurface) {
   // The descent's path: one move per lever that paid.
   std::vector<std::string> moved;
   for (const auto& s : r.path) moved.push_back(s.lever);
-  EXPECT_EQ(moved, (std::vector<std::string>{"control_frequency_hz", "update_ratio", "warm_start", "feasibility_tol"}));
+  // (model_terms at_refresh costs nothing in accuracy, the same QPs: it is always taken)
+  EXPECT_EQ(moved, (std::vector<std::string>{"control_frequency_hz", "update_ratio", "warm_start", "feasibility_tol",
+                                             "model_terms"}));
+  EXPECT_EQ(k.model_terms, frugal::control::ModelTerms::AtRefresh);
   // Not a grid: the full grid is 35 × 40 × 2 × 7 × 5 × 4 points.
   EXPECT_LT(r.points.size(), 400u);
   // Re-measured: the reference and each finalist 5 times, sequentially.
