@@ -186,6 +186,10 @@ PYBIND11_MODULE(frugal, m) {
       .def_property_readonly("status", [](const qp::Solver& s) { return s.info().status; })
       .def_property_readonly("info", [](const qp::Solver& s) { return s.info(); })
       .def_property_readonly("active_set", [](const qp::Solver& s) { return s.active_set(); })
+      .def_property_readonly("row_multipliers", [](const qp::Solver& s) { return VectorXd(s.row_multipliers()); },
+                             "y (m): G x + a = Cᵀy + z; ≥ 0 at a lower bound, ≤ 0 at an upper one, 0 when inactive")
+      .def_property_readonly("bound_multipliers", [](const qp::Solver& s) { return VectorXd(s.bound_multipliers()); },
+                             "z (n) for the bounds xl ≤ x ≤ xu, signed as row_multipliers")
       .def_property_readonly("n", &qp::Solver::n)
       .def_property_readonly("m", &qp::Solver::m)
       .def_property_readonly("factorized", &qp::Solver::factorized);

@@ -157,6 +157,23 @@ class Solver(unittest.TestCase):
             if k > 0:  # from the previous active set: fewer changes than the cold start
                 self.assertLess(info.iterations, fresh.info.iterations)
 
+    def test_dense_multipliers_satisfy_stationarity_and_signs(self):
+        n, m, G, C, rng = self.problem()
+        s = frugal.Solver()
+        s.setup(n, m)
+        s.factorize(G, C)
+        l, u, xl, xu = -np.ones(m), np.ones(m), -np.ones(n), np.ones(n)
+        a = 50 * rng.standard_normal(n)
+        self.assertEqual(s.solve(a, l, u, xl, xu), frugal.Status.optimal)
+        x, y, z = s.x, s.row_multipliers, s.bound_multipliers
+        self.assertEqual((y.shape, z.shape), ((m,), (n,)))
+        np.testing.assert_allclose(G @ x + a, C.T @ y + z, atol=1e-8 * (1 + np.abs(a).max()))
+        self.assertGreater(np.count_nonzero(y) + np.count_nonzero(z), 0)
+        cx = C @ x
+        for v, lo, hi, mult in ((cx, l, u, y), (x, xl, xu, z)):
+            self.assertTrue(np.all(np.abs(v[mult > 0] - lo[mult > 0]) < 1e-9))   # positive: at its lower bound
+            self.assertTrue(np.all(np.abs(v[mult < 0] - hi[mult < 0]) < 1e-9))   # negative: at its upper bound
+
     def test_statuses(self):
         s = frugal.Solver()
         s.setup(2, 2)
