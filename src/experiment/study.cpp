@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <stdexcept>
 
 #include "experiment/io.hpp"
@@ -16,17 +15,17 @@ constexpr StudyKind kKinds[] = {StudyKind::Noise,    StudyKind::Ratio,  StudyKin
                                 StudyKind::Headline, StudyKind::Square, StudyKind::Push,      StudyKind::Gait,
                                 StudyKind::All};
 // A share of `all` (--shard) goes as far as the split runs go: noise, ratio, frequency and the cheapest
-// search, then the walk's noise, ratio and frequency. The headline re-measures its candidates sequentially in one process, and the square and the
-// push study start from the headline's cheapest case: they belong to the compose step (or, the push
-// study, to a second sharded pass after `study headline`: docs/studies_at_scale.md).
+// search's screening, then the walk's noise, ratio and frequency. The tuner's finalists and the
+// headline are re-measured sequentially in one process, and the square and the push study start from
+// the headline's cheapest case: they belong to the compose step (or, the push study, to a second
+// sharded pass after `study headline`: docs/studies_at_scale.md).
 void run_share_of_all(const StudyOptions& o) {
   run_noise_study(o);
   run_ratio_study(o);
   run_frequency_study(o);  // (the tuner behind the cheapest search does not run it)
   run_cheapest_search(o);
   if (o.all_walk) {
-    StudyOptions walk = scenario_options(o, Scenario::walk);
-    walk.seeds = std::min(o.seeds, kScenarioSeeds);  // as run_scenario_studies
+    const StudyOptions walk = scenario_study_options(o, Scenario::walk);
     run_noise_study(walk);
     run_ratio_study(walk);
     run_frequency_study(walk);

@@ -17,12 +17,17 @@ bool AllResult::meets_accuracy() const {
   return c && c->meets_accuracy() && headline.reference.meets_accuracy();
 }
 
+StudyOptions scenario_study_options(const StudyOptions& o, Scenario scenario) {
+  StudyOptions s = scenario_options(o, scenario);
+  // A walk run is longer than a square's (9.2 s and more contacts): fewer seeds keep `make run` short.
+  s.seeds = std::min(o.seeds, kScenarioSeeds);
+  return s;
+}
+
 ScenarioStudies run_scenario_studies(const StudyOptions& o, Scenario scenario) {
   const qp::Stopwatch wall;
   ScenarioStudies r;
-  r.options = scenario_options(o, scenario);
-  // A walk run is longer than a square's (9.2 s and more contacts): fewer seeds keep `make run` short.
-  r.options.seeds = std::min(o.seeds, kScenarioSeeds);
+  r.options = scenario_study_options(o, scenario);
   log_line(o, fmt::format("frugal: the studies of {}", study_scenario(scenario).title));
   r.noise = run_noise_study(r.options);
   r.ratio = run_ratio_study(r.options);

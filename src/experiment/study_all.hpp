@@ -31,9 +31,11 @@ struct ScenarioStudies {
   std::optional<PushResult> push;   // the walk: mid-step pushes of its reference
   double wall_time_s = 0;
 };
-// With at most kScenarioSeeds seeds per noise level.
-ScenarioStudies run_scenario_studies(const StudyOptions& o, Scenario s);
 inline constexpr int kScenarioSeeds = 3;
+// The options of scenario s's studies within `study all`: scenario_options with at most
+// kScenarioSeeds seeds per noise level (a walk run is longer than a square's).
+StudyOptions scenario_study_options(const StudyOptions& o, Scenario s);
+ScenarioStudies run_scenario_studies(const StudyOptions& o, Scenario s);
 nlohmann::json to_json(const ScenarioStudies& r);
 
 struct AllResult {
