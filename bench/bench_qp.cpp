@@ -28,7 +28,6 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -37,11 +36,11 @@
 #include "qp/replay.hpp"
 #include "qp/solver.hpp"
 #include "qp_family.hpp"
+#include "timed_sequence.hpp"
 
 namespace {
 
 using frugal::bench::QpFamily;
-using Clock = std::chrono::steady_clock;
 
 const std::vector<frugal::qp::Problem>& sequence() {
   static const std::vector<frugal::qp::Problem> seq = QpFamily().sequence(1000);
@@ -86,53 +85,27 @@ void run(benchmark::State& state, int update_ratio, bool warm_start, std::size_t
   static const QpFamily default_family;
   const QpFamily& family = family_in ? *family_in : default_family;
   const auto& seq = sequence_in ? *sequence_in : sequence();
-  frugal::qp::Solver solver;
-  solver.setup(family.n(), family.m(), settings);
-  std::vector<frugal::qp::ActiveConstraint> warm;
-  warm.reserve(std::size_t(family.n() + family.m()));
-  bool have_warm = false;
-  std::vector<double> total_us, solve_us;
-  total_us.reserve(1 << 20);
-  solve_us.reserve(1 << 20);
+  frugal::bench::TimedSequence timed(family.n(), family.m(), settings);
+  const frugal::qp::Solver& solver = timed.solver();
   double iterations = 0, active = 0;
-  long not_optimal = 0;
   std::size_t k = 0;
-  bool factorized = false;
 
   for (auto _ : state) {
-    const frugal::qp::Problem& p = seq[k];
     // (Not PauseTiming/ResumeTiming: they read the CPU-time clock, a system call, right before
     // the timed solve, which slows it on this VM.)
     if (!other.empty()) {
       for (std::size_t i = 0; i < other.size(); i += 8) other[i] += 1.0;  // one write per cache line
       benchmark::DoNotOptimize(other.data());
     }
-    const auto t0 = Clock::now();
-    if (k % std::size_t(update_ratio) == 0 || !factorized) {
-      solver.factorize(p.G, p.C);
-      factorized = solver.factorized();
-    }
-    const auto t1 = Clock::now();
-    const auto status = solver.solve(p.a, p.l, p.u, p.xl, p.xu, warm_start && have_warm ? &warm : nullptr);
-    const auto t2 = Clock::now();
-    benchmark::DoNotOptimize(solver.x().data());
-
-    total_us.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
-    solve_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+    timed.step(seq[k], k, update_ratio, warm_start);
     iterations += solver.info().iterations;
     active += family.active_fraction(solver.active_set());
-    have_warm = status == frugal::qp::Status::Optimal;
-    not_optimal += !have_warm;
-    if (have_warm) warm.assign(solver.active_set().begin(), solver.active_set().end());
     k = (k + 1) % seq.size();
   }
-  const double count = double(total_us.size());
-  state.counters["median_us"] = frugal::qp::median(total_us);
-  state.counters["p99_us"] = frugal::qp::percentile_nearest_rank(total_us, 0.99);
-  state.counters["median_solve_us"] = frugal::qp::median(solve_us);
+  const double count = double(timed.steps());
+  timed.set_counters(state);
   state.counters["mean_iters"] = iterations / count;
   state.counters["active_frac"] = active / count;
-  state.counters["not_optimal"] = double(not_optimal);
   // Accuracy cost of the schedule (outside the timed loop): ‖x − x_exact‖∞ over the sequence.
   frugal::qp::ReplayOptions options;
   options.update_ratio = update_ratio;

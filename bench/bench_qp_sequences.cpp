@@ -17,7 +17,6 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
 #include <map>
 #include <string>
@@ -26,10 +25,10 @@
 #include "qp/qp_sequence.hpp"
 #include "qp/replay.hpp"
 #include "qp/solver.hpp"
+#include "timed_sequence.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using frugal::qp::Problem;
 
 const char* const kSequences[] = {"walk", "push"};
@@ -56,51 +55,27 @@ const std::vector<Problem>& sequence(int which) {
 void run(benchmark::State& state, int which, int update_ratio, bool warm_start) {
   const std::vector<Problem>& seq = sequence(which);
   state.SetLabel(kSequences[which]);
-  frugal::qp::Solver solver;
-  solver.setup(seq.front().n(), seq.front().m());
-  std::vector<frugal::qp::ActiveConstraint> warm;
-  warm.reserve(std::size_t(seq.front().n() + seq.front().m()));
-  bool have_warm = false, factorized = false;
-  std::vector<double> total_us, solve_us;
-  total_us.reserve(1 << 16);
-  solve_us.reserve(1 << 16);
+  frugal::bench::TimedSequence timed(seq.front().n(), seq.front().m());
+  const frugal::qp::Solver& solver = timed.solver();
   double changes = 0, inequalities = 0;
   int changes_max = 0, inequalities_max = 0;
-  long not_optimal = 0;
   std::size_t k = 0;
   for (auto _ : state) {
-    const Problem& p = seq[k];
-    const auto t0 = Clock::now();
-    if (k % std::size_t(update_ratio) == 0 || !factorized) {
-      solver.factorize(p.G, p.C);
-      factorized = solver.factorized();
-    }
-    const auto t1 = Clock::now();
-    const auto status = solver.solve(p.a, p.l, p.u, p.xl, p.xu, warm_start && have_warm ? &warm : nullptr);
-    const auto t2 = Clock::now();
-    benchmark::DoNotOptimize(solver.x().data());
-    total_us.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
-    solve_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+    timed.step(seq[k], k, update_ratio, warm_start);
     const int it = solver.info().iterations, ineq = active_inequalities(solver.active_set());
     changes += it;
     changes_max = std::max(changes_max, it);
     inequalities += ineq;
     inequalities_max = std::max(inequalities_max, ineq);
-    have_warm = status == frugal::qp::Status::Optimal;
-    not_optimal += !have_warm;
-    if (have_warm) warm.assign(solver.active_set().begin(), solver.active_set().end());
     k = (k + 1) % seq.size();
   }
-  const double count = double(total_us.size());
+  const double count = double(timed.steps());
   state.counters["qps"] = double(seq.size());
-  state.counters["median_us"] = frugal::qp::median(total_us);
-  state.counters["p99_us"] = frugal::qp::percentile_nearest_rank(total_us, 0.99);
-  state.counters["median_solve_us"] = frugal::qp::median(solve_us);
+  timed.set_counters(state);
   state.counters["changes_mean"] = changes / count;
   state.counters["changes_max"] = changes_max;
   state.counters["active_ineq_mean"] = inequalities / count;
   state.counters["active_ineq_max"] = inequalities_max;
-  state.counters["not_optimal"] = double(not_optimal);
   frugal::qp::ReplayOptions options;  // accuracy cost of the schedule, outside the timed loop
   options.update_ratio = update_ratio;
   options.warm_start = warm_start;
