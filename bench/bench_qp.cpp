@@ -16,6 +16,9 @@
 //   ColdRescaled/e  Cold on the same sequence in other units: the torque rows (and their bounds)
 //                   times 2^e, G and a times 2^-e, so that equilibration triggers (e = 70) and
 //                   solves the equivalent scaled problem; e = 0 is Cold itself, for the ratio
+//   SingleCold, SingleWarmFrozen/R, SingleWarmFrozenEvicted/R, SingleWarmFrozenEvictedToMemory/R
+//                   Cold and the warm frozen rows with Settings::factor_precision = Single (J in
+//                   float, products in double, the solution refined in double): the ratio to double
 //   SizeCold/n, SizeWarm/n  Cold and Warm on the family for another joint count, n = 30 + joints
 //                   variables (n = 72, 74, 77, 80): what sizes that are not multiples of 8 cost
 //                   against the n³ scaling from 72
@@ -131,6 +134,19 @@ void ColdNoEquilibration(benchmark::State& state) {
   run(state, 1, false, 0, nullptr, nullptr, off);
 }
 void ColdRescaled(benchmark::State& state) { run(state, 1, false, 0, &rescaled_sequence(int(state.range(0)))); }
+frugal::qp::Settings single() {
+  frugal::qp::Settings s;
+  s.factor_precision = frugal::qp::FactorPrecision::Single;
+  return s;
+}
+void SingleCold(benchmark::State& state) { run(state, 1, false, 0, nullptr, nullptr, single()); }
+void SingleWarmFrozen(benchmark::State& state) { run(state, int(state.range(0)), true, 0, nullptr, nullptr, single()); }
+void SingleWarmFrozenEvicted(benchmark::State& state) {
+  run(state, int(state.range(0)), true, std::size_t(8) << 20, nullptr, nullptr, single());
+}
+void SingleWarmFrozenEvictedToMemory(benchmark::State& state) {
+  run(state, int(state.range(0)), true, std::size_t(64) << 20, nullptr, nullptr, single());
+}
 void SizeCold(benchmark::State& state) {
   const Sized& s = sized(int(state.range(0)) - 30);
   run(state, 1, false, 0, &s.seq, &s.family);
@@ -150,6 +166,10 @@ BENCHMARK(WarmFrozenEvicted)->ArgName("R")->Arg(20)->Iterations(kPasses)->Unit(b
 BENCHMARK(WarmFrozenEvictedToMemory)->ArgName("R")->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 BENCHMARK(ColdNoEquilibration)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 BENCHMARK(ColdRescaled)->ArgName("e")->Arg(0)->Arg(70)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(SingleCold)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(SingleWarmFrozen)->ArgName("R")->Arg(5)->Arg(10)->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(SingleWarmFrozenEvicted)->ArgName("R")->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
+BENCHMARK(SingleWarmFrozenEvictedToMemory)->ArgName("R")->Arg(20)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 BENCHMARK(SizeCold)->ArgName("n")->Arg(72)->Arg(74)->Arg(77)->Arg(80)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 BENCHMARK(SizeWarm)->ArgName("n")->Arg(72)->Arg(74)->Arg(77)->Arg(80)->Iterations(kPasses)->Unit(benchmark::kMicrosecond);
 

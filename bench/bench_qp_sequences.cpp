@@ -8,6 +8,8 @@
 //   Cold/<seq>              factorize + cold solve, every problem
 //   Frozen/<seq>/R          G, C factorized on every R-th problem only (frozen in between), cold solve
 //   WarmFrozen/<seq>/R      the same, warm-started from the previous active set (R = 1: warm only)
+//   SingleCold/<seq>, SingleWarmFrozen/<seq>/R  Cold and WarmFrozen with Settings::factor_precision =
+//                           Single (J in float, refined in double), for the ratio against double
 //
 // One benchmark iteration is one problem (cycling over the sequence). Each solve is also timed with a
 // steady clock; the counters give per solve the median and p99 including the factorization of the
@@ -52,10 +54,11 @@ const std::vector<Problem>& sequence(int which) {
   return seq;
 }
 
-void run(benchmark::State& state, int which, int update_ratio, bool warm_start) {
+void run(benchmark::State& state, int which, int update_ratio, bool warm_start,
+         const frugal::qp::Settings& settings = {}) {
   const std::vector<Problem>& seq = sequence(which);
   state.SetLabel(kSequences[which]);
-  frugal::bench::TimedSequence timed(seq.front().n(), seq.front().m());
+  frugal::bench::TimedSequence timed(seq.front().n(), seq.front().m(), settings);
   const frugal::qp::Solver& solver = timed.solver();
   double changes = 0, inequalities = 0;
   int changes_max = 0, inequalities_max = 0;
@@ -79,12 +82,20 @@ void run(benchmark::State& state, int which, int update_ratio, bool warm_start) 
   frugal::qp::ReplayOptions options;  // accuracy cost of the schedule, outside the timed loop
   options.update_ratio = update_ratio;
   options.warm_start = warm_start;
+  options.settings = settings;
   state.counters["dev_max"] = frugal::qp::replay(seq, options).max_deviation_inf;
 }
 
 void Cold(benchmark::State& state) { run(state, int(state.range(0)), 1, false); }
 void Frozen(benchmark::State& state) { run(state, int(state.range(0)), int(state.range(1)), false); }
 void WarmFrozen(benchmark::State& state) { run(state, int(state.range(0)), int(state.range(1)), true); }
+frugal::qp::Settings single() {
+  frugal::qp::Settings s;
+  s.factor_precision = frugal::qp::FactorPrecision::Single;
+  return s;
+}
+void SingleCold(benchmark::State& state) { run(state, int(state.range(0)), 1, false, single()); }
+void SingleWarmFrozen(benchmark::State& state) { run(state, int(state.range(0)), int(state.range(1)), true, single()); }
 
 // Two passes over each sequence (their lengths are in bench/data/qp_sequences/README.md).
 constexpr benchmark::IterationCount kIterations = 2 * 100;
@@ -95,6 +106,12 @@ BENCHMARK(Frozen)
     ->Iterations(kIterations)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(WarmFrozen)
+    ->ArgNames({"seq", "R"})
+    ->ArgsProduct({{0, 1}, {1, 5, 20}})
+    ->Iterations(kIterations)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(SingleCold)->ArgName("seq")->Arg(0)->Arg(1)->Iterations(kIterations)->Unit(benchmark::kMicrosecond);
+BENCHMARK(SingleWarmFrozen)
     ->ArgNames({"seq", "R"})
     ->ArgsProduct({{0, 1}, {1, 5, 20}})
     ->Iterations(kIterations)

@@ -27,10 +27,10 @@ struct SimulateArgs {
   double frequency = 0, gain = 0, noise = 0, duration = 0, side = 0, lap = 0;
   int update_ratio = 0;
   // The levers (docs/levers.md).
-  std::string model_terms, refresh_trigger;
+  std::string model_terms, refresh_trigger, factor_precision;
   int bias_update_ratio = 0, iteration_cap = 0;
   double refresh_threshold = 0, feasibility_tol = 0;
-  CLI::Option *o_model_terms, *o_bias_ratio, *o_cap, *o_trigger, *o_threshold, *o_feasibility;
+  CLI::Option *o_model_terms, *o_bias_ratio, *o_cap, *o_trigger, *o_threshold, *o_feasibility, *o_precision;
   std::string seed;  // parsed by parse_seed
   bool warm_start = false, sharp = false, feedforward = false, no_feedforward = false;
   double push_force = 0, push_start = 1.0, push_duration = 0.1;
@@ -94,6 +94,8 @@ experiment::RunConfig make_config(const SimulateArgs& a) {
     c.controller.refresh_trigger = a.refresh_trigger == "state" ? control::RefreshTrigger::State : control::RefreshTrigger::Period;
   if (*a.o_threshold) c.controller.refresh_threshold = a.refresh_threshold;
   if (*a.o_feasibility) c.controller.qp.feasibility_tol = a.feasibility_tol;
+  if (*a.o_precision)
+    c.controller.qp.factor_precision = a.factor_precision == "single" ? qp::FactorPrecision::Single : qp::FactorPrecision::Double;
   if (a.feedforward && a.no_feedforward) throw std::invalid_argument("--feedforward and --no-feedforward contradict");
   if (a.feedforward) c.controller.servo.feedforward_torque = true;
   if (a.no_feedforward) c.controller.servo.feedforward_torque = false;
@@ -271,6 +273,10 @@ void add_simulate_command(CLI::App& app, Action& action) {
                                   "(0, 1000] (default 0.05)");
   a.o_feasibility = cmd->add_option("--feasibility-tol", a.feasibility_tol,
                                     "QP feasibility tolerance (relative to row norms), in (0, 1) (default 1e-9)");
+  a.o_precision = cmd->add_option("--factor-precision", a.factor_precision,
+                                  "Storage of the QP solver's J = L^-T Q: double (default) or single (float, read "
+                                  "into double sums, solution refined in double)")
+                      ->check(CLI::IsMember({"double", "single"}));
   cmd->add_flag("--feedforward", a.feedforward, "Send the feed-forward torque of equation (12) to the servos");
   cmd->add_flag("--no-feedforward", a.no_feedforward, "Servo references only, no feed-forward torque");
   a.o_sampling = cmd->add_option("--reference-sampling", a.reference_sampling,

@@ -110,6 +110,9 @@ class Reader {
   void operator()(const char* key, control::RefreshTrigger& out) {
     one_of(key, out, {{"period", control::RefreshTrigger::Period}, {"state", control::RefreshTrigger::State}});
   }
+  void operator()(const char* key, qp::FactorPrecision& out) {
+    one_of(key, out, {{"double", qp::FactorPrecision::Double}, {"single", qp::FactorPrecision::Single}});
+  }
   void operator()(const char* key, control::MimicMethod& out) {
     one_of(key, out, {{"eliminate", control::MimicMethod::Eliminate}, {"constrain", control::MimicMethod::Constrain}});
   }
@@ -202,6 +205,7 @@ class Writer {
   void operator()(const char* key, const control::MimicMethod& m) { j_[key] = control::to_string(m); }
   void operator()(const char* key, const control::ModelTerms& m) { j_[key] = control::to_string(m); }
   void operator()(const char* key, const control::RefreshTrigger& m) { j_[key] = control::to_string(m); }
+  void operator()(const char* key, const qp::FactorPrecision& p) { j_[key] = std::string(qp::to_string(p)); }
   void operator()(const char* key, const control::ServoConfig::Anchor& a) {
     j_[key] = a == control::ServoConfig::Anchor::Reference ? "reference" : "measured";
   }
@@ -243,6 +247,7 @@ void qp_fields(V& v, C& s) {
   v("proximal_max_outer", s.proximal_max_outer);
   v("proximal_tol", s.proximal_tol);
   v("proximal_stationarity_tol", s.proximal_stationarity_tol);
+  v("factor_precision", s.factor_precision);
 }
 
 template <class V, class C>

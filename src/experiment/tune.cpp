@@ -122,6 +122,12 @@ std::vector<Lever> default_levers(const RunConfig& ref, bool quick, int max_upda
     scale_gains(c, before, v);
   };
   levers.push_back(g);
+  // The QP solver's J in float (docs/levers.md): no effect on the model, an effect on the solve's bytes.
+  Lever precision{"factor_precision", "controller.qp.factor_precision", {0.0, 1.0}, false, false, {}};
+  precision.apply = [](RunConfig& c, double v, const RunConfig&) {
+    c.controller.qp.factor_precision = v != 0 ? qp::FactorPrecision::Single : qp::FactorPrecision::Double;
+  };
+  if (k.qp.factor_precision == qp::FactorPrecision::Double) levers.push_back(precision);
   return levers;
 }
 

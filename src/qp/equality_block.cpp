@@ -12,15 +12,17 @@ void EqualityBlock::setup(int n, int m) {
   invalidate();
 }
 
-void EqualityBlock::allocate(int padded_n) {
+void EqualityBlock::allocate(int padded_n, bool single) {
   const auto n = added_ids_.size();
-  J_.setZero(padded_n, n);
+  J_.setZero(single ? 0 : padded_n, single ? 0 : n);
+  Jf_.setZero(single ? padded_n : 0, single ? n : 0);
   R_.setZero(n, n);
   R_inverse_.setZero(n, n);
 }
 
 void EqualityBlock::release() {
   for (Eigen::MatrixXd* M : {&J_, &R_, &R_inverse_}) M->resize(0, 0);
+  Jf_.resize(0, 0);
   kept_ = false;
 }
 
@@ -30,7 +32,8 @@ void EqualityBlock::keep(const int* ids, int count, int added, double dependency
   added_ = added;
   dependency_tol_ = dependency_tol;  // (the settings may change between solves)
   std::copy(ids, ids + count, candidates_.begin());
-  J_ = gi.J();
+  if (gi.single()) Jf_ = gi.J_single();
+  else J_ = gi.J();
   for (int c = 0; c < added; ++c) {
     R_.col(c).head(c + 1) = gi.R().col(c).head(c + 1);
     added_ids_[c] = active.id(c);
@@ -46,7 +49,8 @@ bool EqualityBlock::matches(const int* ids, int count, double dependency_tol) co
 
 int EqualityBlock::restore(GIUpdates& gi, ActiveSet& active, Eigen::VectorXd& metric) const {
   const int p = added_;
-  gi.J() = J_;
+  if (gi.single()) gi.J_single() = Jf_;
+  else gi.J() = J_;
   for (int c = 0; c < p; ++c) {
     gi.R().col(c).head(c + 1) = R_.col(c).head(c + 1);
     active.place(c, added_ids_[c], 1, true, 0.0);

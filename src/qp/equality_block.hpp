@@ -14,7 +14,7 @@ namespace frugal::qp {
 class EqualityBlock {
  public:
   void setup(int n, int m);
-  void allocate(int padded_n);  // the copies of J, R, R⁻¹
+  void allocate(int padded_n, bool single = false);  // the copies of J (in float when single), R, R⁻¹
   void release();
   // Forget it (the matrices changed).
   void invalidate() {
@@ -34,6 +34,7 @@ class EqualityBlock {
 
  private:
   Eigen::MatrixXd J_, R_, R_inverse_;
+  Eigen::MatrixXf Jf_;               // J instead of J_ when GIUpdates keeps J in float
   Eigen::VectorXd metric_;           // the selection metric of that state (m+n)
   std::vector<int> candidates_;      // the ids the block add was given
   std::vector<int> added_ids_;       // the ones it added, in order

@@ -13,27 +13,43 @@ namespace {
 using kernels::Chunk;
 
 // Rows [i0, …) of step_and_reflect by whole blocks of B rows: z = J₂d₂ on the block, x += t·z,
-// J₂ −= (β(z − αJ₂e₁))vᵀ on the block. Returns the first row left over.
-template <int B>
-int step_rows(Eigen::MatrixXd& J, int n, int q, int nq, const double* d2, const double* v, double t, double alpha,
+// J₂ −= (β(z − αJ₂e₁))vᵀ on the block (none when β = 0). Returns the first row left over. J's
+// entries (double or float, column stride ld) are read as doubles; the update is rounded to T.
+template <int B, class T>
+int step_rows(T* J, Eigen::Index ld, int n, int q, int nq, const double* d2, const double* v, double t, double alpha,
               double beta, double* x, int i0) {
   using Block = Eigen::Matrix<double, B, 1>;
+  using Stored = Eigen::Matrix<T, B, 1>;
+  auto column = [&](int j) { return Eigen::Map<Stored>(J + (q + j) * ld + i0); };
   for (; i0 + B <= n; i0 += B) {
     Block zb = Block::Zero();
-    for (int j = 0; j < nq; ++j) zb += d2[j] * J.col(q + j).template segment<B>(i0);
+    for (int j = 0; j < nq; ++j) zb += d2[j] * column(j).template cast<double>();
     Eigen::Map<Block>(x + i0) += t * zb;
     if (beta == 0.0) continue;
-    const Block wb = beta * (zb - alpha * J.col(q).template segment<B>(i0));
-    for (int j = 0; j < nq; ++j) J.col(q + j).template segment<B>(i0) -= v[j] * wb;
+    const Block wb = beta * (zb - alpha * column(0).template cast<double>());
+    for (int j = 0; j < nq; ++j) {
+      auto c = column(j);
+      c = (c.template cast<double>() - v[j] * wb).template cast<T>();
+    }
   }
   return i0;
+}
+
+// The Givens rotation (c, s) of columns a and b over their first rows entries.
+template <class T>
+void rotate_columns(T* __restrict a, T* __restrict b, int rows, double c, double s) {
+  for (int i = 0; i < rows; ++i) {
+    const double v0 = a[i], v1 = b[i];
+    a[i] = static_cast<T>(c * v0 + s * v1);
+    b[i] = static_cast<T>(-s * v0 + c * v1);
+  }
 }
 
 }  // namespace
 
 double GIUpdates::bytes(int n) {
   const double np = cholesky_padded(n);
-  return 8.0 * (4.0 * np * n + 3.0 * double(n) * n);
+  return 8.0 * (4.0 * np * n + 3.0 * double(n) * n) + 4.0 * np * n;  // (+ J in float, when single)
 }
 
 void GIUpdates::setup(int n) {
@@ -44,7 +60,8 @@ void GIUpdates::setup(int n) {
   release();
 }
 
-void GIUpdates::allocate() {
+void GIUpdates::allocate(bool single) {
+  single_ = single;
   // J's columns start on whole 8-double blocks (rows padded to a multiple of 8, the pad rows zero):
   // for n not a multiple of 8 its chunked loads would otherwise straddle cache lines.
   const int np = cholesky_padded(n_);
@@ -55,21 +72,34 @@ void GIUpdates::allocate() {
   reflected_.setZero(np, n_);
   householder_.setZero(np, n_);
   wy_T_.setZero(n_, n_);
+  if (single_) Jf_.setZero(np, n_);
+  else Jf_.resize(0, 0);
 }
 
 void GIUpdates::release() {
   for (Eigen::MatrixXd* M : {&J_, &R_, &R_inverse_, &normals_, &reflected_, &householder_, &wy_T_}) M->resize(0, 0);
+  Jf_.resize(0, 0);
 }
 
 void GIUpdates::materialize(const GFactor& factor) {
   if (!j_pending_) return;
-  J_.topRows(n_) = factor.inverse_transpose().topLeftCorner(n_, n_);
+  if (single_) Jf_.topRows(n_) = factor.inverse_transpose().topLeftCorner(n_, n_).cast<float>();
+  else J_.topRows(n_) = factor.inverse_transpose().topLeftCorner(n_, n_);
   j_pending_ = false;
 }
 
 // By four interleaved dots (no set-up cost of Eigen's product at these sizes).
 void GIUpdates::jt_times(const double* v, double* out) const {
-  kernels::dots_tail(v, J_.data(), J_.outerStride(), 0, n_, 0, n_, out);
+  if (single_) kernels::dots_tail(v, Jf_.data(), Jf_.outerStride(), 0, n_, 0, n_, out);
+  else kernels::dots_tail(v, J_.data(), J_.outerStride(), 0, n_, 0, n_, out);
+}
+
+void GIUpdates::j_times(const double* y, double* out) const {
+  if (single_) kernels::combine(Jf_.data(), Jf_.outerStride(), n_, n_, y, out);
+  else if (n_ <= kMaxPanelRows)  // register-blocked (no set-up cost)
+    panel_product(n_, n_, 1, J_.data(), J_.outerStride(), {y, 1, 0}, KRange::All, 1.0, nullptr, 0, out, n_);
+  else
+    Eigen::Map<Eigen::VectorXd>(out, n_).noalias() = J_.topRows(n_) * Eigen::Map<const Eigen::VectorXd>(y, n_);
 }
 
 void GIUpdates::project_row(const double* row, int sign) {
@@ -78,7 +108,8 @@ void GIUpdates::project_row(const double* row, int sign) {
 }
 
 void GIUpdates::project_bound(int j, int sign) {
-  d_ = J_.row(j).transpose();  // Jᵀe_j is row j of J
+  if (single_) d_ = Jf_.row(j).transpose().cast<double>();  // Jᵀe_j is row j of J
+  else d_ = J_.row(j).transpose();
   if (sign < 0) d_ = -d_;
 }
 
@@ -107,7 +138,10 @@ bool GIUpdates::add(int q, double dependency_tol) {
   if (dependent(d2n, dependency_tol)) return false;
   double alpha, beta;
   reflector(q, d2n, alpha, beta);
-  if (beta != 0.0) {
+  if (beta != 0.0 && single_) {
+    // The reflection alone: step_and_reflect's pass with t = 0 (step_ takes the unused x).
+    step_rows_all(Jf_.data(), Jf_.outerStride(), q, 0.0, alpha, beta, step_.data());
+  } else if (beta != 0.0) {
     auto J2 = J_.topRows(n_).rightCols(nq);
     const auto v = reflector_.head(nq);
     step_.noalias() = J2 * v;
@@ -120,18 +154,28 @@ bool GIUpdates::add(int q, double dependency_tol) {
 // J₂v = z − αJ₂e₁, so the reflection J₂ −= β(J₂v)vᵀ needs only the rows of z in the same block: J₂
 // is read once instead of three times (two products and the rank-1 update).
 void GIUpdates::step_and_reflect(int q, double t, double alpha, double beta, double* x) {
+  if (single_) step_rows_all(Jf_.data(), Jf_.outerStride(), q, t, alpha, beta, x);
+  else step_rows_all(J_.data(), J_.outerStride(), q, t, alpha, beta, x);
+}
+
+// 24 rows (three AVX-512 registers) per block: enough independent sums to hide the FMA latency
+// of the z accumulation, few enough to stay in registers; the rows left over by blocks of 8,
+// then one by one (n not a multiple of 8), so that every n stays on fixed-size code.
+template <class T>
+void GIUpdates::step_rows_all(T* J, Eigen::Index ld, int q, double t, double alpha, double beta, double* x) {
   const int nq = n_ - q;
   const double* d2 = d_.data() + q;
   const double* v = reflector_.data();
-  // 24 rows (three AVX-512 registers) per block: enough independent sums to hide the FMA latency
-  // of the z accumulation, few enough to stay in registers; the rows left over by blocks of 8,
-  // then one by one (n not a multiple of 8), so that every n stays on fixed-size code.
-  int i0 = step_rows<24>(J_, n_, q, nq, d2, v, t, alpha, beta, x, 0);
-  i0 = step_rows<8>(J_, n_, q, nq, d2, v, t, alpha, beta, x, i0);
-  step_rows<1>(J_, n_, q, nq, d2, v, t, alpha, beta, x, i0);
+  int i0 = step_rows<24>(J, ld, n_, q, nq, d2, v, t, alpha, beta, x, 0);
+  i0 = step_rows<8>(J, ld, n_, q, nq, d2, v, t, alpha, beta, x, i0);
+  step_rows<1>(J, ld, n_, q, nq, d2, v, t, alpha, beta, x, i0);
 }
 
 void GIUpdates::step(int q, double t, Eigen::VectorXd& x) {
+  if (single_) {  // (β = 0: the step without a reflection)
+    step_rows_all(Jf_.data(), Jf_.outerStride(), q, t, 0.0, 0.0, x.data());
+    return;
+  }
   const int nq = n_ - q;
   step_.noalias() = J_.topRows(n_).rightCols(nq) * d_.tail(nq);
   x.noalias() += t * step_;
@@ -175,13 +219,8 @@ void GIUpdates::drop(int k, int q, bool rotate_d) {
       d_[j] = c * d0 + s * d1;
       d_[j + 1] = -s * d0 + c * d1;
     }
-    double* __restrict j0 = J_.col(j).data();
-    double* __restrict j1 = J_.col(j + 1).data();
-    for (int i = 0; i < n_; ++i) {
-      const double v0 = j0[i], v1 = j1[i];
-      j0[i] = c * v0 + s * v1;
-      j1[i] = -s * v0 + c * v1;
-    }
+    if (single_) rotate_columns(Jf_.col(j).data(), Jf_.col(j + 1).data(), n_, c, s);
+    else rotate_columns(J_.col(j).data(), J_.col(j + 1).data(), n_, c, s);
     // The same rotation on R⁻¹'s column pair: (GR)⁻¹ = R⁻¹Gᵀ. Rows past j+1 are zero in both.
     double* __restrict t0 = R_inverse_.col(j).data();
     double* __restrict t1 = R_inverse_.col(j + 1).data();
@@ -272,6 +311,7 @@ int GIUpdates::add_block(const GFactor& factor, int k, double dependency_tol, in
     J_.topRows(n) = J0.topLeftCorner(n, n);
     J_.topRows(n).noalias() -= B.topRows(n).leftCols(p) * V.topRows(n).leftCols(p).transpose();
   }
+  if (single_) Jf_.topRows(n) = J_.topRows(n).cast<float>();  // (J_ computed in double, then stored)
   j_pending_ = false;
   changes_ += p;
   return p;
@@ -292,18 +332,17 @@ void GIUpdates::solve_on_active_set(int q, const double* b, const Eigen::VectorX
     y_.head(q).noalias() += Ri.transpose() * scratch_.head(q);
   }
   y_.tail(nq) = -jt_a_.tail(nq);
-  if (n_ <= kMaxPanelRows)  // x = J y, register-blocked (no set-up cost)
-    panel_product(n_, n_, 1, J_.data(), J_.outerStride(), {y_.data(), 1, 0}, KRange::All, 1.0, nullptr, 0, x.data(),
-                  n_);
-  else
-    x.noalias() = J_.topRows(n_) * y_;
+  j_times(y_.data(), x.data());
   scratch_.head(q) = y_.head(q) + jt_a_.head(q);
   kernels::upper_times(R_inverse_, q, scratch_.data(), multipliers.data());
 }
 
 void GIUpdates::null_space_diagonal(int q, Eigen::VectorXd& P) const {
   P.setZero();
-  for (int c = q; c < n_; ++c) P += J_.col(c).head(n_).cwiseAbs2();
+  if (single_)
+    for (int c = q; c < n_; ++c) P += Jf_.col(c).head(n_).cast<double>().cwiseAbs2();
+  else
+    for (int c = q; c < n_; ++c) P += J_.col(c).head(n_).cwiseAbs2();
 }
 
 }  // namespace frugal::qp

@@ -9,6 +9,14 @@
 // From an empty set, several constraints are added in one blocked (compact-WY) step.
 //
 // The active set's bookkeeping is not here (active_set.hpp): these operations take its size q.
+//
+// Precision: J, the matrix that every iteration reads (Jᵀn for each constraint taken or tested,
+// J₂d₂ for each step, the reflection of J₂, Jy on the active set), is stored in double or, with
+// single(), in float: the products convert its entries to double on load and accumulate in double,
+// and an update (reflection, rotation, block add) is computed in double and rounded to float as it is
+// stored. R, R⁻¹, d, the rates and every vector stay double. With float storage J = L⁻ᵀQ holds to
+// about 6e-8 relative (and drifts by that much per change), so the solution on an active set is that
+// of a nearby problem: the solver refines it in double against its copies of G and C (solver.cpp).
 #include "qp/g_factor.hpp"
 
 #include <Eigen/Core>
@@ -19,8 +27,9 @@ class GIUpdates {
  public:
   static double bytes(int n);  // what allocate() takes
   void setup(int n);           // the O(n) vectors
-  void allocate();             // the n×n matrices
+  void allocate(bool single = false);  // the n×n matrices; single: J in float (the double J stays as a block add's scratch)
   void release();
+  bool single() const { return single_; }
 
   // J = J0 = L⁻ᵀ (an empty active set), copied on first use (materialize) unless a block add
   // writes all of J first.
@@ -76,8 +85,10 @@ class GIUpdates {
   // P_jj of P = J₂J₂ᵀ (G⁻¹ on the null space of the active normals), into P (n).
   void null_space_diagonal(int q, Eigen::VectorXd& P) const;
 
-  // The state itself, for the kept equality block (equality_block.hpp).
+  // The state itself, for the kept equality block (equality_block.hpp): J in double, or in float
+  // when single().
   Eigen::MatrixXd& J() { return J_; }
+  Eigen::MatrixXf& J_single() { return Jf_; }
   Eigen::MatrixXd& R() { return R_; }
   Eigen::MatrixXd& R_inverse() { return R_inverse_; }
   void count_changes(int k) { changes_ += k; }
@@ -85,10 +96,16 @@ class GIUpdates {
 
  private:
   void jt_times(const double* v, double* out) const;  // out = Jᵀv
+  void j_times(const double* y, double* out) const;   // out = Jy (n entries of y)
+  template <class T>
+  void step_rows_all(T* J, Eigen::Index ld, int q, double t, double alpha, double beta, double* x);
   void extend_inverse(int q, bool rates_valid);        // R⁻¹'s column q after R gained column q
 
   int n_ = 0;
-  Eigen::MatrixXd J_;            // J = L⁻ᵀQ, rows padded to a multiple of 8 (zero pad rows)
+  Eigen::MatrixXd J_;            // J = L⁻ᵀQ, rows padded to a multiple of 8 (zero pad rows); with
+                                 // single_, the block add's scratch only
+  Eigen::MatrixXf Jf_;           // with single_: J, padded likewise
+  bool single_ = false;
   Eigen::MatrixXd R_;            // leading q×q block upper triangular
   Eigen::MatrixXd R_inverse_;    // R⁻¹ in the leading q×q block, exact zeros below its diagonal
   bool j_pending_ = false;

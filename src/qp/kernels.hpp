@@ -1,12 +1,21 @@
 #pragma once
 // The solver's vector kernels on raw column-major storage: fixed-size 8-double chunks (one AVX-512
 // register) instead of Eigen's dynamic segments, whose set-up cost dominates at the solver's lengths
-// (tens of entries). Inline: they sit inside the dual loop's innermost work.
+// (tens of entries). Inline: they sit inside the dual loop's innermost work. The matrix operand of
+// dots_tail and combine may be stored in float (Settings::factor_precision): its chunks are
+// converted to double on load and every sum is accumulated in double.
 #include <Eigen/Core>
 
 namespace frugal::qp::kernels {
 
 using Chunk = Eigen::Matrix<double, 8, 1>;
+using FloatChunk = Eigen::Matrix<float, 8, 1>;
+
+// 8 entries from p as doubles (a float chunk converted on load), and back (rounded to float).
+inline Chunk load(const double* p) { return Eigen::Map<const Chunk>(p); }
+inline Chunk load(const float* p) { return Eigen::Map<const FloatChunk>(p).cast<double>(); }
+inline void store(double* p, const Chunk& c) { Eigen::Map<Chunk>{p} = c; }
+inline void store(float* p, const Chunk& c) { Eigen::Map<FloatChunk>{p} = c.cast<float>(); }
 
 // Σᵢ a[i]b[i] over rows [r0, n), by whole 8-row chunks from r0 rounded down to a multiple of 8:
 // a must be zero in the rows between (a Householder vector is zero above its row).
@@ -38,28 +47,61 @@ inline void axpy_head(double s, const double* a, double* b, int rows, int n) {
 // out[j] = vᵀ(column first + j of the matrix at base, leading dimension ld) over rows [r0, n) for
 // j < count, v zero in the rows between r0 rounded down and r0 as for dot_tail. Four columns at a
 // time: one dot product alone is a chain of dependent FMAs, four interleave.
-inline void dots_tail(const double* v, const double* base, Eigen::Index ld, int first, int count, int r0, int n,
+template <class T>
+inline void dots_tail(const double* v, const T* base, Eigen::Index ld, int first, int count, int r0, int n,
                       double* out) {
   const int i0 = r0 & ~7, n8 = i0 + (n - i0) / 8 * 8;
   int j = 0;
   for (; j + 4 <= count; j += 4) {
-    const double* a = base + (first + j) * ld;
-    const double* b = a + ld;
-    const double* c = b + ld;
-    const double* d = c + ld;
+    const T* a = base + (first + j) * ld;
+    const T* b = a + ld;
+    const T* c = b + ld;
+    const T* d = c + ld;
     Chunk sa = Chunk::Zero(), sb = Chunk::Zero(), sc = Chunk::Zero(), sd = Chunk::Zero();
     for (int i = i0; i < n8; i += 8) {
       const Chunk vi = Eigen::Map<const Chunk>(v + i);
-      sa += vi.cwiseProduct(Eigen::Map<const Chunk>(a + i));
-      sb += vi.cwiseProduct(Eigen::Map<const Chunk>(b + i));
-      sc += vi.cwiseProduct(Eigen::Map<const Chunk>(c + i));
-      sd += vi.cwiseProduct(Eigen::Map<const Chunk>(d + i));
+      sa += vi.cwiseProduct(load(a + i));
+      sb += vi.cwiseProduct(load(b + i));
+      sc += vi.cwiseProduct(load(c + i));
+      sd += vi.cwiseProduct(load(d + i));
     }
     double ra = sa.sum(), rb = sb.sum(), rc = sc.sum(), rd = sd.sum();
-    for (int i = n8; i < n; ++i) ra += v[i] * a[i], rb += v[i] * b[i], rc += v[i] * c[i], rd += v[i] * d[i];
+    for (int i = n8; i < n; ++i) {
+      const double vi = v[i];
+      ra += vi * double(a[i]), rb += vi * double(b[i]), rc += vi * double(c[i]), rd += vi * double(d[i]);
+    }
     out[j] = ra, out[j + 1] = rb, out[j + 2] = rc, out[j + 3] = rd;
   }
-  for (; j < count; ++j) out[j] = dot_tail(v, base + (first + j) * ld, r0, n);
+  for (; j < count; ++j) {
+    const T* a = base + (first + j) * ld;
+    Chunk acc = Chunk::Zero();
+    for (int i = i0; i < n8; i += 8) acc += Eigen::Map<const Chunk>(v + i).cwiseProduct(load(a + i));
+    double sum = acc.sum();
+    for (int i = n8; i < n; ++i) sum += v[i] * double(a[i]);
+    out[j] = sum;
+  }
+}
+
+// out[0, rows) = Σ_{j<cols} v[j]·(column j of the matrix at base, leading dimension ld): by 8-row
+// chunks with two accumulators, then the rows past the last whole chunk one by one.
+template <class T>
+inline void combine(const T* base, Eigen::Index ld, int rows, int cols, const double* v, double* out) {
+  int i0 = 0;
+  for (; i0 + 8 <= rows; i0 += 8) {
+    Chunk a0 = Chunk::Zero(), a1 = Chunk::Zero();
+    int j = 0;
+    for (; j + 2 <= cols; j += 2) {
+      a0 += v[j] * load(base + j * ld + i0);
+      a1 += v[j + 1] * load(base + (j + 1) * ld + i0);
+    }
+    if (j < cols) a0 += v[j] * load(base + j * ld + i0);
+    Eigen::Map<Chunk>(out + i0) = a0 + a1;
+  }
+  for (int i = i0; i < rows; ++i) {
+    double sum = 0.0;
+    for (int j = 0; j < cols; ++j) sum += double(base[j * ld + i]) * v[j];
+    out[i] = sum;
+  }
 }
 
 // out[0, q) = U·v for the leading q×q block of U, upper triangular with exact zeros below its

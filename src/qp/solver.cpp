@@ -121,6 +121,8 @@ std::string_view to_string(Status s) {
   return "unknown";
 }
 
+std::string_view to_string(FactorPrecision p) { return p == FactorPrecision::Single ? "single" : "double"; }
+
 // ---------------------------------------------------------------------------------------------
 // Lifecycle
 
@@ -154,6 +156,8 @@ void validate(const Settings& s) {
   if (s.proximal_max_outer < 1) bad("proximal_max_outer", std::to_string(s.proximal_max_outer), "an integer ≥ 1");
   at_least_zero("proximal_tol", s.proximal_tol);
   at_least_zero("proximal_stationarity_tol", s.proximal_stationarity_tol);
+  if (s.factor_precision != FactorPrecision::Double && s.factor_precision != FactorPrecision::Single)
+    bad("factor_precision", std::to_string(static_cast<int>(s.factor_precision)), "FactorPrecision::Double or ::Single");
 }
 
 }  // namespace
@@ -218,6 +222,7 @@ void Solver::setup(int n, int m, const Settings& settings) {
   certificate_sum_.setZero(n);
   to_add_.assign(n + m, 0);
   taken_.assign(n, 0);
+  for (Eigen::VectorXd* v : {&refine_residual_, &refine_rhs_, &refine_dx_, &refine_dmult_}) v->setZero(n);
   transformed_ = false;
   // The n×n work matrices of the dual method: now when they are small (the controller's QPs: no
   // allocation in factorize or solve after setup), else when a factorization needs them (a problem
@@ -252,8 +257,9 @@ void Solver::allocate_engine() {
          " MiB (n ≤ " + std::to_string(fit) + "; variables with a diagonal row of G that appear in no row of C do not count)");
   }
   factor_.allocate();
-  gi_.allocate();
-  eq_block_.allocate(cholesky_padded(n));
+  const bool single = settings_.factor_precision == FactorPrecision::Single;
+  gi_.allocate(single);
+  eq_block_.allocate(cholesky_padded(n), single);
   engine_allocated_ = true;
 }
 
@@ -347,9 +353,16 @@ Status Solver::update_C(const Eigen::Ref<const Eigen::MatrixXd>& C) {
 
 // What was derived from G and C goes: the selection scales (computed again when a solve needs
 // them, see dual_loop) and the kept equality block.
+// A change of Settings::factor_precision reallocates J and the equality block's copy here (the
+// state is rebuilt after a factorization anyway).
 void Solver::matrices_changed() {
   scales_valid_ = reduced_valid_ = false;
   eq_block_.invalidate();
+  const bool single = settings_.factor_precision == FactorPrecision::Single;
+  if (engine_allocated_ && gi_.single() != single) {
+    gi_.allocate(single);
+    eq_block_.allocate(cholesky_padded(n_), single);
+  }
 }
 
 // The transformed path: the separable variables are left out (solved in closed form by each
@@ -506,9 +519,12 @@ Status Solver::run(const Eigen::VectorXd& a, Start start, const std::vector<Acti
   if (!warm_phase(a, !same)) {
     solve_on_active_set(a);
     active_.clamp_inequality_multipliers();
+    if (gi_.single()) refine_on_active_set(a);
     return Status::MaxIterations;
   }
-  return dual_loop();
+  const Status st = dual_loop();
+  if (gi_.single() && st == Status::Optimal) refine_on_active_set(a);
+  return st;
 }
 
 Status Solver::solve(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& l,

@@ -155,6 +155,8 @@ class Solver {
   int add_block(int k);                               // adds to_add_[0..k) to an empty active set
   bool restore_dual_feasibility(const Eigen::VectorXd& a);  // solves on the set, drops negative multipliers
   void solve_on_active_set(const Eigen::VectorXd& a); // x, multipliers of the equality-constrained QP on the set
+  // With J in float (refinement.cpp): x and the multipliers on the active set refined in double.
+  void refine_on_active_set(const Eigen::VectorXd& a);
   // The dual loop (dual_loop.cpp): select a violated constraint, step towards it (ratio test: a
   // partial step drops an active constraint, a full one takes the new one).
   Status dual_loop();
@@ -246,6 +248,10 @@ class Solver {
   Eigen::VectorXd certificate_sum_;  // n, Σ yᵢnᵢ of a Farkas certificate
   std::vector<int> to_add_;          // m+n, constraints waiting to be added, equalities first
   std::vector<int> taken_;           // n, which of to_add_ a block add took
+  Eigen::VectorXd refine_residual_;  // n, (G + εI)x + a − Nλ in a refinement step
+  Eigen::VectorXd refine_rhs_;       // n, the active constraints' rhs − normalᵀx
+  Eigen::VectorXd refine_dx_;        // n, the correction of x
+  Eigen::VectorXd refine_dmult_;     // n, the correction of the multipliers
 };
 
 // Convenience: KKT residuals of (x, active set) for the problem, independent of the solver's internals.

@@ -19,6 +19,11 @@ inline constexpr int kStatusCount = 6;  // the number of Status values
 // "optimal", "infeasible", "max_iterations", "non_convex", "numerical_failure", "not_solved"
 std::string_view to_string(Status s);
 
+// The storage of the matrix J = L⁻ᵀQ that every iteration of a solve reads and updates (and of the
+// kept equality block's copy of it), see Settings::factor_precision.
+enum class FactorPrecision : std::uint8_t { Double, Single };
+std::string_view to_string(FactorPrecision p);  // "double", "single"
+
 // Every field has a valid range, checked by Solver::setup and Solver::update_settings
 // (std::invalid_argument naming the field, its value and the range).
 struct Settings {
@@ -53,6 +58,15 @@ struct Settings {
   double proximal_tol = 1e-10;      // ≥ 0: stop outer iterations (from the second on) when ‖x_{k+1} − x_k‖∞ ≤ this·max(1, ‖x‖∞),
   double proximal_stationarity_tol = 1e-9;  // ≥ 0: or when ε‖x_{k+1} − x_k‖∞, the original problem's stationarity
                                             // residual, is ≤ this·max(1, ‖a‖∞) (whether or not the active set changed)
+  // Double or Single: with Single, J (the dual method's L⁻ᵀQ, read by every iteration and carried
+  // from solve to solve under frozen matrices) and the kept equality block's copy of it are stored in
+  // float, half the bytes; every product converts to double and accumulates in double. Double stays:
+  // the Cholesky factorization and L⁻ᵀ itself, R and R⁻¹, the step, the rates and the ratio test, the
+  // selection, the copies of G and C and the final check. The solution on the final active set is
+  // refined in double (iterative refinement against G and C, with the float J as the solver of each
+  // correction), so Optimal means what it means in double: the final check in the caller's units
+  // confirms it, or the status is NumericalFailure. Takes effect at the next factorize/update.
+  FactorPrecision factor_precision = FactorPrecision::Double;
 };
 
 // Identifies one constraint: general row i of C (kind Row) or variable bound j (kind Bound),

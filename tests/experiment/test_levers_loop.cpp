@@ -60,5 +60,21 @@ TEST(LeversLoop, LooseFeasibilityToleranceMeetsTableI) {
   run_square("feasibility_tol 1e-6", c);
 }
 
+// The QP solver's J in float: the same closed loop as with double to well within the thresholds
+// (every solve is refined in double and checked, so the QP solutions agree to the refinement's
+// accuracy; 8 s of simulation amplify the difference little).
+TEST(LeversLoop, SinglePrecisionFactorsMatchDouble) {
+  const control::ControllerConfig d = moderate();
+  control::ControllerConfig c = d;
+  c.qp.factor_precision = qp::FactorPrecision::Single;
+  const RunSummary sd = run_square("factor_precision double", d);
+  const RunSummary ss = run_square("factor_precision single", c);
+  EXPECT_EQ(ss.qp_capped, 0);
+  EXPECT_NEAR(ss.hand_position_m.max, sd.hand_position_m.max, 1e-3 * sd.hand_position_m.max);
+  EXPECT_NEAR(ss.hand_orientation_rad.max, sd.hand_orientation_rad.max, 1e-3 * sd.hand_orientation_rad.max);
+  EXPECT_NEAR(ss.com_m.max, sd.com_m.max, 1e-3 * sd.com_m.max);
+  EXPECT_NEAR(ss.posture_m.max, sd.posture_m.max, 1e-3 * sd.posture_m.max);
+}
+
 }  // namespace
 }  // namespace frugal::experiment

@@ -969,14 +969,17 @@ TEST(Solver, ProximalModeOnPsd) {
   }
 }
 
-// No heap allocation in factorize (after setup), update_G/update_C, or any kind of solve.
+// No heap allocation in factorize (after setup), update_G/update_C, or any kind of solve, with J
+// in double or in float.
 TEST(Solver, NoAllocation) {
   std::mt19937 rng(19);
+  for (const bool single : {false, true})
   for (const bool proximal : {false, true}) {
     const KnownQP k = controller_like(rng), k2 = controller_like(rng);
     const Problem& p = k.p;
     Settings st;
     st.proximal = proximal;
+    if (single) st.factor_precision = FactorPrecision::Single;
     Solver s;
     s.setup(p.n(), p.m(), st);
     std::vector<ActiveConstraint> warm;
@@ -1001,8 +1004,8 @@ TEST(Solver, NoAllocation) {
       eigen_or_new = scope.allocations();
       mallocs = frugal::testing::g_mallocs.load() - m0;
     }
-    EXPECT_EQ(eigen_or_new, 0) << "proximal=" << proximal;
-    EXPECT_EQ(mallocs, 0) << "proximal=" << proximal;
+    EXPECT_EQ(eigen_or_new, 0) << "proximal=" << proximal << " single=" << single;
+    EXPECT_EQ(mallocs, 0) << "proximal=" << proximal << " single=" << single;
     EXPECT_TRUE(s.x().allFinite());
   }
   // The interposer does see allocations (the check above can fail).
