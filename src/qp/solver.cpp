@@ -523,7 +523,9 @@ Status Solver::run(const Eigen::VectorXd& a, Start start, const std::vector<Acti
     return Status::MaxIterations;
   }
   const Status st = dual_loop();
-  if (gi_.single() && st == Status::Optimal) refine_on_active_set(a);
+  // (Proximal mode refines each outer iteration, whose linear term is a − εx_k; otherwise the final
+  // check decides whether a float J's solution needs it, see conclude.)
+  if (gi_.single() && st == Status::Optimal && factor_.epsilon() > 0) refine_on_active_set(a);
   return st;
 }
 
@@ -639,7 +641,13 @@ Status Solver::conclude(Status st, const Eigen::VectorXd& a) {
     }
     if (cx_current_ && moved == 1) rows_.add_column(moved_column, moved_by, Cx_.data());
     else if (moved > 1) cx_current_ = false;
-    const bool confirmed = kkt_check(a);
+    bool confirmed = kkt_check(a);
+    // With J in float, an optimum the check does not confirm is first refined in double on its
+    // active set (refinement.cpp) and checked again: most solves pass without it.
+    if (st == Status::Optimal && !confirmed && gi_.single() && factor_.epsilon() == 0) {
+      refine_on_active_set(a);
+      confirmed = kkt_check(a);
+    }
     if (st == Status::Optimal && confirmed) return st;
     if (st == Status::Infeasible && certificate_ok_) return st;
     if (st != Status::Optimal && st != Status::Infeasible) return st;
