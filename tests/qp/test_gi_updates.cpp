@@ -18,7 +18,7 @@ struct Fixture {
   Eigen::MatrixXd G, N;  // N: candidate normals, one per column
   GFactor factor;
   GIUpdates gi;
-  Fixture(int n_, int k, unsigned seed) : n(n_) {
+  Fixture(int n_, int k, unsigned seed, bool single = false) : n(n_) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-1, 1);
     Eigen::MatrixXd B(n, n);
@@ -31,14 +31,14 @@ struct Fixture {
     factor.split(G);
     EXPECT_TRUE(factor.factorize(G, 0.0));
     gi.setup(n);
-    gi.allocate();
+    gi.allocate(single);
     gi.reset();
     gi.materialize(factor);
   }
   // The invariants for the normals of columns cols (in the active set's order).
   void expect_invariants(const std::vector<int>& cols, double tol = 1e-11) {
     const int q = static_cast<int>(cols.size());
-    const Eigen::MatrixXd J = gi.J().topRows(n);
+    const Eigen::MatrixXd J = gi.single() ? Eigen::MatrixXd(gi.J_single().topRows(n).cast<double>()) : Eigen::MatrixXd(gi.J().topRows(n));
     EXPECT_LE((J * J.transpose() - G.inverse()).lpNorm<Eigen::Infinity>(), tol);
     Eigen::MatrixXd NA(n, q);
     for (int k = 0; k < q; ++k) NA.col(k) = N.col(cols[k]);
@@ -82,6 +82,42 @@ TEST(GIUpdates, AddDropAndStepKeepTheInvariants) {
     EXPECT_LE((x1 - x2).lpNorm<Eigen::Infinity>(), 1e-13);
     cols.push_back(4);
     f.expect_invariants(cols);
+  }
+}
+
+// J in float (Settings::factor_precision): the same operations keep the invariants to float
+// accuracy (G's entries are O(n), J's O(1/√n)), and the kept equality block restores the float J
+// exactly.
+TEST(GIUpdates, SinglePrecisionKeepsTheInvariantsToFloatAccuracy) {
+  for (int n : {9, 74}) {
+    Fixture f(n, 8, 3u + n, true);
+    ASSERT_TRUE(f.gi.single());
+    const double tol = 2e-6;
+    for (int c = 0; c < 4; ++c) f.gi.block_normals().col(c).head(n) = f.N.col(c);
+    int taken[74];
+    ASSERT_EQ(f.gi.add_block(f.factor, 4, 1e-12, taken), 4);
+    std::vector<int> cols{0, 1, 2, 3};
+    f.expect_invariants(cols, tol);
+    f.gi.project_row(f.N.col(4).data(), 1);
+    ASSERT_TRUE(f.gi.add(4, 1e-12));
+    cols.push_back(4);
+    f.expect_invariants(cols, tol);
+    f.gi.drop(1, 5, false);
+    cols.erase(cols.begin() + 1);
+    f.expect_invariants(cols, tol);
+    f.gi.project_row(f.N.col(5).data(), 1);
+    const int q = 4;
+    const double d2n = f.gi.d2_norm(q);
+    Eigen::VectorXd x1 = Eigen::VectorXd::Ones(n), x2 = x1;
+    GIUpdates copy = f.gi;
+    copy.step(q, 0.25, x2);
+    double alpha, beta;
+    f.gi.reflector(q, d2n, alpha, beta);
+    f.gi.step_and_reflect(q, 0.25, alpha, beta, x1.data());
+    f.gi.append_column(q, alpha, false);
+    EXPECT_LE((x1 - x2).lpNorm<Eigen::Infinity>(), 1e-13);  // the same float J read the same way
+    cols.push_back(5);
+    f.expect_invariants(cols, tol);
   }
 }
 
