@@ -47,9 +47,9 @@ void rotate_columns(T* __restrict a, T* __restrict b, int rows, double c, double
 
 }  // namespace
 
-double GIUpdates::bytes(int n) {
+double GIUpdates::bytes(int n, bool single) {
   const double np = cholesky_padded(n);
-  return 8.0 * (4.0 * np * n + 3.0 * double(n) * n) + 4.0 * np * n;  // (+ J in float, when single)
+  return 8.0 * (4.0 * np * n + 3.0 * double(n) * n) + (single ? 4.0 * np * n : 0.0);  // (+ J in float)
 }
 
 void GIUpdates::setup(int n) {

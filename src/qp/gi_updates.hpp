@@ -25,7 +25,7 @@ namespace frugal::qp {
 
 class GIUpdates {
  public:
-  static double bytes(int n);  // what allocate() takes
+  static double bytes(int n, bool single = false);  // what allocate(single) takes
   void setup(int n);           // the O(n) vectors
   void allocate(bool single = false);  // the n×n matrices; single: J in float (the double J stays as a block add's scratch)
   void release();

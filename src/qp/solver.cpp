@@ -231,9 +231,11 @@ void Solver::setup(int n, int m, const Settings& settings) {
   if (engine_bytes(n) <= kEagerEngineBytes) allocate_engine();
 }
 
-double Solver::engine_bytes(int n) {
+double Solver::engine_bytes(int n) const {
   const double np = cholesky_padded(n);
-  return GFactor::bytes(n) + GIUpdates::bytes(n) + 8.0 * (np * n + 2.0 * double(n) * n);  // (+ the equality block)
+  const bool single = settings_.factor_precision == FactorPrecision::Single;
+  // (+ the equality block, whose copy of J is in float when single)
+  return GFactor::bytes(n) + GIUpdates::bytes(n, single) + (single ? 4.0 : 8.0) * np * n + 8.0 * 2.0 * double(n) * n;
 }
 
 void Solver::release_engine() {

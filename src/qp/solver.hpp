@@ -173,7 +173,7 @@ class Solver {
   void compute_Cx(TiledRows::Blocks which = TiledRows::Blocks::All);  // Cx_ = C x_ from the tiles
   // Factorization (solver.cpp).
   void matrices_changed();                            // after factorize, update_G, update_C, setup
-  static double engine_bytes(int n);
+  double engine_bytes(int n) const;                  // with the settings' factor_precision
   void allocate_engine();
   void release_engine();
   bool matrices_out_of_band() const;
