@@ -33,7 +33,7 @@ Settings single() {
 }
 
 // ‖x_single − x_double‖∞ relative to max(1, ‖x_double‖∞): what the refinement leaves.
-constexpr double kAgreement = 1e-3;
+constexpr double kAgreement = 1e-4;
 // How many of the strictly convex Maros–Meszaros problems single precision does not solve (measured).
 constexpr int kMarosMeszarosSingleFailures = 1;  // QPCBOEI1 (numerical_failure)
 
