@@ -47,6 +47,22 @@ std::string candidate_row(const TimedConfig& c, const Budget& budget) {
                      b >= 0 ? budget.thresholds[static_cast<std::size_t>(b)].measure : "–");
 }
 
+std::string remeasured_table(const HeadlineResult& h, const std::string& thresholds_name) {
+  std::string s = "Re-measured configurations (ms per second of motion, median and min–max of the sequential repetitions; "
+                  "margin: relative distance to each threshold, least over the repetitions):\n\n";
+  s += "| role | configuration | QP ms/s | controller ms/s | meets " + thresholds_name + " | margins | binding |\n";
+  s += "|---|---|---|---|---|---|---|\n";
+  s += candidate_row(h.reference, h.budget);
+  for (const auto& c : h.candidates) s += candidate_row(c, h.budget);
+  return s;
+}
+
+// "18.3 (12.1–25.0)": a ratio of medians with the per-repetition ratio's range.
+std::string ratio_cell(double ratio_of_medians, const Spread& per_repetition) {
+  return fmt::format("{} ({}–{})", or_dash(ratio_of_medians, "{:.1f}"), or_dash(per_repetition.min, "{:.1f}"),
+                     or_dash(per_repetition.max, "{:.1f}"));
+}
+
 std::string headline_section(const AllResult& all) {
   const HeadlineResult& h = all.headline;
   const TimedConfig* ch = h.cheapest();
@@ -85,12 +101,7 @@ std::string headline_section(const AllResult& all) {
                      100 * ch->judgement.worst_margin,
                      b >= 0 ? h.budget.thresholds[static_cast<std::size_t>(b)].measure : "–");
   }
-  s += "Re-measured configurations (ms per second of motion, median and min–max of the sequential repetitions; "
-       "margin: relative distance to each threshold, least over the repetitions):\n\n";
-  s += "| role | configuration | QP ms/s | controller ms/s | meets Table I | margins | binding |\n";
-  s += "|---|---|---|---|---|---|---|\n";
-  s += candidate_row(h.reference, h.budget);
-  for (const auto& c : h.candidates) s += candidate_row(c, h.budget);
+  s += remeasured_table(h, "Table I");
   s += fmt::format("\nTable I thresholds: hand position {} m, hand orientation {} rad, CoM {} m, posture {} m.\n"
                    "Effort figures elsewhere in this report come from runs executed in parallel and are indicative only; "
                    "only the table above is measured for comparison.\n\n",
@@ -190,6 +201,9 @@ std::string frequency_section(const FrequencyResult& f) {
 }
 
 std::string push_section(const PushResult& p);
+std::string scenario_headline_section(const ScenarioStudies& w);
+std::string cheapest_section(const CheapestResult& c, Scenario scenario);
+std::string lever_table(const CheapestResult& c);
 
 // A scenario's own section: its thresholds, then its studies.
 std::string scenario_section(const ScenarioStudies& w) {
@@ -219,17 +233,19 @@ std::string scenario_section(const ScenarioStudies& w) {
                      yes_no(g.reference.run.meets_accuracy));
   }
   s += noise_section(w.noise) + ratio_section(w.ratio) + frequency_section(w.frequency);
+  s += scenario_headline_section(w) + cheapest_section(w.cheapest, w.options.base.scenario);
   if (w.push) s += push_section(*w.push);
-  s += "### Cheapest configuration and headline\n\nThe cheapest configuration meeting the walking thresholds and its "
-       "effort reduction at equal accuracy, re-measured sequentially against the reference, come from the tuner "
-       "(`frugal tune --scenario walk`, issue 20); they are not measured in this report.\n\n";
   return s;
 }
 
-std::string cheapest_section(const CheapestResult& c) {
-  std::string s = "## The cheapest configuration meeting Table I\n\n";
-  s += "Found by the tuner (`frugal tune`, docs/tuning.md): coordinate descent from the reference, bisecting each lever "
-       "toward its cheap end for the farthest value that still meets Table I, then a local search over combinations; "
+std::string cheapest_section(const CheapestResult& c, Scenario scenario) {
+  const StudyScenario& sc = study_scenario(scenario);
+  const std::string pre = prefix_of(scenario);
+  std::string s = heading(scenario) + "The cheapest configuration meeting " + sc.thresholds_name + "\n\n";
+  s += "Found by the tuner (`frugal tune" + std::string(scenario == Scenario::square ? "" : " --scenario ") +
+       (scenario == Scenario::square ? "" : sc.name) +
+       "`, docs/tuning.md): coordinate descent from the reference, bisecting each lever toward its cheap end for the "
+       "farthest value that still meets " + sc.thresholds_name + ", then a local search over combinations; "
        "minimized: the whole controller's time per second of motion (screened in parallel runs). Levers: ";
   for (std::size_t i = 0; i < c.levers.size(); ++i)
     s += fmt::format("{}{} ({} values{})", i ? ", " : "", c.levers[i].name, c.levers[i].grid.size(),
@@ -245,11 +261,90 @@ std::string cheapest_section(const CheapestResult& c) {
     }
     s += "\n";
   }
+  s += lever_table(c);
   for (const auto& n : c.notes) s += "- " + n + "\n";
   if (!c.notes.empty()) s += "\n";
-  s += "![pareto](cheapest/pareto.png)\n\nData: `cheapest/candidates.csv`, `cheapest/summary.json`, the "
-       "configuration `cheapest/tuned.json` (for `frugal simulate --config`).\n\n";
+  s += fmt::format("![pareto]({0}cheapest/pareto.png)\n\nData: `{0}cheapest/candidates.csv`, `{0}cheapest/summary.json`, "
+                   "the configuration `{0}cheapest/tuned.json` (for `frugal simulate --config`).\n\n",
+                   pre);
   return s;
+}
+
+// Every lever with the accuracy and effort the tuner measured for it (screened runs, in parallel).
+std::string lever_table(const CheapestResult& c) {
+  const auto point = [&](int p) -> const TunePoint& { return c.points[static_cast<std::size_t>(p)]; };
+  const auto value = [&](std::size_t L, int i) { return fmt::format("{:g}", c.levers[L].grid[static_cast<std::size_t>(i)]); };
+  const auto binding = [&](const TunePoint& p) {
+    return p.judgement.binding >= 0 ? c.budget.thresholds[static_cast<std::size_t>(p.judgement.binding)].measure
+                                    : std::string("–");
+  };
+  std::string s =
+      "Each lever as the search measured it (screened runs: indicative effort; accuracy as in the re-measurement): the "
+      "points that moved it off its reference value, the farthest value at which one of them met the budget (the "
+      "cheapest such point's whole-controller and QP ms per s of motion, least margin and binding threshold), the "
+      "nearest value beyond that at which a point missed it and why, its move on the search path (controller ms/s "
+      "before → after) and its value in the cheapest configuration:\n\n";
+  s += "| lever | field | values | points | farthest value meeting | controller ms/s | QP ms/s | least margin (binding) | "
+       "beyond it: missed | path move | cheapest |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const LeverSummary& ls : lever_summaries(c)) {
+    const Lever& lv = c.levers[ls.lever];
+    std::string met = "none", ctrl = "–", qp = "–", margin = "–", miss = "–", move = "–";
+    if (ls.farthest_met > 0) {
+      const TunePoint& p = point(ls.farthest_met_point);
+      met = value(ls.lever, ls.farthest_met);
+      ctrl = or_dash(p.cost());
+      qp = or_dash(p.run.qp_solve_ms_per_s);
+      margin = fmt::format("{:.0f} % ({})", 100 * p.judgement.worst_margin, binding(p));
+    }
+    if (ls.first_miss_point >= 0) {
+      const TunePoint& p = point(ls.first_miss_point);
+      miss = fmt::format("{}: {}", value(ls.lever, p.at[ls.lever]),
+                         p.judgement.failure.empty() ? "margin below --margin" : p.judgement.failure);
+    }
+    if (ls.path_step >= 0) {
+      const TuneStep& st = c.path[static_cast<std::size_t>(ls.path_step)];
+      const int before = ls.path_step == 0 ? 0 : c.path[static_cast<std::size_t>(ls.path_step - 1)].point;
+      move = fmt::format("{:g} → {:g}: {} → {}", st.from, st.to, or_dash(point(before).cost()), or_dash(point(st.point).cost()));
+    }
+    s += fmt::format("| {} | `{}` | {} ({}{}) | {} | {} | {} | {} | {} | {} | {} | {:g} |\n", lv.name, lv.field,
+                     lv.grid.size(), value(ls.lever, 0), lv.grid.size() > 1 ? " … " + value(ls.lever, static_cast<int>(lv.grid.size()) - 1) : "",
+                     ls.screened, met, ctrl, qp, margin, miss, move, ls.cheapest_value);
+  }
+  return s + "\n";
+}
+
+std::string scenario_headline_section(const ScenarioStudies& w) {
+  const StudyScenario& sc = study_scenario(w.options.base.scenario);
+  const HeadlineResult& h = w.headline();
+  const TimedConfig* ch = h.cheapest();
+  std::string s = "### Headline: effort at equal accuracy\n\n";
+  s += h.method() + fmt::format(
+      ". The reference is the scenario's standard controller on the solver's cold path ({}, no warm start, default "
+      "solver settings); the cheapest case is the tuner's (below): the least whole-controller time per second of "
+      "motion meeting {} in every repetition. Measured as the square's headline, in the same invocation.\n\n",
+      describe(h.reference.config), sc.thresholds_name);
+  s += "| | median (min–max) |\n|---|---|\n";
+  s += fmt::format("| reference | {} |\n", describe(h.reference.config));
+  s += fmt::format("| reference QP ms per s of motion | {} |\n", spread_cell(h.reference.qp()));
+  s += fmt::format("| reference whole-controller ms per s of motion | {} |\n", spread_cell(h.reference.controller()));
+  s += fmt::format("| cheapest configuration meeting {} | {} |\n", sc.thresholds_name, ch ? describe(ch->config) : "none");
+  s += fmt::format("| cheapest QP ms per s of motion | {} |\n", ch ? spread_cell(ch->qp()) : "–");
+  s += fmt::format("| cheapest whole-controller ms per s of motion | {} |\n", ch ? spread_cell(ch->controller()) : "–");
+  s += fmt::format("| QP effort reduction (ratio of medians; per-repetition range) | {} |\n",
+                   ratio_cell(h.effort_reduction(), h.qp_ratio()));
+  s += fmt::format("| whole-controller effort reduction | {} |\n",
+                   ratio_cell(h.controller_effort_reduction(), h.controller_ratio()));
+  s += fmt::format("| cheapest and reference meet {} | {} |\n\n", sc.thresholds_name, yes_no(w.meets_accuracy()));
+  if (ch) {
+    const int b = ch->judgement.binding;
+    s += fmt::format("The cheapest case's least margin to a threshold over its repetitions is {:.0f} % ({} binds). ",
+                     100 * ch->judgement.worst_margin,
+                     b >= 0 ? h.budget.thresholds[static_cast<std::size_t>(b)].measure : "–");
+  }
+  s += fmt::format("Tuner and re-measurement: {:.0f} s of wall time, 1-minute load average {:.2f} before, {:.2f} after "
+                   "(other processes on the machine inflate every timing).\n\n",
+                   w.cheapest.wall_s, w.cheapest.load_before, w.cheapest.load_after);
+  return s + remeasured_table(h, sc.thresholds_name) + "\n";
 }
 
 std::string square_section(const SquareResult& q) {
@@ -379,7 +474,7 @@ std::string push_section(const PushResult& p) {
   s += "\n";
   for (const PushCase* c : {ref, cheap})
     if (c) s += fmt::format("- {}: {}\n", c->role, describe(c->config));
-  if (!cheap) s += "- cheapest: none (no configuration met Table I)\n";
+  if (!cheap) s += fmt::format("- cheapest: none (no configuration met {})\n", walk ? "the walking thresholds" : "Table I");
   for (const PushCase* c : {ref, cheap})
     if (c && !c->searched())
       s += fmt::format("- the {} did not stay at rest without a push: not searched\n", c->role);
@@ -406,7 +501,7 @@ std::string push_section(const PushResult& p) {
 
 std::string report_markdown(const AllResult& r) {
   return header(r) + headline_section(r) + noise_section(r.noise) + ratio_section(r.ratio) +
-         frequency_section(r.frequency) + cheapest_section(r.cheapest) + square_section(r.square) +
+         frequency_section(r.frequency) + cheapest_section(r.cheapest, Scenario::square) + square_section(r.square) +
          push_section(r.push) + (r.walk ? scenario_section(*r.walk) : std::string());
 }
 

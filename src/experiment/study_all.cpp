@@ -17,6 +17,11 @@ bool AllResult::meets_accuracy() const {
   return c && c->meets_accuracy() && headline.reference.meets_accuracy();
 }
 
+bool ScenarioStudies::meets_accuracy() const {
+  const TimedConfig* c = headline().cheapest();
+  return c && c->meets_accuracy() && headline().reference.meets_accuracy();
+}
+
 StudyOptions scenario_study_options(const StudyOptions& o, Scenario scenario) {
   StudyOptions s = scenario_options(o, scenario);
   // A walk run is longer than a square's (9.2 s and more contacts): fewer seeds keep `make run` short.
@@ -32,29 +37,50 @@ ScenarioStudies run_scenario_studies(const StudyOptions& o, Scenario scenario) {
   r.noise = run_noise_study(r.options);
   r.ratio = run_ratio_study(r.options);
   r.frequency = run_frequency_study(r.options);
+  r.cheapest = run_cheapest_search(r.options);  // the tuner; its sequential re-measurement is the headline
+  const TimedConfig* cheapest = r.headline().cheapest();
+  if (!cheapest)
+    log_line(o, fmt::format("frugal: no configuration met {}; the headline of {} has no cheapest case",
+                            study_scenario(scenario).thresholds_name, study_scenario(scenario).title));
   if (scenario == Scenario::walk && !o.run) r.gait = run_gait_study(r.options);
-  if (scenario == Scenario::walk) r.push = run_push_study(r.options);
+  if (scenario == Scenario::walk)
+    r.push = run_push_study(r.options, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
   r.wall_time_s = wall.elapsed_s();
   return r;
 }
 
 json to_json(const ScenarioStudies& r) {
-  const json noise = to_json(r.noise), ratio = to_json(r.ratio);
+  const json noise = to_json(r.noise), ratio = to_json(r.ratio), headline = to_json(r.headline());
+  const std::string s = to_string(r.options.base.scenario);
   return {{"scenario", to_string(r.options.base.scenario)},
           {"duration_s", r.options.duration_s},
           {"noise", noise.at("largest_noise_meeting")},
           {"ratio", {{"r", r.ratio.choice.r}, {"update_frequency_hz", ratio.at("update_frequency_hz")}}},
           {"frequency", to_json(r.frequency).at("table3_markdown")},
           {"gait", r.gait ? to_json(*r.gait) : json(nullptr)},
-          {"push", r.push ? json{{"summary", "walk/push/summary.json"},
-                                 {"smallest_margin_ratio", nan_to_null(r.push->smallest_margin_ratio())}}
+          {"push", r.push ? json{{"summary", s + "/push/summary.json"},
+                                 {"smallest_margin_ratio", nan_to_null(r.push->smallest_margin_ratio())},
+                                 {"cheapest_keeps_most_of_the_margin", r.push->cheapest_keeps_most_of_the_margin()}}
                           : json(nullptr)},
+          {"headline",
+           {{"effort_reduction", headline.at("effort_reduction")},
+            {"controller_effort_reduction", headline.at("controller_effort_reduction")},
+            {"qp_ratio", headline.at("qp_ratio")},
+            {"controller_ratio", headline.at("controller_ratio")},
+            {"reference", headline.at("reference")},
+            {"cheapest", headline.at("cheapest")},
+            {"cheapest_config", headline.at("cheapest_config")},
+            {"method", r.headline().method()}}},
+          {"meets_accuracy", r.meets_accuracy()},
           {"reference_meets_accuracy", r.ratio.at_r1 && r.ratio.at_r1->run.meets_accuracy},
           {"wall_time_s", r.wall_time_s},
+          {"tune_wall_time_s", r.cheapest.wall_s},
           {"summaries",
-           {{"noise", fmt::format("{0}/noise/summary.json", to_string(r.options.base.scenario))},
-            {"ratio", fmt::format("{0}/ratio/summary.json", to_string(r.options.base.scenario))},
-            {"frequency", fmt::format("{0}/frequency/summary.json", to_string(r.options.base.scenario))}}}};
+           {{"noise", s + "/noise/summary.json"},
+            {"ratio", s + "/ratio/summary.json"},
+            {"frequency", s + "/frequency/summary.json"},
+            {"cheapest", s + "/cheapest/summary.json"},
+            {"headline", s + "/headline/summary.json"}}}};
 }
 
 AllResult run_all_studies(const StudyOptions& o) {

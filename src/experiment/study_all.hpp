@@ -20,16 +20,23 @@
 
 namespace frugal::experiment {
 
-// The studies of a scenario other than the square, in DIR/<scenario>/: noise, ratio, frequency. Its
-// cheapest configuration and headline (the tuner's, issue 20) have their place in the report.
+// The studies of a scenario other than the square, in DIR/<scenario>/: noise, ratio, frequency, the
+// tuner's cheapest configuration for the scenario's thresholds with its sequential headline
+// (DIR/<scenario>/{cheapest, headline}/), and for the walk the gait figures and the mid-step pushes of
+// the reference and of that cheapest configuration.
 struct ScenarioStudies {
   StudyOptions options;       // scenario_options(…): its base configuration and run duration
   NoiseResult noise;
   RatioResult ratio;
   FrequencyResult frequency;
+  CheapestResult cheapest;    // the tuner (scenario_cheapest_options); its headline is the re-measurement
   std::optional<GaitResult> gait;   // the walk's figures (the real loop only: they need its trajectories)
-  std::optional<PushResult> push;   // the walk: mid-step pushes of its reference
+  std::optional<PushResult> push;   // the walk: mid-step pushes of its reference and cheapest configuration
   double wall_time_s = 0;
+
+  const HeadlineResult& headline() const { return cheapest.headline; }
+  // The headline's cheapest case meets the scenario's thresholds, and so does the reference.
+  bool meets_accuracy() const;
 };
 inline constexpr int kScenarioSeeds = 3;
 // The options of scenario s's studies within `study all`: scenario_options with at most

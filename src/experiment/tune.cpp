@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "experiment/study_push.hpp"
 #include "experiment/study_rules.hpp"
 #include "qp/stopwatch.hpp"
 
@@ -68,7 +69,7 @@ std::string lever_value_text(const Lever& l, double v) {
 }  // namespace
 
 Lever field_lever(std::string name, std::string field, std::vector<double> grid) {
-  Lever l{std::move(name), field, std::move(grid), false, false, {}};
+  Lever l{std::move(name), field, std::move(grid), false, false, {}, false};
   l.apply = [field](RunConfig& c, double v, const RunConfig&) {
     json j = to_json(c);
     json& n = node_at(j, field);
@@ -87,7 +88,7 @@ std::vector<Lever> default_levers(const RunConfig& ref, bool quick, int max_upda
   // Control frequency with its gains: k ∝ f² keeps the discrete PD's k·dt² (Table III follows it).
   Lever f{"control_frequency_hz", "controller.control_frequency_hz",
           geometric(k.control_frequency_hz, quick ? 25.0 : 10.0, quick ? 2 : 8, [](double x) { return std::round(x); }),
-          false, true, {}};
+          false, true, {}, false};
   f.apply = [](RunConfig& c, double v, const RunConfig& r) {
     c.controller.control_frequency_hz = v;
     const double s = v / r.controller.control_frequency_hz;
@@ -109,14 +110,34 @@ std::vector<Lever> default_levers(const RunConfig& ref, bool quick, int max_upda
                                geometric(k.qp.max_iterations, 20, quick ? 0.3 : 0.6, [](double x) { return std::round(x); })));
   // The model terms kept between refreshes: M enters only G and C, so at_refresh gives the same QPs
   // for less work (docs/levers.md).
-  Lever terms{"model_terms", "controller.model_terms", {0.0, 1.0}, false, true, {}};
+  Lever terms{"model_terms", "controller.model_terms", {0.0, 1.0}, false, true, {}, false};
   terms.apply = [](RunConfig& c, double v, const RunConfig&) {
     c.controller.model_terms = v != 0 ? control::ModelTerms::AtRefresh : control::ModelTerms::EveryPeriod;
   };
   if (k.model_terms == control::ModelTerms::EveryPeriod) levers.push_back(terms);
+  // Iteration cap with the last iterate, from off toward one active-set change per solve. Its capped
+  // iterate may violate the inequalities not yet added, which an unpushed run may never need: guarded.
+  if (k.iteration_cap == 0) {
+    levers.push_back(field_lever("iteration_cap", "controller.iteration_cap",
+                                 quick ? std::vector<double>{0, 4, 1} : std::vector<double>{0, 16, 8, 4, 2, 1}));
+    levers.back().guarded = true;
+  }
+  // The state-triggered refresh as an alternative to the fixed r: 0 is the fixed ratio, a threshold T
+  // [√kg·m] refreshes when the state has moved by T (or a contact switched), r then bounds the interval.
+  // A small T refreshes more, so it buys accuracy for refreshes instead of saving them; it pays only by
+  // letting r grow: tried in the local search at each T (cost-neutral), then r is descended again.
+  if (k.refresh_trigger == control::RefreshTrigger::Period) {
+    Lever t{"refresh_threshold", "controller.refresh_trigger, controller.refresh_threshold",
+            quick ? std::vector<double>{0, 0.1} : std::vector<double>{0, 0.3, 0.2, 0.1, 0.05}, true, false, {}, false};
+    t.apply = [](RunConfig& c, double v, const RunConfig&) {
+      c.controller.refresh_trigger = v > 0 ? control::RefreshTrigger::State : control::RefreshTrigger::Period;
+      if (v > 0) c.controller.refresh_threshold = v;
+    };
+    levers.push_back(t);
+  }
   // The gains' factor on top of k ∝ f²: a softer gain tolerates staler G and C (more phase margin).
   Lever g{"gain_factor", "controller.hand.gain", quick ? std::vector<double>{1, 0.707} : std::vector<double>{1, 0.707, 1.41, 0.5},
-          true, false, {}};
+          true, false, {}, false};
   g.apply = [](RunConfig& c, double v, const RunConfig&) {
     const RunConfig before = c;
     scale_gains(c, before, v);
@@ -125,10 +146,24 @@ std::vector<Lever> default_levers(const RunConfig& ref, bool quick, int max_upda
   return levers;
 }
 
+sim::Push default_guard_push(const StudyOptions& study) {
+  sim::Push p;
+  p.duration_s = 0.2;
+  if (study.base.scenario == Scenario::walk) {
+    p.force_world_N = Eigen::Vector3d(0, -40, 0);
+    p.start_s = walk_push_start_s(study.base.walk, p.duration_s);
+  } else {
+    p.force_world_N = Eigen::Vector3d(0, 100, 0);
+    p.start_s = 1.0;
+  }
+  return p;
+}
+
 TuneOptions tune_options(const StudyOptions& study, Budget budget) {
   TuneOptions t;
   t.study = study;
   t.budget = std::move(budget);
+  t.guard_push = default_guard_push(study);
   if (study.quick) {
     t.max_passes = 1;
     t.neighbor_rounds = 0;
@@ -168,10 +203,11 @@ class Search {
     if (!configs.empty()) {
       const auto runs = run_configs(o_.study, store_, configs, "tune: " + phase);
       for (std::size_t i = 0; i < runs.size(); ++i) {
-        TunePoint p{fresh[i], runs[i].config, runs[i].run, judge(o_.budget, runs[i].run), phase};
+        TunePoint p{fresh[i], runs[i].config, runs[i].run, judge(o_.budget, runs[i].run), phase, std::nullopt};
         index_[fresh[i]] = static_cast<int>(r_.points.size());
         r_.points.push_back(std::move(p));
       }
+      guard(fresh, phase);
     }
     std::vector<int> out;
     for (const auto& a : ats) out.push_back(index_.at(a));
@@ -181,6 +217,62 @@ class Search {
   int find(const std::vector<int>& a) const {
     const auto it = index_.find(a);
     return it == index_.end() ? -1 : it->second;
+  }
+
+  // The guard push on the fresh points that move a guarded lever and met the budget unpushed: a point
+  // that falls, fails a QP or (the walk) does not finish its steps under it does not meet the budget.
+  // The reference is checked first; a guard the reference does not survive rejects every such point.
+  void guard(const std::vector<std::vector<int>>& fresh, const std::string& phase) {
+    std::vector<int> pts;
+    for (const auto& a : fresh) {
+      bool moves = false;
+      for (std::size_t L = 0; L < r_.levers.size(); ++L) moves = moves || (r_.levers[L].guarded && a[L] != 0);
+      if (moves && meets(index_.at(a))) pts.push_back(index_.at(a));
+    }
+    if (pts.empty()) return;
+    if (!o_.guard_push) {
+      for (int p : pts) reject(p, "a guarded lever without a guard push");
+      note("no guard push: the guarded levers (iteration cap) are not accepted");
+      return;
+    }
+    const auto pushed = [&](const RunConfig& c) {
+      RunConfig g = c;
+      g.push = *o_.guard_push;
+      g.record_qp_dir.clear();
+      // The square's run lasts at least a second after the push (the walk runs its plan).
+      if (g.scenario == Scenario::square)
+        g.duration_s = std::max(g.duration_s, g.push->start_s + g.push->duration_s + 1.0);
+      return g;
+    };
+    const auto survived = [](const RunSummary& s) {
+      return !s.fell && s.qp_failures == 0 && (s.scenario != Scenario::walk || walk_survived(s));
+    };
+    const sim::Push& gp = *o_.guard_push;
+    const std::string push_text = fmt::format("{:g} N × {:g} s from {:g} s", gp.force_world_N.norm(), gp.duration_s, gp.start_s);
+    if (!reference_guard_) {
+      reference_guard_ = run_configs(o_.study, store_, {pushed(reference_)}, "tune: guard push (reference)").front().run;
+      if (!survived(*reference_guard_))
+        note("the reference does not survive the guard push (" + push_text + "): the guarded levers are not accepted");
+    }
+    std::vector<RunConfig> configs;
+    for (int p : pts) configs.push_back(pushed(r_.points[static_cast<std::size_t>(p)].config));
+    const auto runs = run_configs(o_.study, store_, configs, "tune: " + phase + " (guard push)");
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      TunePoint& p = r_.points[static_cast<std::size_t>(pts[i])];
+      p.guard = runs[i].run;
+      const RunSummary& g = runs[i].run;
+      if (!survived(*reference_guard_)) reject(pts[i], "the reference does not survive the guard push");
+      else if (!survived(g))
+        reject(pts[i], fmt::format("under the guard push ({}): {}", push_text,
+                                   g.fell ? fmt::format("fell at {:.2f} s", g.fall_time_s)
+                                   : g.qp_failures > 0 ? fmt::format("{} failed QPs", g.qp_failures)
+                                                       : std::string("did not finish the walk on both feet")));
+    }
+  }
+  void reject(int p, const std::string& why) {
+    Judgement& j = r_.points[static_cast<std::size_t>(p)].judgement;
+    j.meets = false;
+    j.failure = why;
   }
 
   // The farthest grid index of lever L from point `from` that meets the budget, assuming it is met up
@@ -340,6 +432,7 @@ class Search {
   const RunStore& store_;
   const RunConfig reference_;
   std::map<std::vector<int>, int> index_;
+  std::optional<RunSummary> reference_guard_;
   std::vector<int> ends_;
   std::vector<std::pair<std::size_t, int>> limits_;
 };
@@ -402,11 +495,13 @@ TuneResult tune(const TuneOptions& in) {
   r.load_before = load_average();
   r.budget = o.budget;
   r.levers = o.levers;
+  // Within a study directory, the scenario's own noise, ratio and frequency runs are reused (the walk's
+  // under DIR/walk/).
   const RunStore store = o.dir.empty() ? RunStore((fs::path(o.study.out_dir) / "runs").string())
                                        : RunStore((fs::path(o.dir) / "runs").string(),
-                                                  {(fs::path(o.study.out_dir) / "noise/runs").string(),
-                                                   (fs::path(o.study.out_dir) / "ratio/runs").string(),
-                                                   (fs::path(o.study.out_dir) / "frequency/runs").string()});
+                                                  {(fs::path(study_dir(o.study, "noise")) / "runs").string(),
+                                                   (fs::path(study_dir(o.study, "ratio")) / "runs").string(),
+                                                   (fs::path(study_dir(o.study, "frequency")) / "runs").string()});
   Search s(o, r, store);
   const int ref = s.evaluate_one(std::vector<int>(o.levers.size(), 0), "reference");
   if (!s.meets(ref)) {
@@ -582,6 +677,44 @@ json to_json(const TuneResult& r) {
           {"quick", r.quick},
           {"wall_time_s", r.wall_s},
           {"load_average_1min", {{"before", nan_to_null(r.load_before)}, {"after", nan_to_null(r.load_after)}}}};
+}
+
+std::vector<LeverSummary> lever_summaries(const TuneResult& r) {
+  std::vector<LeverSummary> out;
+  // The point of the headline's cheapest configuration (the finalist re-measured as the cheapest).
+  int cheapest_point = r.best;
+  if (const TimedConfig* c = r.cheapest())
+    for (int p : r.finalists)
+      if (to_json(r.points[static_cast<std::size_t>(p)].config) == to_json(c->config)) cheapest_point = p;
+  for (std::size_t L = 0; L < r.levers.size(); ++L) {
+    LeverSummary s;
+    s.lever = L;
+    for (const TunePoint& p : r.points) {
+      const int i = p.at[L];
+      if (i == 0) continue;
+      ++s.screened;
+      if (!p.judgement.meets) continue;
+      const int q = static_cast<int>(&p - r.points.data());
+      if (i > s.farthest_met ||
+          (i == s.farthest_met && p.cost() < r.points[static_cast<std::size_t>(s.farthest_met_point)].cost())) {
+        s.farthest_met = i;
+        s.farthest_met_point = q;
+      }
+    }
+    int miss_index = std::numeric_limits<int>::max();
+    for (const TunePoint& p : r.points)
+      if (!p.judgement.meets && p.at[L] > std::max(0, s.farthest_met) && p.at[L] < miss_index) {
+        miss_index = p.at[L];
+        s.first_miss_point = static_cast<int>(&p - r.points.data());
+      }
+    for (std::size_t k = 0; k < r.path.size(); ++k)
+      if (r.path[k].lever == r.levers[L].name) s.path_step = static_cast<int>(k);
+    s.cheapest_value = r.levers[L].grid[cheapest_point >= 0 ? static_cast<std::size_t>(
+                                                                  r.points[static_cast<std::size_t>(cheapest_point)].at[L])
+                                                            : 0];
+    out.push_back(s);
+  }
+  return out;
 }
 
 void write_tune(const TuneOptions& o, const TuneResult& r) {

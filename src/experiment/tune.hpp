@@ -27,6 +27,7 @@
 // only ranks candidates.
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,8 +41,10 @@ struct Lever {
   std::string name;            // "update_ratio"
   std::string field;           // the run configuration's JSON path it sets: "controller.update_ratio"
   std::vector<double> grid;    // grid[0]: the reference's value; toward the end: cheaper, less accurate
-  // A lever that costs nothing itself (a gain) and matters by letting the others go further: not
-  // bisected, tried in the local search at each of its grid values.
+  // A lever that does not lower the cost itself and matters by letting the others go further (a
+  // gain; the state-triggered refresh, which spends refreshes where the state moves so that the
+  // longest interval r can grow): not bisected, tried in the local search at each of its grid values,
+  // each followed by a descent of the other levers.
   bool cost_neutral = false;
   // The cost falls along the grid by construction (fewer control periods, fewer factorizations): a
   // move that meets the budget is taken without timing it. Otherwise (warm start, a tolerance, an
@@ -52,12 +55,18 @@ struct Lever {
   // Sets the lever's value on a configuration that holds the reference's values of the levers after
   // it (the levers are applied in the list's order on a copy of the reference).
   std::function<void(RunConfig& config, double value, const RunConfig& reference)> apply;
+  // A point with this lever off grid[0] meets the budget only if it also survives the guard push
+  // (TuneOptions::guard_push): a lever whose unpushed runs can meet the budget by luck, because the
+  // constraints it may leave unsatisfied (the iteration cap's) happen not to bind without a push.
+  bool guarded = false;
 };
 
 // The levers that exist today, for a reference configuration: control frequency with its gains
 // (hand and extra frame-task gains ∝ f², the discrete PD's k·dt² kept), update ratio r, warm start,
-// the solver's feasibility tolerance, its iteration cap, and the gain factor (cost-neutral). --quick
-// makes the grids coarse.
+// the solver's feasibility tolerance and max_iterations, the stale mass matrix, the iteration cap
+// with the last iterate (guarded), the state-triggered refresh (cost-neutral: an alternative to a
+// fixed r, with r then the longest interval) and the gain factor (cost-neutral). --quick makes the
+// grids coarse.
 std::vector<Lever> default_levers(const RunConfig& reference, bool quick, int max_update_ratio);
 // A lever on any numeric or boolean field of the configuration, set through its JSON (the field's
 // dotted path, e.g. "controller.qp.max_iterations"): one entry adds a lever.
@@ -74,7 +83,14 @@ struct TuneOptions {
   int neighbor_rounds = 2;     // local-search rounds (0: none)
   int finalists = 4;           // re-measured sequentially
   bool write_figure = true;    // the Pareto figure (gnuplot)
+  // The push a point moving a guarded lever must survive (not fall, no failed QP; the walk: every step
+  // and stopped on both feet), checked on the reference first; none: guarded levers are not searched.
+  std::optional<sim::Push> guard_push;
 };
+// The scenario's guard push: about half of the reference's measured limit in that direction
+// (docs/pushes.md), where the QPs' inequalities bind: the square 100 N × 0.2 s to the left from t = 1 s,
+// the walk 40 N × 0.2 s to the right mid-step (walk_push_start_s).
+sim::Push default_guard_push(const StudyOptions& study);
 // The options `frugal tune` and `study all` use: --quick shortens the search (one pass, no local
 // search, two finalists); the same code path.
 TuneOptions tune_options(const StudyOptions& study, Budget budget);
@@ -86,6 +102,7 @@ struct TunePoint {
   RunSummary run;
   Judgement judgement;
   std::string phase;           // "reference", "pass 1: update_ratio", …
+  std::optional<RunSummary> guard;   // the guard push's run (a point moving a guarded lever)
   bool meets(double min_margin) const { return judgement.meets && judgement.worst_margin >= min_margin; }
   double cost() const { return run.controller_ms_per_s; }
 };
@@ -114,6 +131,20 @@ struct TuneResult {
   const TimedConfig* cheapest() const { return headline.cheapest(); }
 };
 nlohmann::json to_json(const TuneResult& r);   // DIR/summary.json
+
+// What the search measured of one lever (the report's lever table): over the screened points that
+// moved it off its reference value, the farthest grid value that met the budget (and the point, the
+// cheapest there), the nearest value beyond it that missed (and why), and its move on the search path.
+struct LeverSummary {
+  std::size_t lever = 0;
+  int screened = 0;             // points with the lever off grid[0]
+  int farthest_met = -1;        // grid index; -1: no point off grid[0] met the budget
+  int farthest_met_point = -1;  // the cheapest point meeting the budget at that index
+  int first_miss_point = -1;    // a point at the least index beyond farthest_met that missed the budget
+  int path_step = -1;           // index into TuneResult::path; -1: the lever did not move on it
+  double cheapest_value = 0;    // the value in the headline's cheapest configuration's point (grid[0] if none)
+};
+std::vector<LeverSummary> lever_summaries(const TuneResult& r);
 
 // The search and the re-measurement; throws std::invalid_argument for bad options. Writes nothing.
 TuneResult tune(const TuneOptions& options);

@@ -5,7 +5,11 @@
 //   a per-frequency knee r > f/9 in the update ratio; noise adds to every error; a gain far above
 //   the optimum or a noise ≥ 1 makes the robot fall; QP effort = solves + factorizations per second;
 //   a push falls when its impulse exceeds push_limit_Ns (larger sideways, smaller below 200 Hz), and
-//   the QPs of a pushed run have active inequalities, those of an unpushed one none.
+//   the QPs of a pushed run have active inequalities, those of an unpushed one none;
+//   the state-triggered refresh (threshold T) refreshes f/min(r, f T) times per second and is as
+//   accurate as a fixed ratio of min(r, f T/4) (its refreshes fall where they are needed); an iteration cap k
+//   makes the solves cheaper (×0.3 + 0.1 min(k, 7)) and the hand errors a little larger, and a pushed
+//   robot with k ≤ 2 falls (the inequalities a push needs are left out).
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -49,10 +53,15 @@ struct FakeLoop {
     const experiment::StudyScenario& sc = experiment::study_scenario(c.scenario);
     const double dk = std::log2(experiment::tracked_gain(c.scenario, k) /
                                 (k_opt(f) * sc.standard_gain / experiment::paper::kStandardHandGain));
-    const double knee = k.update_ratio > r_knee(f) ? 1 + 0.3 * (k.update_ratio - r_knee(f)) : 1.0;
+    const bool triggered = k.refresh_trigger == control::RefreshTrigger::State;
+    // The interval between refreshes as far as accuracy goes, and the refreshes' mean interval (cost).
+    const double r_acc = triggered ? std::min<double>(k.update_ratio, f * k.refresh_threshold / 4) : k.update_ratio;
+    const double r_cost = triggered ? std::min<double>(k.update_ratio, f * k.refresh_threshold) : k.update_ratio;
+    const double knee = r_acc > r_knee(f) ? 1 + 0.3 * (r_acc - r_knee(f)) : 1.0;
+    const double capped = k.iteration_cap > 0 ? 1 + 0.2 / k.iteration_cap : 1.0;
     // A seed-dependent factor only where noise is present (the real loop's seed drives the noise only).
     const double jitter = k.noise > 0 ? 1 + 0.1 * static_cast<double>(k.seed % 3) : 1.0;
-    const double base = 2e-4 * (200 / f) * (1 + 0.5 * dk * dk) * knee;
+    const double base = 2e-4 * (200 / f) * (1 + 0.5 * dk * dk) * knee * capped;
     s.hand_position_m = {0.5 * base + k.noise * 1e-3 * jitter, base + k.noise * 2e-3 * jitter};
     s.hand_orientation_rad = {0.4 * base + k.noise * 1e-3 * jitter, 0.8 * base + k.noise * 2e-3 * jitter};
     s.com_m = {1e-4 + k.noise * 1e-3 * jitter, 2e-4 + k.noise * 3e-3 * jitter};
@@ -62,7 +71,7 @@ struct FakeLoop {
     s.active_set.changes_max = 18;
     if (c.push) {
       const double J = c.push->force_world_N.norm() * c.push->duration_s;
-      s.fell = s.fell || J > push_limit_Ns(c);
+      s.fell = s.fell || J > push_limit_Ns(c) || (k.iteration_cap > 0 && k.iteration_cap <= 2);
       s.active_set.periods_with_inequality = static_cast<int>(std::lround(J * k.control_frequency_hz / 100));
       s.active_set.inequalities_max = 4;
       s.active_set.changes_max = 30;
@@ -74,7 +83,8 @@ struct FakeLoop {
       s.final_com_speed_mps = 0;
     }
     const double solve_ms = 0.02, factor_ms = 0.3;
-    s.qp_solve_ms_per_s = f * solve_ms * (k.warm_start ? 0.5 : 1.0) + f / k.update_ratio * factor_ms;
+    const double cap_factor = k.iteration_cap > 0 ? 0.3 + 0.1 * std::min(k.iteration_cap, 7) : 1.0;
+    s.qp_solve_ms_per_s = f * solve_ms * (k.warm_start ? 0.5 : 1.0) * cap_factor + f / r_cost * factor_ms;
     s.controller_ms_per_s = s.qp_solve_ms_per_s + f * 0.05;
     s.qp_iterations_mean = k.warm_start ? 2 : 10;
     s.control_periods = static_cast<int>(std::lround(c.duration_s * f));

@@ -497,13 +497,36 @@ TEST(Study, AllWritesReportSummaryAndResumesOnlyTheTimingRuns) {
   const std::string report = read_file(dir + "/report.md");
   for (const char* part : {"91.9 ms", "noise/noise.png", "ratio/ratio.png", "frequency/frequency.png", "square/square.png",
                            "| f_hz |", "Machine:", "## The walk (beyond the paper)", "walk/ratio/ratio.png",
-                           "### Cheapest configuration and headline", "`zmp_margin_m` | min > 0.01 m"})
+                           "### Headline: effort at equal accuracy", "### The cheapest configuration meeting the walking thresholds",
+                           "walk/cheapest/pareto.png", "| lever | field |", "| update_ratio | `controller.update_ratio` |",
+                           "`zmp_margin_m` | min > 0.01 m"})
     EXPECT_NE(report.find(part), std::string::npos) << part;
-  // Second invocation: only the headline's timing runs (never cached) are executed again.
+  // The walk's cheapest configuration and headline: the tuner's, with the walking thresholds, under DIR/walk/.
+  const json& walk = file.at("scenarios").at("walk");
+  for (const char* f : {"walk/cheapest/summary.json", "walk/cheapest/tuned.json", "walk/headline/headline.csv",
+                        "walk/headline/summary.json", "walk/push/summary.json"})
+    EXPECT_TRUE(fs::is_regular_file(dir + "/" + std::string(f))) << f;
+  ASSERT_FALSE(walk.at("headline").at("cheapest").is_null());
+  EXPECT_TRUE(walk.at("meets_accuracy").get<bool>());
+  EXPECT_TRUE(walk.at("headline").at("cheapest").at("margins").contains("zmp_margin_m"));
+  EXPECT_LT(walk.at("headline").at("cheapest").at("control_frequency_hz").get<double>(), 200);
+  EXPECT_GT(walk.at("headline").at("controller_effort_reduction").get<double>(), 1);
+  const json walk_headline = json::parse(read_file(dir + "/walk/headline/summary.json"));
+  EXPECT_EQ(walk_headline.at("cheapest").at("control_frequency_hz"), walk.at("headline").at("cheapest").at("control_frequency_hz"));
+  // The walk's pushes ran for the reference and for that cheapest configuration.
+  const json walk_push = json::parse(read_file(dir + "/walk/push/summary.json"));
+  ASSERT_EQ(walk_push.at("cases").size(), 2u);
+  EXPECT_EQ(walk_push.at("cases")[1].at("role"), "cheapest");
+  EXPECT_TRUE(walk.at("push").at("smallest_margin_ratio").is_number());
+  EXPECT_NE(report.find("The cheapest configuration keeps at least"), std::string::npos);
+  // Second invocation: only the headlines' timing runs (never cached) are executed again, the square's and the walk's.
   const int before = fake.calls.load();
   run_all_studies(o);
-  const int candidates = static_cast<int>(file.at("cheapest").is_null() ? 0 : json::parse(read_file(dir + "/headline/summary.json")).at("candidates").size());
-  EXPECT_EQ(fake.calls.load() - before, o.timing_repetitions * (1 + candidates));
+  const auto timed = [&](const std::string& summary) {
+    const json h = json::parse(read_file(summary));
+    return o.timing_repetitions * (1 + static_cast<int>(h.at("candidates").size()));
+  };
+  EXPECT_EQ(fake.calls.load() - before, timed(dir + "/headline/summary.json") + timed(dir + "/walk/headline/summary.json"));
 }
 
 TEST(Study, SquareAloneFindsItsCheapestCase) {

@@ -13,6 +13,7 @@
 
 #include "experiment/io.hpp"
 #include "experiment/table.hpp"
+#include "experiment/study_fake.hpp"
 #include "experiment/tune.hpp"
 
 namespace fs = std::filesystem;
@@ -287,4 +288,126 @@ TEST(Tune, ALeverIsOneEntryOnAnyField) {
   field_lever("warm_start", "controller.warm_start", {0, 1}).apply(c, 1, c);
   EXPECT_TRUE(c.controller.warm_start);
   EXPECT_THROW(field_lever("nope", "controller.no_such_field", {0, 1}).apply(c, 1, c), std::invalid_argument);
+}
+
+namespace {
+
+const Lever& lever_named(const std::vector<Lever>& levers, const std::string& name) {
+  for (const Lever& l : levers)
+    if (l.name == name) return l;
+  throw std::runtime_error("no lever " + name);
+}
+
+}  // namespace
+
+TEST(Tune, TheDefaultLeversIncludeTheIterationCapAndTheRefreshTrigger) {
+  const RunConfig ref = default_run_config(Scenario::square);
+  const std::vector<Lever> levers = default_levers(ref, false, 40);
+  const Lever& cap = lever_named(levers, "iteration_cap");
+  EXPECT_EQ(cap.grid.front(), 0);  // off: the reference
+  EXPECT_EQ(cap.grid.back(), 1);
+  EXPECT_TRUE(cap.guarded);
+  EXPECT_FALSE(cap.sure_gain);
+  RunConfig c = ref;
+  cap.apply(c, 4, ref);
+  EXPECT_EQ(c.controller.iteration_cap, 4);
+  const Lever& trigger = lever_named(levers, "refresh_threshold");
+  EXPECT_EQ(trigger.grid.front(), 0);  // the fixed ratio
+  EXPECT_TRUE(trigger.cost_neutral);
+  c = ref;
+  trigger.apply(c, 0.1, ref);
+  EXPECT_EQ(c.controller.refresh_trigger, frugal::control::RefreshTrigger::State);
+  EXPECT_DOUBLE_EQ(c.controller.refresh_threshold, 0.1);
+  trigger.apply(c, 0, ref);
+  EXPECT_EQ(c.controller.refresh_trigger, frugal::control::RefreshTrigger::Period);
+  // A reference that already uses a lever is not searched along it.
+  RunConfig capped = ref;
+  capped.controller.iteration_cap = 3;
+  for (const Lever& l : default_levers(capped, true, 8)) EXPECT_NE(l.name, "iteration_cap");
+}
+
+// The fake loop of study_fake.hpp: an iteration cap makes the solves cheaper and meets the unpushed
+// budget at every k, but a pushed robot with k <= 2 falls. The guard push keeps the tuner at k = 4; the
+// same lever without the guard takes k = 1; without a guard push the capped points are not accepted.
+TEST(Tune, TheIterationCapIsAcceptedOnlyWhereTheGuardPushIsSurvived) {
+  const std::string dir = fresh_dir("cap");
+  frugal::testing::FakeLoop fake;
+  StudyOptions o = frugal::testing::quick_options(dir, fake);
+  o.timing_repetitions = 2;
+  const RunConfig ref = reference_config(o);
+  std::vector<double> ratios;
+  for (int r = 1; r <= 30; ++r) ratios.push_back(r);
+  const auto levers = [&](bool guarded) {
+    Lever cap = lever_named(default_levers(ref, false, 40), "iteration_cap");
+    cap.guarded = guarded;
+    return std::vector<Lever>{field_lever("update_ratio", "controller.update_ratio", ratios), cap};
+  };
+  TuneOptions t = tune_options(o, default_budget(Scenario::square));
+  ASSERT_TRUE(t.guard_push.has_value());
+  EXPECT_GT(t.guard_push->force_world_N.norm(), 0);
+  t.levers = levers(true);
+  const TuneResult guarded = tune(t);
+  ASSERT_NE(guarded.cheapest(), nullptr);
+  EXPECT_EQ(guarded.cheapest()->config.controller.update_ratio, frugal::testing::FakeLoop::r_knee(200));
+  EXPECT_EQ(guarded.cheapest()->config.controller.iteration_cap, 4);
+  // The points with k <= 2 met the budget unpushed and were rejected by the guard, with its run kept.
+  int rejected = 0;
+  for (const TunePoint& p : guarded.points)
+    if (p.config.controller.iteration_cap > 0 && p.config.controller.iteration_cap <= 2) {
+      EXPECT_FALSE(p.judgement.meets);
+      EXPECT_NE(p.judgement.failure.find("under the guard push"), std::string::npos) << p.judgement.failure;
+      ASSERT_TRUE(p.guard.has_value());
+      EXPECT_TRUE(p.guard->fell);
+      ++rejected;
+    }
+  EXPECT_GE(rejected, 1);
+  // The lever table: its farthest value meeting the budget is 4, the nearest beyond it missed by the guard.
+  const std::vector<LeverSummary> table = lever_summaries(guarded);
+  ASSERT_EQ(table.size(), 2u);
+  EXPECT_DOUBLE_EQ(guarded.levers[1].grid[static_cast<std::size_t>(table[1].farthest_met)], 4);
+  ASSERT_GE(table[1].first_miss_point, 0);
+  EXPECT_DOUBLE_EQ(guarded.points[static_cast<std::size_t>(table[1].first_miss_point)].config.controller.iteration_cap, 2);
+  EXPECT_DOUBLE_EQ(table[1].cheapest_value, 4);
+
+  t.levers = levers(false);
+  EXPECT_EQ(tune(t).cheapest()->config.controller.iteration_cap, 1);  // lucky: the unpushed runs alone
+  t.levers = levers(true);
+  t.guard_push.reset();
+  const TuneResult unguarded = tune(t);
+  EXPECT_EQ(unguarded.cheapest()->config.controller.iteration_cap, 0);
+  fs::remove_all(dir);
+}
+
+// On the fake loop a state trigger with T = 0.3 is as accurate as r = 15 and refreshes as r = 60 would
+// (T = 0.2: r = 10 and 40): it pays only once r, the longest interval, grows beyond the fixed ratio's
+// limit (22). The local search sets it, then descends r again to its grid's end.
+TEST(Tune, TheStateTriggerIsAnAlternativeToTheFixedRatio) {
+  const std::string dir = fresh_dir("trigger");
+  frugal::testing::FakeLoop fake;
+  StudyOptions o = frugal::testing::quick_options(dir, fake);
+  o.quick = false;
+  o.timing_repetitions = 5;
+  const RunConfig ref = reference_config(o);
+  std::vector<double> ratios;
+  for (int r = 1; r <= 60; ++r) ratios.push_back(r);
+  TuneOptions t = tune_options(o, default_budget(Scenario::square));
+  t.levers = {field_lever("update_ratio", "controller.update_ratio", ratios),
+              lever_named(default_levers(ref, false, 40), "refresh_threshold")};
+  t.neighbor_rounds = 1;
+  const TuneResult r = tune(t);
+  ASSERT_NE(r.cheapest(), nullptr);
+  const auto& k = r.cheapest()->config.controller;
+  EXPECT_EQ(k.refresh_trigger, frugal::control::RefreshTrigger::State);
+  EXPECT_DOUBLE_EQ(k.refresh_threshold, 0.3);
+  EXPECT_EQ(k.update_ratio, 60);
+  // Cheaper than the fixed ratio's best, which the search also measured.
+  double fixed_best = 1e300;
+  for (const TunePoint& p : r.points)
+    if (p.judgement.meets && p.config.controller.refresh_trigger == frugal::control::RefreshTrigger::Period)
+      fixed_best = std::min(fixed_best, p.cost());
+  EXPECT_LT(r.cheapest()->controller_median(), 0.95 * fixed_best);
+  const std::vector<LeverSummary> table = lever_summaries(r);
+  EXPECT_DOUBLE_EQ(table[1].cheapest_value, 0.3);
+  EXPECT_GT(table[1].screened, 0);
+  fs::remove_all(dir);
 }
