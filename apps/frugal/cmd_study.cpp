@@ -24,6 +24,7 @@ struct StudyArgs {
   bool duration_given = false;
   std::string robot;
   std::string config_file;
+  std::string margin_config;
   std::string scenario;        // empty: the config file's, else the square; study all: both
   int repetitions = 5;
   bool no_progress = false;
@@ -107,6 +108,10 @@ void add_study_command(CLI::App& app, Action& action) {
                   "JSON run configuration every run starts from (controller weights, square); the study sets "
                   "frequency, hand gain, update ratio, warm start, noise, seed, duration and robot")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--margin-config", args->margin_config,
+                  "study all: the configuration laid over the reference when it keeps little margin on a Table I line "
+                  "(default: the shipped configs/balance_margin.json)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--scenario", args->scenario,
                   "square or walk: the scenario the study runs (its own accuracy measures and thresholds; the walk's "
                   "studies write DIR/walk/<study>/); study all runs both unless --scenario square");
@@ -146,6 +151,7 @@ void add_study_command(CLI::App& app, Action& action) {
       std::optional<experiment::Scenario> scenario;
       if (!args->scenario.empty()) scenario = experiment::parse_scenario(args->scenario);
       if (!args->config_file.empty()) o.base = experiment::read_run_config(args->config_file, scenario);
+      o.margin_config = args->margin_config;
       o.robot = args->robot.empty() ? o.base.robot : args->robot;
       o.base.robot = o.robot;
       o.timing_repetitions = args->repetitions;

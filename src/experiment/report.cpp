@@ -500,7 +500,7 @@ std::string push_section(const PushResult& p) {
 }  // namespace
 
 std::string report_markdown(const AllResult& r) {
-  return header(r) + headline_section(r) + noise_section(r.noise) + ratio_section(r.ratio) +
+  return header(r) + headline_section(r) + balance_markdown(r.balance) + noise_section(r.noise) + ratio_section(r.ratio) +
          frequency_section(r.frequency) + cheapest_section(r.cheapest, Scenario::square) + square_section(r.square) +
          push_section(r.push) + (r.walk ? scenario_section(*r.walk) : std::string());
 }

@@ -95,6 +95,7 @@ AllResult run_all_studies(const StudyOptions& o) {
   r.headline = r.cheapest.headline;
   if (!r.headline.cheapest())
     log_line(o, "frugal: no configuration met all four Table I thresholds; the headline has no cheapest case");
+  r.balance = check_balance_margin(o, r.headline.reference, r.headline.budget);
   const TimedConfig* cheapest = r.headline.cheapest();
   r.square = run_square_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
   r.push = run_push_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
@@ -147,6 +148,7 @@ json to_json(const AllResult& r) {
              {{"smallest_margin_ratio", nan_to_null(r.push.smallest_margin_ratio())},
               {"cheapest_keeps_most_of_the_margin", r.push.cheapest_keeps_most_of_the_margin()},
               {"summary", "push/summary.json"}}}}}};
+  j["balance"] = to_json(r.balance);
   if (r.walk) j["scenarios"]["walk"] = to_json(*r.walk);
   return j;
 }

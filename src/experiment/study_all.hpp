@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "experiment/balance_margin.hpp"
 #include "experiment/machine.hpp"
 #include "experiment/study_cheapest.hpp"
 #include "experiment/study_frequency.hpp"
@@ -52,6 +53,7 @@ struct AllResult {
   FrequencyResult frequency;
   CheapestResult cheapest;
   HeadlineResult headline;
+  BalanceMargin balance;   // the reference's margin on this robot, and the margin configuration's
   SquareResult square;
   PushResult push;
   std::optional<ScenarioStudies> walk;   // when options.all_walk

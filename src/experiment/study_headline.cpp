@@ -126,7 +126,7 @@ HeadlineResult measure_headline(const StudyOptions& o, const std::vector<RunConf
 
 void write_headline(const StudyOptions& o, const HeadlineResult& r) {
   const std::string dir = study_dir(o, "headline");
-  Table t(with_run_columns({"repetition", "role"}));
+  Table t(with_run_columns({"repetition", "role"}, o.base.scenario));
   for (int rep = 0; rep < r.repetitions; ++rep) {
     const auto add = [&](const TimedConfig& c) {
       t.row().add(rep + 1).add(c.role);

@@ -47,6 +47,9 @@ struct StudyOptions {
   // study all: after the square's studies, the walk's noise, ratio and frequency studies in DIR/walk/
   // (study_all.hpp); the CLI's `study all --scenario square` turns them off.
   bool all_walk = true;
+  // study all: the configuration laid over the reference when it keeps little margin on a line of
+  // Table I (balance_margin.hpp); empty: the shipped configs/balance_margin.json.
+  std::string margin_config;
   RunFunction run;              // empty: run_simulation (the CLI never sets it; tests inject fakes)
   // --shard I/N: execute only this share's runs (shard.hpp, docs/studies_at_scale.md); with
   // shard_wait_poll_s > 0, wait for the other shares' runs a batch needs instead of stopping.

@@ -403,11 +403,15 @@ TEST(Study, CheapestSearchIsTheTunerOnTableI) {
   o.max_update_ratio = 40;
   const CheapestResult r = run_cheapest_search(o);
   // The fake meets Table I down to 42 Hz at r = 1 (its errors scale with 200/f, k ∝ f² is 1.2× below its
-  // optimum), and there up to its knee r = round(42 / 9) = 5; warm start halves its solves.
+  // optimum), and there up to its knee r = round(42 / 9) = 5 with a fixed ratio; warm start halves its
+  // solves. The state trigger at T = 0.3 is as accurate as r = 3 there and refreshes every 12.6 periods:
+  // the local search takes it, with r (now the longest interval) at its grid's end.
   ASSERT_NE(r.cheapest(), nullptr);
   const auto& k = r.cheapest()->config.controller;
   EXPECT_DOUBLE_EQ(k.control_frequency_hz, 42);
-  EXPECT_EQ(k.update_ratio, frugal::testing::FakeLoop::r_knee(42));
+  EXPECT_EQ(k.refresh_trigger, frugal::control::RefreshTrigger::State);
+  EXPECT_DOUBLE_EQ(k.refresh_threshold, 0.3);
+  EXPECT_EQ(k.update_ratio, 40);
   EXPECT_TRUE(k.warm_start);
   for (const char* f : {"tuned.json", "summary.json", "candidates.csv", "pareto.png"})
     EXPECT_TRUE(fs::is_regular_file(dir + "/cheapest/" + f)) << f;

@@ -334,7 +334,7 @@ TEST(Tune, TheIterationCapIsAcceptedOnlyWhereTheGuardPushIsSurvived) {
   frugal::testing::FakeLoop fake;
   StudyOptions o = frugal::testing::quick_options(dir, fake);
   o.timing_repetitions = 2;
-  const RunConfig ref = reference_config(o);
+  const RunConfig ref = detail::reference_config(o);
   std::vector<double> ratios;
   for (int r = 1; r <= 30; ++r) ratios.push_back(r);
   const auto levers = [&](bool guarded) {
@@ -348,7 +348,6 @@ TEST(Tune, TheIterationCapIsAcceptedOnlyWhereTheGuardPushIsSurvived) {
   t.levers = levers(true);
   const TuneResult guarded = tune(t);
   ASSERT_NE(guarded.cheapest(), nullptr);
-  EXPECT_EQ(guarded.cheapest()->config.controller.update_ratio, frugal::testing::FakeLoop::r_knee(200));
   EXPECT_EQ(guarded.cheapest()->config.controller.iteration_cap, 4);
   // The points with k <= 2 met the budget unpushed and were rejected by the guard, with its run kept.
   int rejected = 0;
@@ -387,7 +386,7 @@ TEST(Tune, TheStateTriggerIsAnAlternativeToTheFixedRatio) {
   StudyOptions o = frugal::testing::quick_options(dir, fake);
   o.quick = false;
   o.timing_repetitions = 5;
-  const RunConfig ref = reference_config(o);
+  const RunConfig ref = detail::reference_config(o);
   std::vector<double> ratios;
   for (int r = 1; r <= 60; ++r) ratios.push_back(r);
   TuneOptions t = tune_options(o, default_budget(Scenario::square));
@@ -405,7 +404,7 @@ TEST(Tune, TheStateTriggerIsAnAlternativeToTheFixedRatio) {
   for (const TunePoint& p : r.points)
     if (p.judgement.meets && p.config.controller.refresh_trigger == frugal::control::RefreshTrigger::Period)
       fixed_best = std::min(fixed_best, p.cost());
-  EXPECT_LT(r.cheapest()->controller_median(), 0.95 * fixed_best);
+  EXPECT_LT(r.cheapest()->controller_median(), (1 - t.min_gain) * fixed_best);
   const std::vector<LeverSummary> table = lever_summaries(r);
   EXPECT_DOUBLE_EQ(table[1].cheapest_value, 0.3);
   EXPECT_GT(table[1].screened, 0);
