@@ -44,37 +44,67 @@ set(FRUGAL_TESTDATA_DIR "${CMAKE_SOURCE_DIR}/tests/qp/data")
 # One library per layer; dependencies point one way:
 #   qp (Eigen only)   model (MuJoCo)   sim (MuJoCo, model's description)
 #   control -> qp, model      experiment -> control, sim
+# Each layer is compiled once, into an OBJECT library (position-independent code), whose objects make
+# both its static library frugal_<layer> (libfrugal_<layer>.a) and its shared one frugal_<layer>_shared
+# (libfrugal_<layer>.so); a shared layer links the shared layers below it (docs/library.md).
 include(GNUInstallDirs)
+set(FRUGAL_LAYERS qp model sim control experiment)
 function(frugal_layer name)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
-  set(frugal_${name}_sources ${srcs} PARENT_SCOPE)
-  add_library(frugal_${name} STATIC ${srcs})
+  add_library(frugal_${name}_objects OBJECT ${srcs})
+  set_target_properties(frugal_${name}_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  add_library(frugal_${name} STATIC $<TARGET_OBJECTS:frugal_${name}_objects>)
+  add_library(frugal_${name}_shared SHARED $<TARGET_OBJECTS:frugal_${name}_objects>)
   add_library(frugal::${name} ALIAS frugal_${name})
-  # PIC: the Python module, a shared object, links the static layers.
-  set_target_properties(frugal_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
-  # Installed headers keep their src/ paths under include/frugal (#include "qp/solver.hpp").
-  target_include_directories(frugal_${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/frugal>)
-  # Build-tree defaults only: an installed library finds its models at run time (model::models_dir()).
-  target_compile_definitions(frugal_${name} PUBLIC $<BUILD_INTERFACE:FRUGAL_MODELS_DIR="${FRUGAL_MODELS_DIR}"
-    FRUGAL_TESTDATA_DIR="${FRUGAL_TESTDATA_DIR}">)
+  add_library(frugal::${name}_shared ALIAS frugal_${name}_shared)
+  set_target_properties(frugal_${name} PROPERTIES EXPORT_NAME ${name})
+  # SONAME libfrugal_<layer>.so.0.1: before 1.0 every minor version may change the ABI. Installed
+  # side by side in lib/, each finds the layers it needs beside itself ($ORIGIN).
+  set_target_properties(frugal_${name}_shared PROPERTIES OUTPUT_NAME frugal_${name} EXPORT_NAME ${name}_shared
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+    INSTALL_RPATH "$ORIGIN")
+  foreach(t frugal_${name}_objects frugal_${name} frugal_${name}_shared)
+    # Installed headers keep their src/ paths under include/frugal (#include "qp/solver.hpp").
+    target_include_directories(${t} PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
+      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/frugal>)
+    # Build-tree defaults only: an installed library finds its models at run time (model::models_dir()).
+    target_compile_definitions(${t} PUBLIC $<BUILD_INTERFACE:FRUGAL_MODELS_DIR="${FRUGAL_MODELS_DIR}"
+      FRUGAL_TESTDATA_DIR="${FRUGAL_TESTDATA_DIR}">)
+  endforeach()
 endfunction()
 
-frugal_layer(qp)
-target_link_libraries(frugal_qp PUBLIC Eigen3::Eigen)
+# A layer's dependencies: LAYERS (frugal layers below it: the static library links their static
+# libraries, the shared one their shared ones), PUBLIC and PRIVATE (other libraries, for all three).
+function(frugal_layer_link name)
+  cmake_parse_arguments(arg "" "" "LAYERS;PUBLIC;PRIVATE" ${ARGN})
+  set(objects_layers)
+  set(static_layers)
+  set(shared_layers)
+  foreach(l ${arg_LAYERS})
+    list(APPEND objects_layers frugal_${l}_objects)
+    list(APPEND static_layers frugal_${l})
+    list(APPEND shared_layers frugal_${l}_shared)
+  endforeach()
+  # The objects take the usage requirements only (an object library has no link step).
+  target_link_libraries(frugal_${name}_objects PUBLIC ${objects_layers} ${arg_PUBLIC} PRIVATE ${arg_PRIVATE})
+  target_link_libraries(frugal_${name} PUBLIC ${static_layers} ${arg_PUBLIC} PRIVATE ${arg_PRIVATE})
+  target_link_libraries(frugal_${name}_shared PUBLIC ${shared_layers} ${arg_PUBLIC} PRIVATE ${arg_PRIVATE})
+  # Every symbol a shared layer uses comes from the libraries it names (a missing dependency fails
+  # here, not in a user's link). Not under a sanitizer: its run time joins at the executable's link.
+  if(NOT FRUGAL_SANITIZE)
+    target_link_options(frugal_${name}_shared PRIVATE LINKER:--no-undefined)
+  endif()
+endfunction()
 
-frugal_layer(model)
-target_link_libraries(frugal_model PUBLIC Eigen3::Eigen PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json tinyxml2::tinyxml2)
-
-frugal_layer(sim)
-target_link_libraries(frugal_sim PUBLIC frugal_model Eigen3::Eigen
-  PRIVATE mujoco::mujoco OpenGL::EGL OpenGL::OpenGL PNG::PNG)
-
-frugal_layer(control)
-target_link_libraries(frugal_control PUBLIC frugal_qp frugal_model Eigen3::Eigen)
-
-frugal_layer(experiment)
-target_link_libraries(frugal_experiment PUBLIC frugal_control frugal_sim nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+foreach(layer ${FRUGAL_LAYERS})
+  frugal_layer(${layer})
+endforeach()
+frugal_layer_link(qp PUBLIC Eigen3::Eigen)
+frugal_layer_link(model PUBLIC Eigen3::Eigen PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json tinyxml2::tinyxml2)
+frugal_layer_link(sim LAYERS model PUBLIC Eigen3::Eigen PRIVATE mujoco::mujoco OpenGL::EGL OpenGL::OpenGL PNG::PNG)
+frugal_layer_link(control LAYERS qp model PUBLIC Eigen3::Eigen)
+frugal_layer_link(experiment LAYERS control sim
+  PUBLIC nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
 
 # The command-line tool: build/frugal
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/frugal/*.cpp)

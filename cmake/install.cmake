@@ -1,35 +1,32 @@
 # Install rules and the package files, included at the end of CMakeLists.txt.
 #   <prefix>/include/frugal/<layer>/*.hpp    headers, as under src/ (#include "qp/solver.hpp")
-#   <prefix>/lib/libfrugal_<layer>.a         the five layers (static), libfrugal_qp.so (the solver, shared)
-#   <prefix>/bin/frugal                      the CLI
+#   <prefix>/lib/libfrugal_<layer>.a         the five layers, static
+#   <prefix>/lib/libfrugal_<layer>.so.0.1    the same layers, shared (SONAME libfrugal_<layer>.so.0.1,
+#                                            RUNPATH $ORIGIN: each finds the layers below it beside itself)
+#   <prefix>/bin/frugal                      the CLI (static layers)
 #   <prefix>/share/frugal/models             the robots (model::models_dir() finds them at run time)
-#   <prefix>/lib/cmake/frugal                find_package(frugal CONFIG): frugal::qp, frugal::qp_shared,
-#                                            frugal::model, frugal::sim, frugal::control, frugal::experiment
+#   <prefix>/lib/cmake/frugal                find_package(frugal CONFIG): frugal::<layer> (static) and
+#                                            frugal::<layer>_shared for qp, model, sim, control, experiment
 #   <prefix>/lib/pkgconfig/frugal-qp.pc      the solver for non-CMake builds (shared by default, --static)
 include(CMakePackageConfigHelpers)
 set(FRUGAL_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/frugal)
 set(FRUGAL_INSTALL_MODELS_DIR ${CMAKE_INSTALL_DATADIR}/frugal/models)
 
-# The solver alone as a shared library: the same sources, Eigen only.
-add_library(frugal_qp_shared SHARED ${frugal_qp_sources})
-add_library(frugal::qp_shared ALIAS frugal_qp_shared)
-set_target_properties(frugal_qp_shared PROPERTIES OUTPUT_NAME frugal_qp EXPORT_NAME qp_shared
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
-target_include_directories(frugal_qp_shared PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/frugal>)
-target_link_libraries(frugal_qp_shared PUBLIC Eigen3::Eigen)
-
 # Where an installed frugal looks for its models when nothing else says (see model::models_dir()).
-target_compile_definitions(frugal_model PRIVATE
+target_compile_definitions(frugal_model_objects PRIVATE
   FRUGAL_INSTALL_MODELS_DIR="${CMAKE_INSTALL_PREFIX}/${FRUGAL_INSTALL_MODELS_DIR}"
   FRUGAL_INSTALL_MODELS_RELDIR="${FRUGAL_INSTALL_MODELS_DIR}")
 
-install(TARGETS frugal_qp frugal_qp_shared frugal_model frugal_sim frugal_control frugal_experiment
+set(frugal_library_targets)
+foreach(layer ${FRUGAL_LAYERS})
+  list(APPEND frugal_library_targets frugal_${layer} frugal_${layer}_shared)
+endforeach()
+install(TARGETS ${frugal_library_targets}
   EXPORT frugalTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS frugal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-foreach(layer qp model sim control experiment)
+foreach(layer ${FRUGAL_LAYERS})
   install(DIRECTORY ${CMAKE_SOURCE_DIR}/src/${layer} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/frugal
     FILES_MATCHING PATTERN "*.hpp")
 endforeach()
@@ -47,7 +44,7 @@ install(FILES ${CMAKE_BINARY_DIR}/frugalConfig.cmake ${CMAKE_BINARY_DIR}/frugalC
 # Eigen's alignment (EIGEN_MAX_ALIGN_BYTES) follows the instruction set: code that shares Eigen objects
 # with frugal (a Solver's members are freed by the user's inlined destructor) must be compiled with
 # the same flags, so the installed targets carry them.
-foreach(t frugal_qp frugal_qp_shared frugal_model frugal_sim frugal_control frugal_experiment)
+foreach(t ${frugal_library_targets})
   target_compile_definitions(${t} INTERFACE $<INSTALL_INTERFACE:EIGEN_RUNTIME_NO_MALLOC>)
   if(FRUGAL_NATIVE)
     target_compile_options(${t} INTERFACE $<INSTALL_INTERFACE:-march=native>)

@@ -2,17 +2,25 @@
 //   frugal.Solver       the solver's lifecycle as in C++ (setup, factorize, update_G/C, solve with
 //                       an optional warm start, status, info, active_set), canonical form of qp/solver.hpp
 //   frugal.solve_qp     one call in the qpsolvers convention (P, q, G, h, A, b, lb, ub)
-//   frugal.simulate     the closed loop of `frugal simulate`: (summary dict, trajectory array)
+//   frugal.read_qp, read_qp_sequence   recorded QPs (.qp, .qps) as frugal.Problem
+//   frugal.simulate     the closed loop of `frugal simulate`: (summary dict, trajectory array), and
+//                       with out_dir= the files of `frugal simulate --out DIR`
 // Matrices arrive as NumPy arrays (copied into Eigen's column-major storage when needed) and x is
 // returned as a new array. See docs/library.md.
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
+#include <filesystem>
 #include <limits>
 #include <optional>
 
+#include "experiment/io.hpp"
 #include "experiment/run.hpp"
+#include "experiment/schema.hpp"
+#include "qp/qp_file.hpp"
+#include "qp/qp_sequence.hpp"
 #include "qp/solver.hpp"
 
 namespace py = pybind11;
@@ -76,26 +84,43 @@ py::object json_to_python(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
 }
 
-// The closed loop from a configuration (the JSON of `frugal simulate --config`, as a dict).
-py::tuple simulate(const py::dict& config) {
+// The closed loop from a configuration (the JSON of `frugal simulate --config`, as a dict). With
+// out_dir, the run writes what `frugal simulate --out DIR` writes (the same run_simulation); the
+// directory is made ready and proved writable before the run, so that a bad path costs no run.
+py::tuple simulate(const py::dict& config, const std::optional<std::filesystem::path>& out_dir) {
   const std::string text = py::str(py::module_::import("json").attr("dumps")(config));
   const frugal::experiment::RunConfig c = frugal::experiment::run_config_from_json(nlohmann::json::parse(text));
+  std::string dir;
+  if (out_dir) {
+    dir = out_dir->string();
+    if (dir.empty()) throw std::invalid_argument("simulate: out_dir is empty (give a directory, or None to write nothing)");
+    try {
+      frugal::experiment::prepare_output_directory(dir);
+    } catch (const std::runtime_error& e) {
+      PyErr_SetString(PyExc_OSError, ("simulate: out_dir '" + dir + "' cannot hold the results: " + e.what()).c_str());
+      throw py::error_already_set();
+    }
+  }
   std::vector<frugal::experiment::TrajectorySample> samples;
   frugal::experiment::RunSummary s;
   {
     py::gil_scoped_release release;
-    s = frugal::experiment::run_simulation(c, "", &samples);
+    s = frugal::experiment::run_simulation(c, dir, &samples);
   }
-  // The numeric columns of trajectory.csv, in its order (qp_status as 0 = optimal, 1 = failed).
-  MatrixXd t(static_cast<Eigen::Index>(samples.size()), 19);
+  // The columns of trajectory.csv, in its order, as numbers (qp_status as 0 = optimal, 1 = failed).
+  MatrixXd t(static_cast<Eigen::Index>(samples.size()), 20);
   for (std::size_t k = 0; k < samples.size(); ++k) {
     const auto& r = samples[k];
     t.row(static_cast<Eigen::Index>(k)) << r.t_s, r.hand_reference_m.transpose(), r.hand_m.transpose(),
         r.com_m.transpose(), r.e_hand_position_m, r.e_hand_orientation_rad, r.e_com_m, r.e_posture_m,
         r.qp_status == qp::Status::Optimal ? 0.0 : 1.0, r.qp_iterations, r.qp_solve_us, r.controller_us,
-        r.refactorized ? 1.0 : 0.0;
+        r.refactorized ? 1.0 : 0.0, r.active_inequalities;
   }
-  return py::make_tuple(json_to_python(frugal::experiment::to_json(s)), t);
+  // summary.json's content: the run's summary, its configuration and the schema.
+  nlohmann::json j = frugal::experiment::to_json(s);
+  j["config"] = frugal::experiment::to_json(c);
+  j["schema"] = frugal::experiment::kSimulateSchema;
+  return py::make_tuple(json_to_python(j), t);
 }
 
 }  // namespace
@@ -194,17 +219,35 @@ PYBIND11_MODULE(frugal, m) {
       .def_property_readonly("m", &qp::Solver::m)
       .def_property_readonly("factorized", &qp::Solver::factorized);
 
+  // Recorded QPs (`frugal simulate --record-qp`, `frugal qp pack`), in the solver's canonical form.
+  py::class_<qp::Problem>(m, "Problem", "A QP in the canonical form of Solver: G, a, C, l, u, xl, xu (and c0)")
+      .def_readonly("name", &qp::Problem::name)
+      .def_readonly("G", &qp::Problem::G)
+      .def_readonly("a", &qp::Problem::a)
+      .def_readonly("C", &qp::Problem::C)
+      .def_readonly("l", &qp::Problem::l)
+      .def_readonly("u", &qp::Problem::u)
+      .def_readonly("xl", &qp::Problem::xl)
+      .def_readonly("xu", &qp::Problem::xu)
+      .def_readonly("c0", &qp::Problem::c0)
+      .def_property_readonly("n", &qp::Problem::n)
+      .def_property_readonly("m", &qp::Problem::m);
+  m.def("read_qp", &qp::read_qp_file, py::arg("path"), "One .qp file (docs/solver.md) as a Problem");
+  m.def("read_qp_sequence", &qp::read_qp_sequence, py::arg("path"),
+        "The problems of a .qps file (frugal qp pack; bench/data/qp_sequences) as a list of Problem");
   m.def("kkt_residuals", &qp::kkt_residuals, py::arg("G"), py::arg("a"), py::arg("C"), py::arg("l"), py::arg("u"),
         py::arg("xl"), py::arg("xu"), py::arg("x"), py::arg("active"));
   m.def("solve_qp", &solve_qp, py::arg("P"), py::arg("q"), py::arg("G") = py::none(), py::arg("h") = py::none(),
         py::arg("A") = py::none(), py::arg("b") = py::none(), py::arg("lb") = py::none(), py::arg("ub") = py::none(),
         py::arg("settings") = py::none(),
         "min ½xᵀPx + qᵀx s.t. Gx ≤ h, Ax = b, lb ≤ x ≤ ub (qpsolvers' convention); x, or None unless optimal");
-  m.def("simulate", &simulate, py::arg("config") = py::dict(),
+  m.def("simulate", &simulate, py::arg("config") = py::dict(), py::arg("out_dir") = py::none(),
         "Runs the closed loop of `frugal simulate` (config: the --config JSON as a dict); returns (summary dict, "
-        "trajectory array with trajectory.csv's columns, qp_status as 0 optimal / 1 failed)");
+        "trajectory array with trajectory.csv's columns, qp_status as 0 optimal / 1 failed). out_dir (str or "
+        "path): also writes summary.json and trajectory.csv there, as `frugal simulate --out DIR`; OSError "
+        "before the run when it cannot be created or written");
   m.attr("trajectory_columns") =
       py::make_tuple("t_s", "ref_x_m", "ref_y_m", "ref_z_m", "hand_x_m", "hand_y_m", "hand_z_m", "com_x_m", "com_y_m",
                      "com_z_m", "e_hand_position_m", "e_hand_orientation_rad", "e_com_m", "e_posture_m", "qp_status",
-                     "qp_iterations", "qp_solve_us", "controller_us", "refactorized");
+                     "qp_iterations", "qp_solve_us", "controller_us", "refactorized", "active_inequalities");
 }

@@ -11,4 +11,5 @@ set_target_properties(frugal_python PROPERTIES OUTPUT_NAME frugal LIBRARY_OUTPUT
 set(FRUGAL_INSTALL_PYTHONDIR ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages CACHE STRING "Python module install dir")
 install(TARGETS frugal_python LIBRARY DESTINATION ${FRUGAL_INSTALL_PYTHONDIR})
 add_test(NAME python.frugal COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${CMAKE_SOURCE_DIR}/tests/python -v)
-set_tests_properties(python.frugal PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python" TIMEOUT 900)
+set_tests_properties(python.frugal PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FRUGAL_CLI=$<TARGET_FILE:frugal>" TIMEOUT 900)
+add_dependencies(frugal_python frugal)  # the out_dir test compares with the CLI

@@ -126,7 +126,8 @@ HeadlineResult measure_headline(const StudyOptions& o, const std::vector<RunConf
 
 void write_headline(const StudyOptions& o, const HeadlineResult& r) {
   const std::string dir = study_dir(o, "headline");
-  Table t(with_run_columns({"repetition", "role"}));
+  // The runs' own scenario's columns (a walk has other accuracy measures than the square).
+  Table t(with_run_columns({"repetition", "role"}, r.reference.config.scenario));
   for (int rep = 0; rep < r.repetitions; ++rep) {
     const auto add = [&](const TimedConfig& c) {
       t.row().add(rep + 1).add(c.role);

@@ -1,6 +1,13 @@
 """The Python module `frugal`: solve_qp cross-checked against CVXOPT, the Solver's lifecycle
-(factorize once, warm-started solves), statuses, and a short closed-loop simulation.
+(factorize once, warm-started solves), statuses, and a short closed-loop simulation, also writing
+the files of `frugal simulate --out` (compared with the CLI's when FRUGAL_CLI names the program).
 Run: PYTHONPATH=build/python /usr/bin/python3 -m unittest discover -s tests/python"""
+import json
+import os
+import pathlib
+import subprocess
+import tempfile
+import time
 import unittest
 
 import numpy as np
@@ -197,6 +204,25 @@ class Solver(unittest.TestCase):
             s.solve(np.zeros(2), np.zeros(1), np.zeros(1), np.zeros(2), np.zeros(2))
 
 
+class RecordedQPs(unittest.TestCase):
+    def test_read_qp_sequence_gives_the_controllers_qps(self):
+        path = pathlib.Path(__file__).resolve().parents[2] / "bench/data/qp_sequences/push.qps"
+        problems = frugal.read_qp_sequence(str(path))
+        self.assertEqual(len(problems), 100)
+        p = problems[0]
+        self.assertEqual((p.n, p.m, p.G.shape, p.C.shape), (72, 92, (72, 72), (92, 72)))
+        np.testing.assert_array_equal(p.G, p.G.T)
+        s = frugal.Solver()
+        s.setup(p.n, p.m)
+        self.assertTrue(s.factorize(p.G, p.C))
+        self.assertEqual(s.solve(p.a, p.l, p.u, p.xl, p.xu), frugal.Status.optimal)
+        kkt = frugal.kkt_residuals(p.G, p.a, p.C, p.l, p.u, p.xl, p.xu, s.x, s.active_set)
+        self.assertLess(kkt.stationarity, 1e-8)
+        self.assertLess(kkt.primal, 1e-8)
+        with self.assertRaisesRegex(RuntimeError, "no_such.qps"):
+            frugal.read_qp_sequence(str(path.parent / "no_such.qps"))
+
+
 class Simulate(unittest.TestCase):
     def test_short_closed_loop_stays_up_and_tracks(self):
         summary, trajectory = frugal.simulate({"duration_s": 0.5})
@@ -217,6 +243,75 @@ class Simulate(unittest.TestCase):
     def test_bad_config_names_the_key(self):
         with self.assertRaisesRegex(Exception, "duration_s"):
             frugal.simulate({"duration_s": -1})
+
+
+def read_csv(path):
+    """trajectory.csv as (header, rows of strings)."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    return lines[0].split(","), [line.split(",") for line in lines[1:]]
+
+
+class SimulateOutDir(unittest.TestCase):
+    """simulate(config, out_dir=DIR) writes what `frugal simulate --out DIR` writes."""
+
+    CONFIG = {"duration_s": 0.3, "controller": {"update_ratio": 3}}
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory(prefix="frugal-py-")
+        self.addCleanup(self.tmp.cleanup)
+
+    def test_writes_the_clis_files(self):
+        out = pathlib.Path(self.tmp.name) / "nested" / "run"  # a path object; missing parents are created
+        summary, trajectory = frugal.simulate(self.CONFIG, out_dir=out)
+        # The returned values are what the files hold.
+        with open(out / "summary.json") as f:
+            written = json.load(f)
+        self.assertEqual(written, summary)
+        self.assertEqual(summary["schema"], "frugal-simulate/1")
+        self.assertEqual(summary["config"]["controller"]["update_ratio"], 3)
+        header, rows = read_csv(out / "trajectory.csv")
+        self.assertEqual(tuple(header), frugal.trajectory_columns)
+        self.assertEqual(len(rows), trajectory.shape[0])
+        status = header.index("qp_status")
+        for row, values in zip(rows, trajectory):
+            self.assertEqual(row[status], "optimal" if values[status] == 0 else row[status])
+            numbers = [float(v) for i, v in enumerate(row) if i != status]
+            np.testing.assert_array_equal(numbers, np.delete(values, status))  # shortest round-trip decimals
+        # The same configuration through the CLI: the same files, the same motion.
+        cli = os.environ.get("FRUGAL_CLI")
+        if not cli:
+            self.skipTest("FRUGAL_CLI (the frugal program) is not set; ctest sets it")
+        config = pathlib.Path(self.tmp.name) / "config.json"
+        config.write_text(json.dumps(self.CONFIG))
+        cli_out = pathlib.Path(self.tmp.name) / "cli"
+        subprocess.run([cli, "simulate", "--config", str(config), "--out", str(cli_out)], check=True,
+                       stdout=subprocess.DEVNULL)
+        self.assertEqual(sorted(p.name for p in cli_out.iterdir()), sorted(p.name for p in out.iterdir()))
+        with open(cli_out / "summary.json") as f:
+            from_cli = json.load(f)
+        self.assertEqual(sorted(from_cli), sorted(written))
+        self.assertEqual(from_cli["errors"], written["errors"])
+        self.assertEqual(from_cli["control_periods"], written["control_periods"])
+        cli_header, cli_rows = read_csv(cli_out / "trajectory.csv")
+        self.assertEqual(cli_header, header)
+        timing = {header.index(c) for c in ("qp_solve_us", "controller_us")}
+        strip = lambda rs: [[v for i, v in enumerate(r) if i not in timing] for r in rs]
+        self.assertEqual(strip(cli_rows), strip(rows))
+
+    def test_unusable_directory_fails_before_the_run(self):
+        blocker = pathlib.Path(self.tmp.name) / "a_file"
+        blocker.write_text("not a directory\n")
+        for bad in (blocker, blocker / "run"):
+            start = time.monotonic()
+            with self.assertRaisesRegex(OSError, "out_dir '.*a_file.*' cannot hold the results"):
+                frugal.simulate({"duration_s": 60}, out_dir=bad)
+            self.assertLess(time.monotonic() - start, 5)  # before the run, not after a minute of simulation
+        self.assertEqual(blocker.read_text(), "not a directory\n")  # nothing lost
+        with self.assertRaisesRegex(ValueError, "out_dir is empty"):
+            frugal.simulate({"duration_s": 0.1}, out_dir="")
+        with self.assertRaises(TypeError):
+            frugal.simulate({"duration_s": 0.1}, out_dir=3)
 
 
 if __name__ == "__main__":
