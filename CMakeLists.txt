@@ -135,6 +135,9 @@ add_dependencies(test_experiment frugal)
 add_test(NAME experiment.shard_parallel COMMAND ${CMAKE_SOURCE_DIR}/tests/experiment/shard_parallel.sh
          ${CMAKE_SOURCE_DIR} $<TARGET_FILE:frugal>)
 set_tests_properties(experiment.shard_parallel PROPERTIES TIMEOUT 600)
+# Every kind of CLI command on the second robot (models/kid), end to end (docs/kid.md).
+add_test(NAME cli.kid COMMAND ${CMAKE_SOURCE_DIR}/tests/cli/kid.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:frugal>)
+set_tests_properties(cli.kid PROPERTIES TIMEOUT 600)
 
 # Benchmarks: bench/bench_<name>.cpp -> bench_<name>
 file(GLOB bsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.cpp)

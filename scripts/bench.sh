@@ -8,14 +8,16 @@
 #  2. scripts/solver_ab.sh HEAD WORKTREE: the working tree's solver against the last commit's, in one
 #     process (skipped outside a git checkout);
 #  3. scripts/bench_survey.py: bench_qp's cold and warm + frozen (R = 5) benchmarks run again and again
-#     (SURVEY_RUNS, default 5, SURVEY_PAUSE seconds apart, default 5).
+#     (SURVEY_RUNS, default 5, SURVEY_PAUSE seconds apart, default 5);
+#  4. scripts/bench_python.py: the Python bindings' overhead on the recorded controller QPs (the Python
+#     call's wall time against the solver's own C++ time of the same call).
 # Figures worth keeping go to docs/benchmarks.md with the command, the date and the machine.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
 quick=${BENCH_QUICK:-0}
-reps=5; ab=(); runs=${SURVEY_RUNS:-5}; pause=${SURVEY_PAUSE:-5}
-if [ "$quick" = 1 ]; then reps=1; ab=(2 2); runs=1; pause=0; fi
+reps=5; ab=(); runs=${SURVEY_RUNS:-5}; pause=${SURVEY_PAUSE:-5}; py_repeat=20
+if [ "$quick" = 1 ]; then reps=1; ab=(2 2); runs=1; pause=0; py_repeat=1; fi
 
 for b in "$build"/bench_*; do
   [ -x "$b" ] || continue
@@ -32,3 +34,5 @@ if git -C "$root" rev-parse --git-dir > /dev/null 2>&1; then
 fi
 echo "== bench_qp survey"
 /usr/bin/python3 "$root/scripts/bench_survey.py" "$build/bench_qp" --runs "$runs" --pause "$pause"
+echo "== Python bindings overhead"
+PYTHONPATH="$build/python" /usr/bin/python3 "$root/scripts/bench_python.py" --repeat "$py_repeat"

@@ -17,7 +17,9 @@ each path, the paths interleaved problem by problem, in this one process:
 For each, the wall time of the Python call (time.perf_counter_ns around it) and the C++ time of
 the same call as the solver measured it inside (Info.factorize_time_us + Info.solve_time_us):
 their difference is what the bindings add (argument conversion NumPy -> Eigen, the call, the
-result). Medians over all problems and repetitions, with the 10th and 90th percentiles; x is
+result). solve_qp's solver is internal, so its C++ column is the factorize + solve of the same
+problem just before: its difference also holds solve_qp's own C++ work besides the bindings (a
+solver's set-up and allocation, the assembly of C = [G; A] and the bounds). Medians over all problems and repetitions, with the 10th and 90th percentiles; x is
 checked against the C++ result of the first path.
 """
 import argparse
