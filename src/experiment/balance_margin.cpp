@@ -127,9 +127,10 @@ std::string balance_markdown(const BalanceMargin& b) {
              : fmt::format("- `{}` keeps only {:.0f} % of its threshold\n", t.measure, std::isfinite(m) ? 100 * m : 0.0);
   }
   if (b.with_config) {
-    s += fmt::format("\nThe weights that do: `{}` laid over the reference (`frugal simulate --config {}`), one run of "
-                     "{:g} s on this robot: {}; least margin {:.0f} % ({}).\n\n",
-                     b.config_file, b.config_file, b.with_config->config.duration_s,
+    s += fmt::format("\nThe weights that do: `{}` laid over the reference (`frugal simulate --robot {} --config {}`), one "
+                     "run of {:g} s on this robot: {}; least margin {:.0f} % ({}).\n\n",
+                     b.config_file, b.reference.robot.empty() ? "ROBOT" : b.reference.robot, b.config_file,
+                     b.with_config->config.duration_s,
                      b.config_meets_with_margin()
                          ? fmt::format("every line with at least {:.0f} % margin", 100 * kLittleMargin)
                      : b.judgement.meets ? std::string("meets every line, some with little margin")
