@@ -49,6 +49,23 @@ ScenarioStudies run_scenario_studies(const StudyOptions& o, Scenario scenario) {
   return r;
 }
 
+namespace {
+
+// The headline's figures as summary.json carries them (the square's at its top level, a scenario's
+// under its "headline").
+json headline_fields(const json& headline, const HeadlineResult& h) {
+  return {{"effort_reduction", headline.at("effort_reduction")},
+          {"controller_effort_reduction", headline.at("controller_effort_reduction")},
+          {"qp_ratio", headline.at("qp_ratio")},
+          {"controller_ratio", headline.at("controller_ratio")},
+          {"reference", headline.at("reference")},
+          {"cheapest", headline.at("cheapest")},
+          {"cheapest_config", headline.at("cheapest_config")},
+          {"method", h.method()}};
+}
+
+}  // namespace
+
 json to_json(const ScenarioStudies& r) {
   const json noise = to_json(r.noise), ratio = to_json(r.ratio), headline = to_json(r.headline());
   const std::string s = to_string(r.options.base.scenario);
@@ -62,15 +79,7 @@ json to_json(const ScenarioStudies& r) {
                                  {"smallest_margin_ratio", nan_to_null(r.push->smallest_margin_ratio())},
                                  {"cheapest_keeps_most_of_the_margin", r.push->cheapest_keeps_most_of_the_margin()}}
                           : json(nullptr)},
-          {"headline",
-           {{"effort_reduction", headline.at("effort_reduction")},
-            {"controller_effort_reduction", headline.at("controller_effort_reduction")},
-            {"qp_ratio", headline.at("qp_ratio")},
-            {"controller_ratio", headline.at("controller_ratio")},
-            {"reference", headline.at("reference")},
-            {"cheapest", headline.at("cheapest")},
-            {"cheapest_config", headline.at("cheapest_config")},
-            {"method", r.headline().method()}}},
+          {"headline", headline_fields(headline, r.headline())},
           {"meets_accuracy", r.meets_accuracy()},
           {"reference_meets_accuracy", r.ratio.at_r1 && r.ratio.at_r1->run.meets_accuracy},
           {"wall_time_s", r.wall_time_s},
@@ -113,17 +122,10 @@ json to_json(const AllResult& r) {
   const StudyOptions& o = r.options;
   const MachineInfo& m = r.machine;
   json largest = to_json(r.noise).at("largest_noise_meeting");
-  json j = {{"effort_reduction", headline.at("effort_reduction")},
-          {"controller_effort_reduction", headline.at("controller_effort_reduction")},
-          {"qp_ratio", headline.at("qp_ratio")},
-          {"controller_ratio", headline.at("controller_ratio")},
-          {"budget", headline.at("budget")},
-          {"reference", headline.at("reference")},
-          {"cheapest", headline.at("cheapest")},
-          {"cheapest_config", headline.at("cheapest_config")},
+  json j = headline_fields(headline, r.headline);
+  j.update(json{{"budget", headline.at("budget")},
           {"meets_accuracy", r.meets_accuracy()},
           {"reference_meets_accuracy", r.headline.reference.meets_accuracy()},
-          {"method", r.headline.method()},
           {"paper",
            {{"reference_qp_ms_per_s", paper::kReferenceQp_ms_per_s},
             {"cheapest_qp_ms_per_s", paper::kCheapestQp_ms_per_s},
@@ -147,7 +149,7 @@ json to_json(const AllResult& r) {
             {"push",
              {{"smallest_margin_ratio", nan_to_null(r.push.smallest_margin_ratio())},
               {"cheapest_keeps_most_of_the_margin", r.push.cheapest_keeps_most_of_the_margin()},
-              {"summary", "push/summary.json"}}}}}};
+              {"summary", "push/summary.json"}}}}}});
   j["balance"] = to_json(r.balance);
   if (r.walk) j["scenarios"]["walk"] = to_json(*r.walk);
   return j;
