@@ -326,6 +326,60 @@ std::string push_constraints_table(const PushResult& p) {
   return s + "\n";
 }
 
+// The robust choice of the push study (RobustChoice): what was screened, what was chosen, its limits and its
+// effort, measured sequentially against the reference.
+std::string robust_paragraph(const PushResult& p) {
+  if (!p.robust) return "";
+  const RobustChoice& c = *p.robust;
+  std::string s = fmt::format(
+      "Because the cheapest configuration keeps less than most of the margin, the other configurations that met the "
+      "budget were screened in ascending (screened) effort, each by one run per direction at {:.0f} % of the "
+      "reference's limit force:\n\n| configuration | screened controller ms/s |",
+      100 * PushResult::kMostOfTheMargin);
+  for (const PushDirection& d : p.directions) s += fmt::format(" {} |", d.label);
+  s += "\n|---|---|";
+  for (std::size_t d = 0; d < p.directions.size(); ++d) s += "---|";
+  s += "\n";
+  for (const RobustScreen& x : c.screened) {
+    std::vector<std::string> cells;
+    for (std::size_t d = 0; d < x.survived.size(); ++d)
+      cells.push_back(x.survived[d] ? (x.qp_failures[d] ? fmt::format("survived ({} QP failures)", x.qp_failures[d]) : "survived")
+                                    : "not survived");
+    s += fmt::format("| {} | {:.3g} | {} |\n", describe(x.alternative.config), x.alternative.screened_controller_ms_per_s,
+                     fmt::join(cells, " | "));
+  }
+  s += "\n";
+  const PushCase* robust = p.find("robust");
+  if (c.chosen < 0 || !robust) {
+    return s + fmt::format("None of the {} screened configurations survived every direction: this budget's cheap "
+                           "configurations give up more than half of the reference's push margin.\n\n",
+                           c.screened.size());
+  }
+  const std::vector<double> ratios = p.margin_ratios("robust");
+  std::vector<std::string> cells;
+  for (std::size_t d = 0; d < p.directions.size(); ++d)
+    cells.push_back(fmt::format("{} {} ({})", p.directions[d].label, limit_cell(robust, d), or_dash(ratios[d], "{:.2f}")));
+  s += fmt::format("The cheapest that survives them all, **{}**, searched in full: limit impulses [N·s] (over the "
+                   "reference's) {}; it keeps at least {:.0f} % of the reference's limit impulse in every direction: {}.\n\n",
+                   describe(robust->config), fmt::join(cells, ", "), 100 * p.smallest_margin_ratio("robust"),
+                   p.smallest_margin_ratio("robust") >= PushResult::kMostOfTheMargin ? "most of its margin"
+                                                                                    : "NOT most of its margin");
+  if (c.effort && !c.effort->candidates.empty()) {
+    const HeadlineResult& h = *c.effort;
+    const TimedConfig& t = h.candidates.front();
+    const Spread qr = h.qp_ratio(), cr = h.controller_ratio();
+    s += fmt::format("Its effort, re-measured as the headline is ({} sequential interleaved repetitions against the "
+                     "reference): QP {:.3g} ({:.3g}–{:.3g}) ms and whole controller {:.3g} ({:.3g}–{:.3g}) ms per second "
+                     "of motion, against the reference's {:.3g} and {:.3g}: reductions of {:.1f}× (per repetition "
+                     "{:.1f}–{:.1f}×) on the QP and {:.1f}× ({:.1f}–{:.1f}×) on the whole controller{}.\n\n",
+                     h.repetitions, t.qp().median, t.qp().min, t.qp().max, t.controller().median, t.controller().min,
+                     t.controller().max, h.reference.qp().median, h.reference.controller().median, h.effort_reduction(),
+                     qr.min, qr.max, h.controller_effort_reduction(), cr.min, cr.max,
+                     h.cheapest() ? "" : " (it missed the budget in a repetition)");
+  }
+  return s;
+}
+
 std::string push_section(const PushResult& p) {
   const PushStudyOptions& o = p.options;
   const StandingGeometry& g = p.geometry;
@@ -395,6 +449,7 @@ std::string push_section(const PushResult& p) {
                      100 * m, p.cheapest_keeps_most_of_the_margin() ? "most of its margin" : "NOT most of its margin",
                      100 * PushResult::kMostOfTheMargin);
   }
+  s += robust_paragraph(p);
   s += push_constraints_table(p);
   s += fmt::format("![CoM and capture point at the limits]({}push/com.png)\n\n", pre);
   return s + fmt::format("Data: `{0}push/limits.csv` (per configuration and direction), `{0}push/trials.csv` (every "

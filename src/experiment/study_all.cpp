@@ -71,7 +71,8 @@ AllResult run_all_studies(const StudyOptions& o) {
     log_line(o, "frugal: no configuration met all four Table I thresholds; the headline has no cheapest case");
   const TimedConfig* cheapest = r.headline.cheapest();
   r.square = run_square_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
-  r.push = run_push_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
+  r.push = run_push_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt,
+                          push_alternatives(r.cheapest));
   if (o.all_walk) r.walk = run_scenario_studies(o, Scenario::walk);
   r.wall_time_s = wall.elapsed_s();
   r.finished = std::time(nullptr);
@@ -80,6 +81,21 @@ AllResult run_all_studies(const StudyOptions& o) {
   write_text(o.out_dir + "/report.md", report_markdown(r));
   return r;
 }
+
+namespace {
+
+// The push study's robust choice in brief (null when the cheapest kept most of the margin).
+json robust_summary(const PushResult& p) {
+  if (!p.robust) return nullptr;
+  const PushCase* robust = p.find("robust");
+  const HeadlineResult* h = p.robust->effort ? &*p.robust->effort : nullptr;
+  return {{"configuration", robust ? json(describe(robust->config)) : json(nullptr)},
+          {"smallest_margin_ratio", nan_to_null(p.smallest_margin_ratio("robust"))},
+          {"qp_effort_reduction", h ? nan_to_null(h->effort_reduction()) : json(nullptr)},
+          {"controller_effort_reduction", h ? nan_to_null(h->controller_effort_reduction()) : json(nullptr)}};
+}
+
+}  // namespace
 
 json to_json(const AllResult& r) {
   const json headline = to_json(r.headline);
@@ -120,6 +136,7 @@ json to_json(const AllResult& r) {
             {"push",
              {{"smallest_margin_ratio", nan_to_null(r.push.smallest_margin_ratio())},
               {"cheapest_keeps_most_of_the_margin", r.push.cheapest_keeps_most_of_the_margin()},
+              {"robust", robust_summary(r.push)},
               {"summary", "push/summary.json"}}}}}};
   if (r.walk) j["scenarios"]["walk"] = to_json(*r.walk);
   return j;

@@ -244,9 +244,9 @@ const PushCase* PushResult::find(const std::string& role) const {
   return nullptr;
 }
 
-std::vector<double> PushResult::margin_ratios() const {
+std::vector<double> PushResult::margin_ratios(const std::string& role) const {
   std::vector<double> out(directions.size(), kNaN);
-  const PushCase *ref = find("reference"), *cheap = find("cheapest");
+  const PushCase *ref = find("reference"), *cheap = find(role);
   if (!ref || !cheap || !ref->searched() || !cheap->searched()) return out;
   for (std::size_t i = 0; i < out.size(); ++i) {
     const double a = ref->limits[i].limit_impulse_Ns(), b = cheap->limits[i].limit_impulse_Ns();
@@ -255,8 +255,8 @@ std::vector<double> PushResult::margin_ratios() const {
   return out;
 }
 
-double PushResult::smallest_margin_ratio() const {
-  const std::vector<double> m = margin_ratios();
+double PushResult::smallest_margin_ratio(const std::string& role) const {
+  const std::vector<double> m = margin_ratios(role);
   double smallest = kNaN;
   for (const double x : m) {
     if (std::isnan(x)) return kNaN;
@@ -266,6 +266,26 @@ double PushResult::smallest_margin_ratio() const {
 }
 
 bool PushResult::cheapest_keeps_most_of_the_margin() const { return smallest_margin_ratio() >= kMostOfTheMargin; }
+
+bool RobustScreen::all() const {
+  return !survived.empty() && std::all_of(survived.begin(), survived.end(), [](bool b) { return b; });
+}
+
+namespace {
+
+// The push study's runs go through its own store (the push runs share no configuration with the other
+// studies), counted in r.
+std::vector<RunSummary> execute_push_runs(const StudyOptions& o, const std::vector<RunJob>& jobs, const std::string& label,
+                                          PushResult& r) {
+  const RunStore store((fs::path(study_dir(o, "push")) / "runs").string());
+  BatchStats stats;
+  std::vector<RunSummary> out = run_batch(jobs, store, runner(o), batch_options(o, label), &stats);
+  r.runs_total += static_cast<int>(jobs.size());
+  r.runs_executed += stats.executed;
+  return out;
+}
+
+}  // namespace
 
 PushResult measure_push(const StudyOptions& o, const std::vector<std::pair<std::string, RunConfig>>& cases) {
   validate(o);
@@ -284,15 +304,8 @@ PushResult measure_push(const StudyOptions& o, const std::vector<std::pair<std::
     r.bounds.push_back(push_bound(r.geometry, r.directions.back(), o.push.duration_s));
   }
   const double omega0 = r.geometry.pendulum().omega0();
-  // Own store: the push runs share no configuration with the other studies.
-  const RunStore store((fs::path(study_dir(o, "push")) / "runs").string());
-  const RunFunction run = runner(o);
   const auto execute = [&](const std::vector<RunJob>& jobs, const std::string& label) {
-    BatchStats stats;
-    std::vector<RunSummary> out = run_batch(jobs, store, run, batch_options(o, label), &stats);
-    r.runs_total += static_cast<int>(jobs.size());
-    r.runs_executed += stats.executed;
-    return out;
+    return execute_push_runs(o, jobs, label, r);
   };
 
   // Without a push first: a configuration that falls by itself has no push limit to search.
@@ -375,7 +388,7 @@ void write_push(const StudyOptions& o, const PushResult& r) {
                 "cheapest_over_reference", "unpushed_active_inequality_share", "limit_active_inequality_share",
                 "limit_active_inequalities_max", "limit_qp_iterations_max", "above_N", "above_fell",
                 "above_qp_failures", "above_active_inequality_share"});
-  const std::vector<double> ratios = r.margin_ratios();
+  const std::vector<double> ratios = r.margin_ratios(), robust_ratios = r.margin_ratios("robust");
   for (const auto& pc : r.cases)
     for (std::size_t d = 0; d < pc.limits.size(); ++d) {
       const PushLimit& l = pc.limits[d];
@@ -401,6 +414,7 @@ void write_push(const StudyOptions& o, const PushResult& r) {
       else limits.add_empty();
       limits.add(l.search.limit_without_qp_failure_N()).add(with_failures).add(static_cast<int>(l.runs.size()));
       if (pc.role == "cheapest") limits.add(ratios[d]);
+      else if (pc.role == "robust") limits.add(robust_ratios[d]);
       else limits.add_empty();
       limits.add(active_inequality_share(pc.unpushed.run));
       if (const RunRecord* a = run_of(l, at)) {
@@ -502,9 +516,68 @@ void write_push(const StudyOptions& o, const PushResult& r) {
   write_summary(dir, "push", to_json(r));
 }
 
-PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheapest) {
+std::vector<PushAlternative> push_alternatives(const TuneResult& tuned) {
+  std::vector<PushAlternative> out;
+  for (const TunePoint& p : tuned.points)
+    if (p.judgement.meets) out.push_back({p.config, p.cost()});
+  return out;
+}
+
+namespace {
+
+// The alternatives in ascending screened effort, without the cheapest itself and without repeats.
+std::vector<PushAlternative> robust_candidates(std::vector<PushAlternative> alternatives, const RunConfig& cheapest) {
+  std::stable_sort(alternatives.begin(), alternatives.end(), [](const PushAlternative& a, const PushAlternative& b) {
+    return a.screened_controller_ms_per_s < b.screened_controller_ms_per_s;
+  });
+  std::vector<std::string> seen{to_json(cheapest).dump()};
+  std::vector<PushAlternative> out;
+  for (PushAlternative& a : alternatives) {
+    std::string key = to_json(a.config).dump();
+    if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
+    seen.push_back(std::move(key));
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+// Screens the candidates, o.jobs configurations at a time (one run per direction each, at the fraction
+// kMostOfTheMargin of the reference's limit force), until one survives every direction.
+RobustChoice screen_robust(const StudyOptions& o, PushResult& r, const std::vector<PushAlternative>& candidates) {
+  RobustChoice choice;
+  const PushCase* ref = r.find("reference");
+  const double omega0 = r.geometry.pendulum().omega0();
+  const std::size_t n = std::min<std::size_t>(candidates.size(), RobustChoice::kMaxScreened);
+  const std::size_t batch = static_cast<std::size_t>(std::max(1, o.jobs));
+  for (std::size_t first = 0; first < n && choice.chosen < 0; first += batch) {
+    std::vector<RunJob> jobs;
+    const std::size_t last = std::min(n, first + batch);
+    for (std::size_t i = first; i < last; ++i)
+      for (std::size_t d = 0; d < r.directions.size(); ++d) {
+        const double force = PushResult::kMostOfTheMargin * ref->limits[d].search.limit_N();
+        jobs.push_back(RunJob{push_run_config(candidates[i].config, o.push, r.directions[d], force), "", "", true});
+      }
+    const std::vector<RunSummary> runs = execute_push_runs(o, jobs, "push: screening for a robust configuration", r);
+    for (std::size_t i = first, k = 0; i < last; ++i) {
+      RobustScreen screen{candidates[i], {}, {}};
+      for (std::size_t d = 0; d < r.directions.size(); ++d, ++k) {
+        screen.survived.push_back(push_survived(runs[k], omega0));
+        screen.qp_failures.push_back(runs[k].qp_failures);
+      }
+      choice.screened.push_back(std::move(screen));
+      if (choice.chosen < 0 && choice.screened.back().all()) choice.chosen = static_cast<int>(choice.screened.size()) - 1;
+    }
+  }
+  return choice;
+}
+
+}  // namespace
+
+PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheapest,
+                          std::vector<PushAlternative> alternatives) {
   validate(o);
   validate(o.push);
+  const qp::Stopwatch wall;
   std::string source = "given";
   // The walk's cheapest configuration comes from the tuner (issue 20): pushed only when given.
   if (!cheapest && o.base.scenario == Scenario::walk) source = "none";
@@ -512,10 +585,73 @@ PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheape
   std::vector<std::pair<std::string, RunConfig>> cases = {{"reference", reference_config(o)}};
   if (cheapest) cases.emplace_back("cheapest", *cheapest);
   PushResult r = measure_push(o, cases);
+  const PushCase *ref = r.find("reference"), *cheap = r.find("cheapest");
+  const bool weak = ref && ref->searched() && cheap && cheap->searched() && !r.cheapest_keeps_most_of_the_margin();
+  const std::vector<PushAlternative> candidates =
+      weak ? robust_candidates(std::move(alternatives), *cheapest) : std::vector<PushAlternative>{};
+  if (!candidates.empty()) {
+    log_line(o, fmt::format("frugal: push study: the cheapest keeps {:.0f} % of the reference's margin; screening {} "
+                            "other configurations that met the budget",
+                            100 * r.smallest_margin_ratio(), std::min<std::size_t>(candidates.size(), RobustChoice::kMaxScreened)));
+    const int searched_total = r.runs_total;
+    RobustChoice choice = screen_robust(o, r, candidates);
+    if (choice.chosen >= 0) {
+      const RunConfig robust = choice.screened[static_cast<std::size_t>(choice.chosen)].alternative.config;
+      cases.emplace_back("robust", robust);
+      // The reference's and the cheapest's runs come from the store: counted once, executed once.
+      PushResult with_robust = measure_push(o, cases);
+      with_robust.runs_total += r.runs_total - searched_total;
+      with_robust.runs_executed += r.runs_executed;
+      r = std::move(with_robust);
+      choice.effort = measure_headline(o, {robust});
+    }
+    r.robust = std::move(choice);
+    r.wall_time_s = wall.elapsed_s();
+  }
   r.cheapest_source = source;
   write_push(o, r);
   return r;
 }
+
+namespace {
+
+json robust_json(const PushResult& r) {
+  const RobustChoice& c = *r.robust;
+  json screened = json::array();
+  for (const RobustScreen& x : c.screened) {
+    json survived = json::object(), failures = json::object();
+    for (std::size_t d = 0; d < r.directions.size(); ++d) {
+      survived[r.directions[d].name] = static_cast<bool>(x.survived[d]);
+      failures[r.directions[d].name] = x.qp_failures[d];
+    }
+    screened.push_back({{"configuration", describe(x.alternative.config)},
+                        {"screened_controller_ms_per_s", x.alternative.screened_controller_ms_per_s},
+                        {"survived", survived},
+                        {"qp_failures", failures}});
+  }
+  json j = {{"screened", screened}, {"chosen", c.chosen >= 0}, {"margin_ratios", json::array()},
+            {"smallest_margin_ratio", nan_to_null(r.smallest_margin_ratio("robust"))}, {"effort", nullptr}};
+  for (const double m : r.margin_ratios("robust")) j["margin_ratios"].push_back(nan_to_null(m));
+  j["keeps_most_of_the_margin"] = r.smallest_margin_ratio("robust") >= PushResult::kMostOfTheMargin;
+  if (c.chosen >= 0) j["configuration"] = describe(c.screened[static_cast<std::size_t>(c.chosen)].alternative.config);
+  if (c.effort) {
+    const HeadlineResult& h = *c.effort;
+    const TimedConfig* robust = h.cheapest();
+    j["effort"] = {{"repetitions", h.repetitions},
+                   {"meets_accuracy", robust != nullptr},
+                   {"reference_qp_ms_per_s", to_json(h.reference.qp())},
+                   {"reference_controller_ms_per_s", to_json(h.reference.controller())},
+                   {"qp_ms_per_s", h.candidates.empty() ? json(nullptr) : to_json(h.candidates.front().qp())},
+                   {"controller_ms_per_s", h.candidates.empty() ? json(nullptr) : to_json(h.candidates.front().controller())},
+                   {"qp_effort_reduction", nan_to_null(h.effort_reduction())},
+                   {"controller_effort_reduction", nan_to_null(h.controller_effort_reduction())},
+                   {"qp_ratio", to_json(h.qp_ratio())},
+                   {"controller_ratio", to_json(h.controller_ratio())}};
+  }
+  return j;
+}
+
+}  // namespace
 
 json to_json(const PushResult& r) {
   const StandingGeometry& g = r.geometry;
@@ -612,6 +748,7 @@ json to_json(const PushResult& r) {
           {"smallest_margin_ratio", nan_to_null(r.smallest_margin_ratio())},
           {"cheapest_keeps_most_of_the_margin", r.cheapest_keeps_most_of_the_margin()},
           {"most_of_the_margin", PushResult::kMostOfTheMargin},
+          {"robust", r.robust ? robust_json(r) : json(nullptr)},
           {"runs", {{"total", r.runs_total}, {"executed", r.runs_executed}}},
           {"wall_time_s", r.wall_time_s},
           {"figures", figures}};

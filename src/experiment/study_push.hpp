@@ -26,6 +26,7 @@
 #include "experiment/capture_point.hpp"
 #include "experiment/push_search.hpp"
 #include "experiment/study_common.hpp"
+#include "experiment/study_headline.hpp"
 
 namespace frugal::experiment {
 
@@ -91,6 +92,31 @@ struct PushCase {
   bool searched() const { return !limits.empty(); }
 };
 
+// A configuration that met the accuracy budget, with the effort it was screened at (the tuner's parallel
+// runs): the candidates for a cheap configuration that keeps most of the reference's push margin.
+struct PushAlternative {
+  RunConfig config;
+  double screened_controller_ms_per_s = 0;
+};
+
+// When the cheapest configuration keeps less than most of the reference's limit impulse in some direction,
+// the other configurations that met the budget are screened in ascending effort: one run per direction at
+// kMostOfTheMargin × the reference's limit force (a necessary condition for keeping most of the margin). The
+// first that survives all of them is searched in full as the case "robust", and its effort is re-measured
+// sequentially against the reference (measured, like the headline, never taken from a store).
+struct RobustScreen {
+  PushAlternative alternative;
+  std::vector<bool> survived;           // per direction
+  std::vector<int> qp_failures;         // per direction, in that run
+  bool all() const;
+};
+struct RobustChoice {
+  std::vector<RobustScreen> screened;   // in the order tried
+  int chosen = -1;                      // index into screened; -1: none survived
+  std::optional<HeadlineResult> effort; // the reference and the chosen configuration, sequential
+  static constexpr int kMaxScreened = 8;
+};
+
 struct PushResult {
   PushStudyOptions options;
   bool quick = false;
@@ -99,13 +125,15 @@ struct PushResult {
   std::vector<PushBound> bounds;        // per direction
   std::vector<PushCase> cases;          // the reference first, then the cheapest when there is one
   std::string cheapest_source;          // where the cheapest configuration came from
+  std::optional<RobustChoice> robust;   // tried when the cheapest keeps less than most of the margin
   int runs_total = 0, runs_executed = 0;   // runs of this invocation (stored ones are not executed again)
   double wall_time_s = 0;
 
   const PushCase* find(const std::string& role) const;
-  // Per direction, the cheapest's limit impulse over the reference's; NaN where either is missing.
-  std::vector<double> margin_ratios() const;
-  double smallest_margin_ratio() const;    // NaN without a cheapest case
+  // Per direction, the cheapest's (or the named case's) limit impulse over the reference's; NaN where
+  // either is missing.
+  std::vector<double> margin_ratios(const std::string& role = "cheapest") const;
+  double smallest_margin_ratio(const std::string& role = "cheapest") const;    // NaN without that case
   // Every direction keeps at least kMostOfTheMargin of the reference's limit impulse.
   bool cheapest_keeps_most_of_the_margin() const;
   static constexpr double kMostOfTheMargin = 0.5;
@@ -118,7 +146,14 @@ RunConfig push_run_config(const RunConfig& base, const PushStudyOptions& p, cons
 // The searches for the given cases (role, configuration), with o.push's settings and o.robot's geometry.
 PushResult measure_push(const StudyOptions& o, const std::vector<std::pair<std::string, RunConfig>>& cases);
 void write_push(const StudyOptions& o, const PushResult& r);
-// The reference and the given cheapest configuration; without one, find_cheapest_config's.
-PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheapest = std::nullopt);
+struct TuneResult;
+// The tuner's evaluated configurations that met its budget, with their screened efforts.
+std::vector<PushAlternative> push_alternatives(const TuneResult& tuned);
+
+// The reference and the given cheapest configuration; without one, find_cheapest_config's. With
+// alternatives (other configurations that met the budget, in any order), a cheapest that keeps less than
+// most of the margin is followed by the robust choice (RobustChoice).
+PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheapest = std::nullopt,
+                          std::vector<PushAlternative> alternatives = {});
 
 }  // namespace frugal::experiment

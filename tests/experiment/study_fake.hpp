@@ -130,4 +130,23 @@ inline experiment::StudyOptions quick_options(const std::string& dir, FakeLoop& 
   return o;
 }
 
+// The fake loop with a controller slower than slow_below_hz resisting half the impulse (0.4 of the
+// reference's in all): a cheapest configuration there gives up most of the push margin.
+inline experiment::RunFunction weak_below(FakeLoop& fake, double slow_below_hz) {
+  return [&fake, slow_below_hz](const experiment::RunConfig& c, const std::string& d) {
+    experiment::RunConfig felt = c;
+    if (felt.push && felt.controller.control_frequency_hz < slow_below_hz) felt.push->force_world_N *= 2;
+    return fake(felt, d);
+  };
+}
+
+// A configuration at f_hz where the fake stands and meets Table I (its optimal gain), refreshed every r.
+inline experiment::RunConfig standing_at(const experiment::RunConfig& reference, double f_hz, int r) {
+  experiment::RunConfig c = reference;
+  c.controller.control_frequency_hz = f_hz;
+  c.controller.update_ratio = r;
+  c.controller.hand.gain = FakeLoop::k_opt(f_hz);
+  return c;
+}
+
 }  // namespace frugal::testing

@@ -22,6 +22,7 @@
 #include "experiment/run.hpp"
 #include "experiment/schema.hpp"
 #include "experiment/study.hpp"
+#include "experiment/study_push.hpp"
 #include "experiment/study_fake.hpp"
 
 namespace fs = std::filesystem;
@@ -173,7 +174,8 @@ void leaves(const json& j, const std::string& path, std::set<std::string>& out) 
 }
 
 // Both ways: every written leaf is documented; every documented field is written (or under a written
-// null, an empty array or object: an optional part absent in this output).
+// null, an empty array or object: an optional part absent in this output; or, documented as such an
+// optional part, written as an object with fields).
 void expect_documented(const std::string& what, const std::string& table, const std::set<std::string>& written) {
   static const auto doc = documented_fields();
   const auto it = doc.find(table);
@@ -197,6 +199,11 @@ void expect_documented(const std::string& what, const std::string& table, const 
       if (!ok && w.size() < pats[m].size()) {
         std::vector<std::string> prefix(pats[m].begin(), pats[m].begin() + static_cast<long>(w.size()));
         ok = matches(prefix, 0, w, 0);
+      }
+      // An optional part documented by its own row (null when absent) and written as an object.
+      if (!ok && w.size() > pats[m].size()) {
+        std::vector<std::string> prefix(w.begin(), w.begin() + static_cast<long>(pats[m].size()));
+        ok = matches(pats[m], 0, prefix, 0);
       }
     }
     EXPECT_TRUE(ok) << kDoc << " lists `" << it->second[m] << "` under `<!-- fields: " << table << " -->`, but "
@@ -274,4 +281,20 @@ TEST(OutputsDoc, EveryStudySummary) {
       break;
     }
   expect_documented("a stored run (runs/<key>.json)", "stored_run", run);
+}
+
+// The push study's robust choice (a cheapest that gives up the margin, another that keeps it).
+TEST(OutputsDoc, PushStudyWithARobustChoice) {
+  const std::string dir = fresh_dir("push-robust");
+  frugal::testing::FakeLoop fake;
+  StudyOptions o = frugal::testing::quick_options(dir, fake);
+  o.timing_repetitions = 2;
+  o.run = frugal::testing::weak_below(fake, 40);
+  const RunConfig ref = detail::reference_config(o);
+  const PushResult r = run_push_study(o, frugal::testing::standing_at(ref, 25, 3),
+                                      {{frugal::testing::standing_at(ref, 30, 3), 1.0},
+                                       {frugal::testing::standing_at(ref, 100, 3), 2.0}});
+  ASSERT_TRUE(r.robust && r.robust->chosen >= 0);
+  expect_documented("study push with a robust choice (push/summary.json)", "study.push",
+                    leaves_of_file(dir + "/push/summary.json"));
 }

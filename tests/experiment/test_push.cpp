@@ -342,3 +342,67 @@ TEST(PushStudy, OnAFakeLoopFindsItsLimitsPerDirectionAndResumes) {
   EXPECT_EQ(again.margin_ratios(), r.margin_ratios());
   fs::remove_all(dir);
 }
+
+// A cheapest configuration that gives up most of the reference's margin is followed by the cheapest other
+// configuration that met the budget and keeps it: screened in ascending effort, searched in full, its effort
+// re-measured against the reference.
+TEST(PushStudy, ACheapestThatGivesUpTheMarginIsFollowedByOneThatKeepsIt) {
+  const fs::path dir = fs::temp_directory_path() / ("frugal-test-push-robust-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  frugal::testing::FakeLoop fake;
+  StudyOptions o;
+  o.out_dir = dir.string();
+  o.jobs = 2;
+  o.progress = false;
+  o.push.resolution = 0.01;
+  o.run = frugal::testing::weak_below(fake, 40);
+  const auto at = [&o](double f_hz, int r) {
+    return frugal::testing::standing_at(detail::reference_config(o), f_hz, r);
+  };
+  const RunConfig cheap = at(25, 3);
+  // In no particular order, with the cheapest itself and a repeat: neither is screened.
+  const std::vector<PushAlternative> alternatives = {{at(100, 3), 3.0}, {at(30, 3), 1.0}, {cheap, 0.5}, {at(30, 3), 1.0}};
+  const PushResult r = run_push_study(o, cheap, alternatives);
+
+  EXPECT_FALSE(r.cheapest_keeps_most_of_the_margin());
+  EXPECT_NEAR(r.smallest_margin_ratio(), 0.4, 0.02);
+  ASSERT_TRUE(r.robust);
+  ASSERT_EQ(r.robust->screened.size(), 2u);
+  EXPECT_EQ(r.robust->screened[0].alternative.config.controller.control_frequency_hz, 30);
+  EXPECT_FALSE(r.robust->screened[0].all());
+  EXPECT_EQ(r.robust->screened[1].alternative.config.controller.control_frequency_hz, 100);
+  EXPECT_TRUE(r.robust->screened[1].all());
+  EXPECT_EQ(r.robust->chosen, 1);
+  const PushCase* robust = r.find("robust");
+  ASSERT_TRUE(robust && robust->searched());
+  EXPECT_EQ(robust->config.controller.control_frequency_hz, 100);
+  for (const double m : r.margin_ratios("robust")) EXPECT_NEAR(m, 0.8, 0.02);
+  EXPECT_NEAR(r.margin_ratios().front(), 0.4, 0.02);  // the cheapest's own ratios are unchanged
+  ASSERT_TRUE(r.robust->effort);
+  ASSERT_EQ(r.robust->effort->candidates.size(), 1u);
+  EXPECT_EQ(r.robust->effort->candidates.front().config.controller.control_frequency_hz, 100);
+  EXPECT_EQ(static_cast<int>(r.robust->effort->candidates.front().repetitions.size()), o.timing_repetitions);
+
+  const json s = json::parse(read_file((dir / "push/summary.json").string()));
+  EXPECT_EQ(s.at("cases").size(), 3u);
+  const json& j = s.at("robust");
+  EXPECT_TRUE(j.at("chosen").get<bool>());
+  EXPECT_TRUE(j.at("keeps_most_of_the_margin").get<bool>());
+  EXPECT_EQ(j.at("screened").size(), 2u);
+  EXPECT_FALSE(j.at("screened")[0].at("survived").at("+x").get<bool>());
+  EXPECT_FALSE(j.at("effort").is_null());
+  const auto limits = read_csv((dir / "push/limits.csv").string());
+  ASSERT_EQ(limits.size(), 12u);
+  for (const auto& row : limits)
+    if (row.at("role") == "robust") EXPECT_NEAR(std::stod(row.at("cheapest_over_reference")), 0.8, 0.02);
+
+  // Nothing else that met the budget keeps the margin: screened, none chosen, no robust case.
+  const PushResult none = run_push_study(o, cheap, {{at(30, 3), 1.0}});
+  ASSERT_TRUE(none.robust);
+  EXPECT_EQ(none.robust->chosen, -1);
+  EXPECT_EQ(none.find("robust"), nullptr);
+  EXPECT_FALSE(none.robust->effort);
+  // A cheapest that keeps the margin needs no robust choice.
+  EXPECT_FALSE(run_push_study(o, at(100, 3), alternatives).robust);
+  fs::remove_all(dir);
+}
