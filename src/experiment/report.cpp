@@ -332,10 +332,12 @@ std::string robust_paragraph(const PushResult& p) {
   if (!p.robust) return "";
   const RobustChoice& c = *p.robust;
   std::string s = fmt::format(
-      "Because the cheapest configuration keeps less than most of the margin, the other configurations that met the "
-      "budget were screened in ascending (screened) effort, each by one run per direction at {:.0f} % of the "
-      "reference's limit force:\n\n| configuration | screened controller ms/s |",
-      100 * PushResult::kMostOfTheMargin);
+      "Because the cheapest configuration keeps less than most of the margin, the lowest control frequency that keeps "
+      "it was looked for: from the cheapest's up to the reference's ({} Hz), the gains ∝ f² and every other field the "
+      "cheapest's, by bisection (the highest first), each frequency screened by its unpushed run against the budget "
+      "and one push per direction at {:.0f} % of the reference's limit force:\n\n"
+      "| configuration | meets the budget unpushed |",
+      fmt::join(c.frequencies_hz, ", "), 100 * PushResult::kMostOfTheMargin);
   for (const PushDirection& d : p.directions) s += fmt::format(" {} |", d.label);
   s += "\n|---|---|";
   for (std::size_t d = 0; d < p.directions.size(); ++d) s += "---|";
@@ -345,21 +347,20 @@ std::string robust_paragraph(const PushResult& p) {
     for (std::size_t d = 0; d < x.survived.size(); ++d)
       cells.push_back(x.survived[d] ? (x.qp_failures[d] ? fmt::format("survived ({} QP failures)", x.qp_failures[d]) : "survived")
                                     : "not survived");
-    s += fmt::format("| {} | {:.3g} | {} |\n", describe(x.alternative.config), x.alternative.screened_controller_ms_per_s,
+    s += fmt::format("| {} | {} | {} |\n", describe(x.config), x.meets_budget ? "yes" : "no: " + x.failure,
                      fmt::join(cells, " | "));
   }
   s += "\n";
   const PushCase* robust = p.find("robust");
   if (c.chosen < 0 || !robust) {
-    return s + fmt::format("None of the {} screened configurations survived every direction: this budget's cheap "
-                           "configurations give up more than half of the reference's push margin.\n\n",
-                           c.screened.size());
+    return s + "Not even the highest frequency of the grid passed: the cheapest's other levers (its update ratio, "
+               "warm start, tolerances) give up the margin by themselves.\n\n";
   }
   const std::vector<double> ratios = p.margin_ratios("robust");
   std::vector<std::string> cells;
   for (std::size_t d = 0; d < p.directions.size(); ++d)
     cells.push_back(fmt::format("{} {} ({})", p.directions[d].label, limit_cell(robust, d), or_dash(ratios[d], "{:.2f}")));
-  s += fmt::format("The cheapest that survives them all, **{}**, searched in full: limit impulses [N·s] (over the "
+  s += fmt::format("The lowest frequency that passed, **{}**, searched in full: limit impulses [N·s] (over the "
                    "reference's) {}; it keeps at least {:.0f} % of the reference's limit impulse in every direction: {}.\n\n",
                    describe(robust->config), fmt::join(cells, ", "), 100 * p.smallest_margin_ratio("robust"),
                    p.smallest_margin_ratio("robust") >= PushResult::kMostOfTheMargin ? "most of its margin"

@@ -71,8 +71,7 @@ AllResult run_all_studies(const StudyOptions& o) {
     log_line(o, "frugal: no configuration met all four Table I thresholds; the headline has no cheapest case");
   const TimedConfig* cheapest = r.headline.cheapest();
   r.square = run_square_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
-  r.push = run_push_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt,
-                          push_alternatives(r.cheapest));
+  r.push = run_push_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
   if (o.all_walk) r.walk = run_scenario_studies(o, Scenario::walk);
   r.wall_time_s = wall.elapsed_s();
   r.finished = std::time(nullptr);

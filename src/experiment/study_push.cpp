@@ -268,7 +268,7 @@ double PushResult::smallest_margin_ratio(const std::string& role) const {
 bool PushResult::cheapest_keeps_most_of_the_margin() const { return smallest_margin_ratio() >= kMostOfTheMargin; }
 
 bool RobustScreen::all() const {
-  return !survived.empty() && std::all_of(survived.begin(), survived.end(), [](bool b) { return b; });
+  return meets_budget && !survived.empty() && std::all_of(survived.begin(), survived.end(), [](bool b) { return b; });
 }
 
 namespace {
@@ -516,65 +516,70 @@ void write_push(const StudyOptions& o, const PushResult& r) {
   write_summary(dir, "push", to_json(r));
 }
 
-std::vector<PushAlternative> push_alternatives(const TuneResult& tuned) {
-  std::vector<PushAlternative> out;
-  for (const TunePoint& p : tuned.points)
-    if (p.judgement.meets) out.push_back({p.config, p.cost()});
-  return out;
-}
-
 namespace {
 
-// The alternatives in ascending screened effort, without the cheapest itself and without repeats.
-std::vector<PushAlternative> robust_candidates(std::vector<PushAlternative> alternatives, const RunConfig& cheapest) {
-  std::stable_sort(alternatives.begin(), alternatives.end(), [](const PushAlternative& a, const PushAlternative& b) {
-    return a.screened_controller_ms_per_s < b.screened_controller_ms_per_s;
-  });
-  std::vector<std::string> seen{to_json(cheapest).dump()};
-  std::vector<PushAlternative> out;
-  for (PushAlternative& a : alternatives) {
-    std::string key = to_json(a.config).dump();
-    if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
-    seen.push_back(std::move(key));
-    out.push_back(std::move(a));
-  }
-  return out;
-}
-
-// Screens the candidates, o.jobs configurations at a time (one run per direction each, at the fraction
-// kMostOfTheMargin of the reference's limit force), until one survives every direction.
-RobustChoice screen_robust(const StudyOptions& o, PushResult& r, const std::vector<PushAlternative>& candidates) {
-  RobustChoice choice;
+// Per grid point: its configuration, the unpushed run judged against the budget, one push per direction.
+RobustScreen screen_robust(const StudyOptions& o, PushResult& r, const RunConfig& config) {
   const PushCase* ref = r.find("reference");
   const double omega0 = r.geometry.pendulum().omega0();
-  const std::size_t n = std::min<std::size_t>(candidates.size(), RobustChoice::kMaxScreened);
-  const std::size_t batch = static_cast<std::size_t>(std::max(1, o.jobs));
-  for (std::size_t first = 0; first < n && choice.chosen < 0; first += batch) {
-    std::vector<RunJob> jobs;
-    const std::size_t last = std::min(n, first + batch);
-    for (std::size_t i = first; i < last; ++i)
-      for (std::size_t d = 0; d < r.directions.size(); ++d) {
-        const double force = PushResult::kMostOfTheMargin * ref->limits[d].search.limit_N();
-        jobs.push_back(RunJob{push_run_config(candidates[i].config, o.push, r.directions[d], force), "", "", true});
-      }
-    const std::vector<RunSummary> runs = execute_push_runs(o, jobs, "push: screening for a robust configuration", r);
-    for (std::size_t i = first, k = 0; i < last; ++i) {
-      RobustScreen screen{candidates[i], {}, {}};
-      for (std::size_t d = 0; d < r.directions.size(); ++d, ++k) {
-        screen.survived.push_back(push_survived(runs[k], omega0));
-        screen.qp_failures.push_back(runs[k].qp_failures);
-      }
-      choice.screened.push_back(std::move(screen));
-      if (choice.chosen < 0 && choice.screened.back().all()) choice.chosen = static_cast<int>(choice.screened.size()) - 1;
+  std::vector<RunJob> jobs{RunJob{config, "", "", true}};
+  for (std::size_t d = 0; d < r.directions.size(); ++d) {
+    const double force = PushResult::kMostOfTheMargin * ref->limits[d].search.limit_N();
+    jobs.push_back(RunJob{push_run_config(config, o.push, r.directions[d], force), "", "", true});
+  }
+  const std::vector<RunSummary> runs = execute_push_runs(
+      o, jobs, fmt::format("push: screening {:g} Hz for the margin", config.controller.control_frequency_hz), r);
+  RobustScreen screen;
+  screen.config = config;
+  const Judgement j = judge(default_budget(o.base.scenario), runs[0]);
+  screen.meets_budget = j.meets;
+  screen.failure = j.failure;
+  for (std::size_t d = 0; d < r.directions.size(); ++d) {
+    screen.survived.push_back(push_survived(runs[d + 1], omega0));
+    screen.qp_failures.push_back(runs[d + 1].qp_failures);
+  }
+  return screen;
+}
+
+// The bisection over the frequency grid (RobustChoice): the highest first, then between the cheapest's
+// (known not to keep the margin) and the lowest that passed.
+RobustChoice choose_robust(const StudyOptions& o, PushResult& r, const RunConfig& cheapest) {
+  RobustChoice choice;
+  const double f0 = cheapest.controller.control_frequency_hz, f1 = reference_config(o).controller.control_frequency_hz;
+  if (!(f1 > f0)) return choice;
+  // The tuner's own frequency lever sets f and scales the gains ∝ f² from the cheapest's.
+  Lever frequency = default_levers(cheapest, false, 1).front();
+  const int steps = std::max(2, static_cast<int>(std::ceil(4 * std::log2(f1 / f0))));  // 4 per octave
+  for (int i = 0; i <= steps; ++i) {
+    const double f = std::round(f0 * std::pow(f1 / f0, static_cast<double>(i) / steps));
+    if (choice.frequencies_hz.empty() || f > choice.frequencies_hz.back()) choice.frequencies_hz.push_back(f);
+  }
+  const auto at = [&](std::size_t i) {
+    RunConfig c = cheapest;
+    frequency.apply(c, choice.frequencies_hz[i], cheapest);
+    return c;
+  };
+  std::size_t lo = 0, hi = choice.frequencies_hz.size() - 1;
+  choice.screened.push_back(screen_robust(o, r, at(hi)));
+  if (!choice.screened.back().all()) return choice;
+  int best = 0;
+  while (hi - lo > 1) {
+    const std::size_t mid = (lo + hi) / 2;
+    choice.screened.push_back(screen_robust(o, r, at(mid)));
+    if (choice.screened.back().all()) {
+      hi = mid;
+      best = static_cast<int>(choice.screened.size()) - 1;
+    } else {
+      lo = mid;
     }
   }
+  choice.chosen = best;
   return choice;
 }
 
 }  // namespace
 
-PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheapest,
-                          std::vector<PushAlternative> alternatives) {
+PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheapest) {
   validate(o);
   validate(o.push);
   const qp::Stopwatch wall;
@@ -586,17 +591,14 @@ PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheape
   if (cheapest) cases.emplace_back("cheapest", *cheapest);
   PushResult r = measure_push(o, cases);
   const PushCase *ref = r.find("reference"), *cheap = r.find("cheapest");
-  const bool weak = ref && ref->searched() && cheap && cheap->searched() && !r.cheapest_keeps_most_of_the_margin();
-  const std::vector<PushAlternative> candidates =
-      weak ? robust_candidates(std::move(alternatives), *cheapest) : std::vector<PushAlternative>{};
-  if (!candidates.empty()) {
-    log_line(o, fmt::format("frugal: push study: the cheapest keeps {:.0f} % of the reference's margin; screening {} "
-                            "other configurations that met the budget",
-                            100 * r.smallest_margin_ratio(), std::min<std::size_t>(candidates.size(), RobustChoice::kMaxScreened)));
+  if (ref && ref->searched() && cheap && cheap->searched() && !r.cheapest_keeps_most_of_the_margin()) {
+    log_line(o, fmt::format("frugal: push study: the cheapest keeps {:.0f} % of the reference's margin; looking for "
+                            "the lowest control frequency that keeps most of it",
+                            100 * r.smallest_margin_ratio()));
     const int searched_total = r.runs_total;
-    RobustChoice choice = screen_robust(o, r, candidates);
+    RobustChoice choice = choose_robust(o, r, *cheapest);
     if (choice.chosen >= 0) {
-      const RunConfig robust = choice.screened[static_cast<std::size_t>(choice.chosen)].alternative.config;
+      const RunConfig robust = choice.screened[static_cast<std::size_t>(choice.chosen)].config;
       cases.emplace_back("robust", robust);
       // The reference's and the cheapest's runs come from the store: counted once, executed once.
       PushResult with_robust = measure_push(o, cases);
@@ -624,16 +626,19 @@ json robust_json(const PushResult& r) {
       survived[r.directions[d].name] = static_cast<bool>(x.survived[d]);
       failures[r.directions[d].name] = x.qp_failures[d];
     }
-    screened.push_back({{"configuration", describe(x.alternative.config)},
-                        {"screened_controller_ms_per_s", x.alternative.screened_controller_ms_per_s},
+    screened.push_back({{"configuration", describe(x.config)},
+                        {"control_frequency_hz", x.config.controller.control_frequency_hz},
+                        {"meets_budget", x.meets_budget},
+                        {"failure", x.failure},
                         {"survived", survived},
                         {"qp_failures", failures}});
   }
-  json j = {{"screened", screened}, {"chosen", c.chosen >= 0}, {"margin_ratios", json::array()},
+  json j = {{"frequencies_hz", c.frequencies_hz}, {"screened", screened}, {"chosen", c.chosen >= 0},
+            {"margin_ratios", json::array()},
             {"smallest_margin_ratio", nan_to_null(r.smallest_margin_ratio("robust"))}, {"effort", nullptr}};
   for (const double m : r.margin_ratios("robust")) j["margin_ratios"].push_back(nan_to_null(m));
   j["keeps_most_of_the_margin"] = r.smallest_margin_ratio("robust") >= PushResult::kMostOfTheMargin;
-  if (c.chosen >= 0) j["configuration"] = describe(c.screened[static_cast<std::size_t>(c.chosen)].alternative.config);
+  if (c.chosen >= 0) j["configuration"] = describe(c.screened[static_cast<std::size_t>(c.chosen)].config);
   if (c.effort) {
     const HeadlineResult& h = *c.effort;
     const TimedConfig* robust = h.cheapest();

@@ -92,29 +92,27 @@ struct PushCase {
   bool searched() const { return !limits.empty(); }
 };
 
-// A configuration that met the accuracy budget, with the effort it was screened at (the tuner's parallel
-// runs): the candidates for a cheap configuration that keeps most of the reference's push margin.
-struct PushAlternative {
-  RunConfig config;
-  double screened_controller_ms_per_s = 0;
-};
-
-// When the cheapest configuration keeps less than most of the reference's limit impulse in some direction,
-// the other configurations that met the budget are screened in ascending effort: one run per direction at
-// kMostOfTheMargin × the reference's limit force (a necessary condition for keeping most of the margin). The
-// first that survives all of them is searched in full as the case "robust", and its effort is re-measured
-// sequentially against the reference (measured, like the headline, never taken from a store).
+// When the cheapest configuration keeps less than most of the reference's limit impulse in some direction:
+// the lowest control frequency, from the cheapest's up to the reference's (gains ∝ f² as the tuner's frequency
+// lever scales them, every other field the cheapest's), at which the robot still meets the accuracy budget
+// unpushed and survives one push per direction at kMostOfTheMargin × the reference's limit force (a necessary
+// condition for keeping most of the margin). Found by bisection over a geometric grid of frequencies (the
+// highest, the reference's, screened first), assuming that a faster controller resists at least as much; the
+// chosen configuration is then searched in full as the case "robust" (its limits say whether it really keeps
+// the margin), and its effort is re-measured sequentially against the reference, as the headline is.
 struct RobustScreen {
-  PushAlternative alternative;
+  RunConfig config;
+  bool meets_budget = false;            // the unpushed run of the study's duration
+  std::string failure;                  // why not, when it does not
   std::vector<bool> survived;           // per direction
   std::vector<int> qp_failures;         // per direction, in that run
   bool all() const;
 };
 struct RobustChoice {
-  std::vector<RobustScreen> screened;   // in the order tried
-  int chosen = -1;                      // index into screened; -1: none survived
+  std::vector<double> frequencies_hz;   // the grid, ascending from the cheapest's
+  std::vector<RobustScreen> screened;   // in the order screened
+  int chosen = -1;                      // index into screened; -1: none passed
   std::optional<HeadlineResult> effort; // the reference and the chosen configuration, sequential
-  static constexpr int kMaxScreened = 8;
 };
 
 struct PushResult {
@@ -146,14 +144,8 @@ RunConfig push_run_config(const RunConfig& base, const PushStudyOptions& p, cons
 // The searches for the given cases (role, configuration), with o.push's settings and o.robot's geometry.
 PushResult measure_push(const StudyOptions& o, const std::vector<std::pair<std::string, RunConfig>>& cases);
 void write_push(const StudyOptions& o, const PushResult& r);
-struct TuneResult;
-// The tuner's evaluated configurations that met its budget, with their screened efforts.
-std::vector<PushAlternative> push_alternatives(const TuneResult& tuned);
-
-// The reference and the given cheapest configuration; without one, find_cheapest_config's. With
-// alternatives (other configurations that met the budget, in any order), a cheapest that keeps less than
-// most of the margin is followed by the robust choice (RobustChoice).
-PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheapest = std::nullopt,
-                          std::vector<PushAlternative> alternatives = {});
+// The reference and the given cheapest configuration; without one, find_cheapest_config's. A cheapest that
+// keeps less than most of the margin is followed by the robust choice (RobustChoice).
+PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheapest = std::nullopt);
 
 }  // namespace frugal::experiment

@@ -130,12 +130,12 @@ inline experiment::StudyOptions quick_options(const std::string& dir, FakeLoop& 
   return o;
 }
 
-// The fake loop with a controller slower than slow_below_hz resisting half the impulse (0.4 of the
-// reference's in all): a cheapest configuration there gives up most of the push margin.
-inline experiment::RunFunction weak_below(FakeLoop& fake, double slow_below_hz) {
-  return [&fake, slow_below_hz](const experiment::RunConfig& c, const std::string& d) {
+// The fake loop with a controller slower than slow_below_hz resisting 1/weakness of the impulse it would
+// (0.8 / weakness of the reference's below 200 Hz): a cheapest configuration there gives up the push margin.
+inline experiment::RunFunction weak_below(FakeLoop& fake, double slow_below_hz, double weakness = 2) {
+  return [&fake, slow_below_hz, weakness](const experiment::RunConfig& c, const std::string& d) {
     experiment::RunConfig felt = c;
-    if (felt.push && felt.controller.control_frequency_hz < slow_below_hz) felt.push->force_world_N *= 2;
+    if (felt.push && felt.controller.control_frequency_hz < slow_below_hz) felt.push->force_world_N *= weakness;
     return fake(felt, d);
   };
 }

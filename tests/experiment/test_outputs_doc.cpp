@@ -291,9 +291,7 @@ TEST(OutputsDoc, PushStudyWithARobustChoice) {
   o.timing_repetitions = 2;
   o.run = frugal::testing::weak_below(fake, 40);
   const RunConfig ref = detail::reference_config(o);
-  const PushResult r = run_push_study(o, frugal::testing::standing_at(ref, 25, 3),
-                                      {{frugal::testing::standing_at(ref, 30, 3), 1.0},
-                                       {frugal::testing::standing_at(ref, 100, 3), 2.0}});
+  const PushResult r = run_push_study(o, frugal::testing::standing_at(ref, 25, 3));
   ASSERT_TRUE(r.robust && r.robust->chosen >= 0);
   expect_documented("study push with a robust choice (push/summary.json)", "study.push",
                     leaves_of_file(dir + "/push/summary.json"));

@@ -343,10 +343,10 @@ TEST(PushStudy, OnAFakeLoopFindsItsLimitsPerDirectionAndResumes) {
   fs::remove_all(dir);
 }
 
-// A cheapest configuration that gives up most of the reference's margin is followed by the cheapest other
-// configuration that met the budget and keeps it: screened in ascending effort, searched in full, its effort
-// re-measured against the reference.
-TEST(PushStudy, ACheapestThatGivesUpTheMarginIsFollowedByOneThatKeepsIt) {
+// A cheapest configuration that gives up most of the reference's margin is followed by the lowest control
+// frequency (gains ∝ f², the rest the cheapest's) that keeps it: found by bisection, searched in full, its
+// effort re-measured against the reference.
+TEST(PushStudy, ACheapestThatGivesUpTheMarginIsFollowedByTheFrequencyThatKeepsIt) {
   const fs::path dir = fs::temp_directory_path() / ("frugal-test-push-robust-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   frugal::testing::FakeLoop fake;
@@ -355,54 +355,76 @@ TEST(PushStudy, ACheapestThatGivesUpTheMarginIsFollowedByOneThatKeepsIt) {
   o.jobs = 2;
   o.progress = false;
   o.push.resolution = 0.01;
-  o.run = frugal::testing::weak_below(fake, 40);
-  const auto at = [&o](double f_hz, int r) {
-    return frugal::testing::standing_at(detail::reference_config(o), f_hz, r);
-  };
-  const RunConfig cheap = at(25, 3);
-  // In no particular order, with the cheapest itself and a repeat: neither is screened.
-  const std::vector<PushAlternative> alternatives = {{at(100, 3), 3.0}, {at(30, 3), 1.0}, {cheap, 0.5}, {at(30, 3), 1.0}};
-  const PushResult r = run_push_study(o, cheap, alternatives);
+  o.run = frugal::testing::weak_below(fake, 40);  // below 40 Hz: 0.4 of the reference's impulse
+  const RunConfig reference = detail::reference_config(o);
+  const RunConfig cheap = frugal::testing::standing_at(reference, 25, 3);
+  const PushResult r = run_push_study(o, cheap);
 
   EXPECT_FALSE(r.cheapest_keeps_most_of_the_margin());
   EXPECT_NEAR(r.smallest_margin_ratio(), 0.4, 0.02);
   ASSERT_TRUE(r.robust);
-  ASSERT_EQ(r.robust->screened.size(), 2u);
-  EXPECT_EQ(r.robust->screened[0].alternative.config.controller.control_frequency_hz, 30);
-  EXPECT_FALSE(r.robust->screened[0].all());
-  EXPECT_EQ(r.robust->screened[1].alternative.config.controller.control_frequency_hz, 100);
-  EXPECT_TRUE(r.robust->screened[1].all());
-  EXPECT_EQ(r.robust->chosen, 1);
+  const RobustChoice& c = *r.robust;
+  ASSERT_GE(c.frequencies_hz.size(), 3u);
+  EXPECT_EQ(c.frequencies_hz.front(), 25);
+  EXPECT_EQ(c.frequencies_hz.back(), 200);
+  EXPECT_TRUE(std::is_sorted(c.frequencies_hz.begin(), c.frequencies_hz.end()));
+  // The highest first; a bisection over the rest: about log2 of the grid's size more.
+  ASSERT_GE(c.screened.size(), 3u);
+  EXPECT_LE(c.screened.size(), 2 + static_cast<std::size_t>(std::ceil(std::log2(c.frequencies_hz.size()))));
+  EXPECT_EQ(c.screened.front().config.controller.control_frequency_hz, 200);
+  EXPECT_TRUE(c.screened.front().all());
+  ASSERT_GE(c.chosen, 0);
+  const RunConfig& chosen = c.screened[static_cast<std::size_t>(c.chosen)].config;
+  // The first grid frequency at or above 40 Hz, its gain ∝ f², the cheapest's update ratio.
+  const auto first = std::find_if(c.frequencies_hz.begin(), c.frequencies_hz.end(), [](double f) { return f >= 40; });
+  ASSERT_NE(first, c.frequencies_hz.end());
+  EXPECT_EQ(chosen.controller.control_frequency_hz, *first);
+  EXPECT_NEAR(chosen.controller.hand.gain, cheap.controller.hand.gain * std::pow(*first / 25, 2),
+              0.01 * chosen.controller.hand.gain);
+  EXPECT_EQ(chosen.controller.update_ratio, 3);
+  for (const RobustScreen& x : c.screened) {
+    const double f = x.config.controller.control_frequency_hz;
+    EXPECT_EQ(x.all(), f >= 40) << f;
+    if (f >= 40) EXPECT_TRUE(x.meets_budget) << f;
+  }
   const PushCase* robust = r.find("robust");
   ASSERT_TRUE(robust && robust->searched());
-  EXPECT_EQ(robust->config.controller.control_frequency_hz, 100);
   for (const double m : r.margin_ratios("robust")) EXPECT_NEAR(m, 0.8, 0.02);
   EXPECT_NEAR(r.margin_ratios().front(), 0.4, 0.02);  // the cheapest's own ratios are unchanged
-  ASSERT_TRUE(r.robust->effort);
-  ASSERT_EQ(r.robust->effort->candidates.size(), 1u);
-  EXPECT_EQ(r.robust->effort->candidates.front().config.controller.control_frequency_hz, 100);
-  EXPECT_EQ(static_cast<int>(r.robust->effort->candidates.front().repetitions.size()), o.timing_repetitions);
+  ASSERT_TRUE(c.effort);
+  ASSERT_EQ(c.effort->candidates.size(), 1u);
+  EXPECT_EQ(c.effort->candidates.front().config.controller.control_frequency_hz, *first);
+  EXPECT_EQ(static_cast<int>(c.effort->candidates.front().repetitions.size()), o.timing_repetitions);
 
   const json s = json::parse(read_file((dir / "push/summary.json").string()));
   EXPECT_EQ(s.at("cases").size(), 3u);
   const json& j = s.at("robust");
   EXPECT_TRUE(j.at("chosen").get<bool>());
   EXPECT_TRUE(j.at("keeps_most_of_the_margin").get<bool>());
-  EXPECT_EQ(j.at("screened").size(), 2u);
-  EXPECT_FALSE(j.at("screened")[0].at("survived").at("+x").get<bool>());
+  EXPECT_EQ(j.at("screened").size(), c.screened.size());
   EXPECT_FALSE(j.at("effort").is_null());
   const auto limits = read_csv((dir / "push/limits.csv").string());
   ASSERT_EQ(limits.size(), 12u);
   for (const auto& row : limits)
     if (row.at("role") == "robust") EXPECT_NEAR(std::stod(row.at("cheapest_over_reference")), 0.8, 0.02);
 
-  // Nothing else that met the budget keeps the margin: screened, none chosen, no robust case.
-  const PushResult none = run_push_study(o, cheap, {{at(30, 3), 1.0}});
+  // Weak whenever G and C are kept (r > 1), at any frequency: the highest fails, nothing is chosen.
+  const fs::path dir2 = dir.string() + "-weak";
+  o.out_dir = dir2.string();
+  o.run = [&fake](const RunConfig& c, const std::string& d) {
+    RunConfig felt = c;
+    if (felt.push && felt.controller.update_ratio > 1) felt.push->force_world_N *= 3;
+    return fake(felt, d);
+  };
+  const PushResult none = run_push_study(o, cheap);
   ASSERT_TRUE(none.robust);
+  EXPECT_EQ(none.robust->screened.size(), 1u);
   EXPECT_EQ(none.robust->chosen, -1);
   EXPECT_EQ(none.find("robust"), nullptr);
   EXPECT_FALSE(none.robust->effort);
   // A cheapest that keeps the margin needs no robust choice.
-  EXPECT_FALSE(run_push_study(o, at(100, 3), alternatives).robust);
+  o.run = frugal::testing::weak_below(fake, 40);
+  EXPECT_FALSE(run_push_study(o, frugal::testing::standing_at(reference, 100, 3)).robust);
   fs::remove_all(dir);
+  fs::remove_all(dir2);
 }
