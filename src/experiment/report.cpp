@@ -332,12 +332,13 @@ std::string robust_paragraph(const PushResult& p) {
   if (!p.robust) return "";
   const RobustChoice& c = *p.robust;
   std::string s = fmt::format(
-      "Because the cheapest configuration keeps less than most of the margin, the lowest control frequency that keeps "
-      "it was looked for: from the cheapest's up to the reference's ({} Hz), the gains ∝ f² and every other field the "
-      "cheapest's, by bisection (the highest first), each frequency screened by its unpushed run against the budget "
-      "and one push per direction at {:.0f} % of the reference's limit force:\n\n"
+      "Because the cheapest configuration keeps less than most of the margin, the least change toward the reference "
+      "that keeps it was looked for along a path from the cheapest: its update ratio down to 1, then its control "
+      "frequency up to the reference's at r = 1 (gains ∝ f², every other field the cheapest's; {} points), by "
+      "bisection (the last point first), each point screened by its unpushed run against the budget and one push "
+      "per direction at {:.0f} % of the reference's limit force:\n\n"
       "| configuration | meets the budget unpushed |",
-      fmt::join(c.frequencies_hz, ", "), 100 * PushResult::kMostOfTheMargin);
+      c.path.size(), 100 * PushResult::kMostOfTheMargin);
   for (const PushDirection& d : p.directions) s += fmt::format(" {} |", d.label);
   s += "\n|---|---|";
   for (std::size_t d = 0; d < p.directions.size(); ++d) s += "---|";
@@ -353,14 +354,14 @@ std::string robust_paragraph(const PushResult& p) {
   s += "\n";
   const PushCase* robust = p.find("robust");
   if (c.chosen < 0 || !robust) {
-    return s + "Not even the highest frequency of the grid passed: the cheapest's other levers (its update ratio, "
-               "warm start, tolerances) give up the margin by themselves.\n\n";
+    return s + "Not even the path's last point passed: the cheapest's other levers (warm start, tolerances, model "
+               "terms) give up the margin by themselves.\n\n";
   }
   const std::vector<double> ratios = p.margin_ratios("robust");
   std::vector<std::string> cells;
   for (std::size_t d = 0; d < p.directions.size(); ++d)
     cells.push_back(fmt::format("{} {} ({})", p.directions[d].label, limit_cell(robust, d), or_dash(ratios[d], "{:.2f}")));
-  s += fmt::format("The lowest frequency that passed, **{}**, searched in full: limit impulses [N·s] (over the "
+  s += fmt::format("The first point of the path that passed, **{}**, searched in full: limit impulses [N·s] (over the "
                    "reference's) {}; it keeps at least {:.0f} % of the reference's limit impulse in every direction: {}.\n\n",
                    describe(robust->config), fmt::join(cells, ", "), 100 * p.smallest_margin_ratio("robust"),
                    p.smallest_margin_ratio("robust") >= PushResult::kMostOfTheMargin ? "most of its margin"

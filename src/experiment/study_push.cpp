@@ -528,7 +528,7 @@ RobustScreen screen_robust(const StudyOptions& o, PushResult& r, const RunConfig
     jobs.push_back(RunJob{push_run_config(config, o.push, r.directions[d], force), "", "", true});
   }
   const std::vector<RunSummary> runs = execute_push_runs(
-      o, jobs, fmt::format("push: screening {:g} Hz for the margin", config.controller.control_frequency_hz), r);
+      o, jobs, fmt::format("push: screening {} for the margin", describe(config)), r);
   RobustScreen screen;
   screen.config = config;
   const Judgement j = judge(default_budget(o.base.scenario), runs[0]);
@@ -541,32 +541,44 @@ RobustScreen screen_robust(const StudyOptions& o, PushResult& r, const RunConfig
   return screen;
 }
 
-// The bisection over the frequency grid (RobustChoice): the highest first, then between the cheapest's
-// (known not to keep the margin) and the lowest that passed.
+// The path from the cheapest toward the reference (RobustChoice): its update ratio down to 1 at its own
+// frequency, then its frequency up to the reference's at r = 1; bisection along it, the last first.
 RobustChoice choose_robust(const StudyOptions& o, PushResult& r, const RunConfig& cheapest) {
   RobustChoice choice;
-  const double f0 = cheapest.controller.control_frequency_hz, f1 = reference_config(o).controller.control_frequency_hz;
-  if (!(f1 > f0)) return choice;
-  // The tuner's own frequency lever sets f and scales the gains ∝ f² from the cheapest's.
-  Lever frequency = default_levers(cheapest, false, 1).front();
-  const int steps = std::max(2, static_cast<int>(std::ceil(4 * std::log2(f1 / f0))));  // 4 per octave
-  for (int i = 0; i <= steps; ++i) {
-    const double f = std::round(f0 * std::pow(f1 / f0, static_cast<double>(i) / steps));
-    if (choice.frequencies_hz.empty() || f > choice.frequencies_hz.back()) choice.frequencies_hz.push_back(f);
-  }
-  const auto at = [&](std::size_t i) {
+  const RunConfig reference = reference_config(o);
+  const double f0 = cheapest.controller.control_frequency_hz, f1 = reference.controller.control_frequency_hz;
+  for (int ratio = cheapest.controller.update_ratio - 1; ratio >= 1; --ratio) {
     RunConfig c = cheapest;
-    frequency.apply(c, choice.frequencies_hz[i], cheapest);
-    return c;
+    c.controller.update_ratio = ratio;
+    choice.path.push_back(c);
+  }
+  if (f1 > f0) {
+    // The tuner's own frequency lever sets f and scales the gains ∝ f² from the cheapest's.
+    const Lever frequency = default_levers(cheapest, false, 1).front();
+    const int steps = std::max(2, static_cast<int>(std::ceil(4 * std::log2(f1 / f0))));  // 4 per octave
+    double last = f0;
+    for (int i = 1; i <= steps; ++i) {
+      const double f = std::round(f0 * std::pow(f1 / f0, static_cast<double>(i) / steps));
+      if (f <= last) continue;
+      last = f;
+      RunConfig c = cheapest;
+      frequency.apply(c, f, cheapest);
+      c.controller.update_ratio = 1;
+      choice.path.push_back(c);
+    }
+  }
+  if (choice.path.empty()) return choice;
+  // Index 0 of the bisection is the cheapest itself (known not to keep the margin), i the path's i − 1.
+  std::size_t lo = 0, hi = choice.path.size();
+  const auto screen = [&](std::size_t i) {
+    choice.screened.push_back(screen_robust(o, r, choice.path[i - 1]));
+    return choice.screened.back().all();
   };
-  std::size_t lo = 0, hi = choice.frequencies_hz.size() - 1;
-  choice.screened.push_back(screen_robust(o, r, at(hi)));
-  if (!choice.screened.back().all()) return choice;
+  if (!screen(hi)) return choice;
   int best = 0;
   while (hi - lo > 1) {
     const std::size_t mid = (lo + hi) / 2;
-    choice.screened.push_back(screen_robust(o, r, at(mid)));
-    if (choice.screened.back().all()) {
+    if (screen(mid)) {
       hi = mid;
       best = static_cast<int>(choice.screened.size()) - 1;
     } else {
@@ -593,7 +605,7 @@ PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheape
   const PushCase *ref = r.find("reference"), *cheap = r.find("cheapest");
   if (ref && ref->searched() && cheap && cheap->searched() && !r.cheapest_keeps_most_of_the_margin()) {
     log_line(o, fmt::format("frugal: push study: the cheapest keeps {:.0f} % of the reference's margin; looking for "
-                            "the lowest control frequency that keeps most of it",
+                            "the least change toward the reference that keeps most of it",
                             100 * r.smallest_margin_ratio()));
     const int searched_total = r.runs_total;
     RobustChoice choice = choose_robust(o, r, *cheapest);
@@ -628,12 +640,15 @@ json robust_json(const PushResult& r) {
     }
     screened.push_back({{"configuration", describe(x.config)},
                         {"control_frequency_hz", x.config.controller.control_frequency_hz},
+                        {"update_ratio", x.config.controller.update_ratio},
                         {"meets_budget", x.meets_budget},
                         {"failure", x.failure},
                         {"survived", survived},
                         {"qp_failures", failures}});
   }
-  json j = {{"frequencies_hz", c.frequencies_hz}, {"screened", screened}, {"chosen", c.chosen >= 0},
+  json path = json::array();
+  for (const RunConfig& x : c.path) path.push_back(describe(x));
+  json j = {{"path", path}, {"screened", screened}, {"chosen", c.chosen >= 0},
             {"margin_ratios", json::array()},
             {"smallest_margin_ratio", nan_to_null(r.smallest_margin_ratio("robust"))}, {"effort", nullptr}};
   for (const double m : r.margin_ratios("robust")) j["margin_ratios"].push_back(nan_to_null(m));

@@ -93,13 +93,14 @@ struct PushCase {
 };
 
 // When the cheapest configuration keeps less than most of the reference's limit impulse in some direction:
-// the lowest control frequency, from the cheapest's up to the reference's (gains ∝ f² as the tuner's frequency
-// lever scales them, every other field the cheapest's), at which the robot still meets the accuracy budget
-// unpushed and survives one push per direction at kMostOfTheMargin × the reference's limit force (a necessary
-// condition for keeping most of the margin). Found by bisection over a geometric grid of frequencies (the
-// highest, the reference's, screened first), assuming that a faster controller resists at least as much; the
-// chosen configuration is then searched in full as the case "robust" (its limits say whether it really keeps
-// the margin), and its effort is re-measured sequentially against the reference, as the headline is.
+// the least change toward the reference that keeps it, along a path from the cheapest — its update ratio
+// down to 1 at its own frequency, then its control frequency up to the reference's at r = 1 (gains ∝ f² as
+// the tuner's frequency lever scales them), every other field the cheapest's. A point passes when its unpushed
+// run meets the accuracy budget and it survives one push per direction at kMostOfTheMargin × the reference's
+// limit force (a necessary condition for keeping most of the margin). Bisection along the path (its last
+// point first), assuming that a point further along resists at least as much; the chosen configuration is then
+// searched in full as the case "robust" (its limits say whether it really keeps the margin), and its effort
+// is re-measured sequentially against the reference, as the headline is.
 struct RobustScreen {
   RunConfig config;
   bool meets_budget = false;            // the unpushed run of the study's duration
@@ -109,7 +110,7 @@ struct RobustScreen {
   bool all() const;
 };
 struct RobustChoice {
-  std::vector<double> frequencies_hz;   // the grid, ascending from the cheapest's
+  std::vector<RunConfig> path;          // from the cheapest (excluded) toward the reference
   std::vector<RobustScreen> screened;   // in the order screened
   int chosen = -1;                      // index into screened; -1: none passed
   std::optional<HeadlineResult> effort; // the reference and the chosen configuration, sequential

@@ -364,24 +364,31 @@ TEST(PushStudy, ACheapestThatGivesUpTheMarginIsFollowedByTheFrequencyThatKeepsIt
   EXPECT_NEAR(r.smallest_margin_ratio(), 0.4, 0.02);
   ASSERT_TRUE(r.robust);
   const RobustChoice& c = *r.robust;
-  ASSERT_GE(c.frequencies_hz.size(), 3u);
-  EXPECT_EQ(c.frequencies_hz.front(), 25);
-  EXPECT_EQ(c.frequencies_hz.back(), 200);
-  EXPECT_TRUE(std::is_sorted(c.frequencies_hz.begin(), c.frequencies_hz.end()));
-  // The highest first; a bisection over the rest: about log2 of the grid's size more.
+  // The path: r = 2, 1 at 25 Hz, then 25 Hz → 200 Hz at r = 1, gains ∝ f².
+  ASSERT_GE(c.path.size(), 4u);
+  EXPECT_EQ(c.path[0].controller.update_ratio, 2);
+  EXPECT_EQ(c.path[0].controller.control_frequency_hz, 25);
+  EXPECT_EQ(c.path[1].controller.update_ratio, 1);
+  EXPECT_EQ(c.path.back().controller.control_frequency_hz, 200);
+  for (std::size_t i = 2; i < c.path.size(); ++i) {
+    const RunConfig& x = c.path[i];
+    EXPECT_EQ(x.controller.update_ratio, 1);
+    EXPECT_GT(x.controller.control_frequency_hz, c.path[i - 1].controller.control_frequency_hz);
+    EXPECT_NEAR(x.controller.hand.gain, cheap.controller.hand.gain * std::pow(x.controller.control_frequency_hz / 25, 2),
+                0.01 * x.controller.hand.gain);
+  }
+  // The last point first; a bisection over the rest: about log2 of the path's length more.
   ASSERT_GE(c.screened.size(), 3u);
-  EXPECT_LE(c.screened.size(), 2 + static_cast<std::size_t>(std::ceil(std::log2(c.frequencies_hz.size()))));
+  EXPECT_LE(c.screened.size(), 2 + static_cast<std::size_t>(std::ceil(std::log2(c.path.size() + 1))));
   EXPECT_EQ(c.screened.front().config.controller.control_frequency_hz, 200);
   EXPECT_TRUE(c.screened.front().all());
   ASSERT_GE(c.chosen, 0);
   const RunConfig& chosen = c.screened[static_cast<std::size_t>(c.chosen)].config;
-  // The first grid frequency at or above 40 Hz, its gain ∝ f², the cheapest's update ratio.
-  const auto first = std::find_if(c.frequencies_hz.begin(), c.frequencies_hz.end(), [](double f) { return f >= 40; });
-  ASSERT_NE(first, c.frequencies_hz.end());
-  EXPECT_EQ(chosen.controller.control_frequency_hz, *first);
-  EXPECT_NEAR(chosen.controller.hand.gain, cheap.controller.hand.gain * std::pow(*first / 25, 2),
-              0.01 * chosen.controller.hand.gain);
-  EXPECT_EQ(chosen.controller.update_ratio, 3);
+  // The first point at or above 40 Hz.
+  const auto first = std::find_if(c.path.begin(), c.path.end(),
+                                  [](const RunConfig& x) { return x.controller.control_frequency_hz >= 40; });
+  ASSERT_NE(first, c.path.end());
+  EXPECT_EQ(to_json(chosen), to_json(*first));
   for (const RobustScreen& x : c.screened) {
     const double f = x.config.controller.control_frequency_hz;
     EXPECT_EQ(x.all(), f >= 40) << f;
@@ -393,7 +400,7 @@ TEST(PushStudy, ACheapestThatGivesUpTheMarginIsFollowedByTheFrequencyThatKeepsIt
   EXPECT_NEAR(r.margin_ratios().front(), 0.4, 0.02);  // the cheapest's own ratios are unchanged
   ASSERT_TRUE(c.effort);
   ASSERT_EQ(c.effort->candidates.size(), 1u);
-  EXPECT_EQ(c.effort->candidates.front().config.controller.control_frequency_hz, *first);
+  EXPECT_EQ(to_json(c.effort->candidates.front().config), to_json(*first));
   EXPECT_EQ(static_cast<int>(c.effort->candidates.front().repetitions.size()), o.timing_repetitions);
 
   const json s = json::parse(read_file((dir / "push/summary.json").string()));
@@ -408,15 +415,17 @@ TEST(PushStudy, ACheapestThatGivesUpTheMarginIsFollowedByTheFrequencyThatKeepsIt
   for (const auto& row : limits)
     if (row.at("role") == "robust") EXPECT_NEAR(std::stod(row.at("cheapest_over_reference")), 0.8, 0.02);
 
-  // Weak whenever G and C are kept (r > 1), at any frequency: the highest fails, nothing is chosen.
+  // Weak with a loose feasibility tolerance, a field the whole path keeps: its last point fails, nothing is chosen.
   const fs::path dir2 = dir.string() + "-weak";
   o.out_dir = dir2.string();
   o.run = [&fake](const RunConfig& c, const std::string& d) {
     RunConfig felt = c;
-    if (felt.push && felt.controller.update_ratio > 1) felt.push->force_world_N *= 3;
+    if (felt.push && felt.controller.qp.feasibility_tol > 1e-6) felt.push->force_world_N *= 3;
     return fake(felt, d);
   };
-  const PushResult none = run_push_study(o, cheap);
+  RunConfig loose = cheap;
+  loose.controller.qp.feasibility_tol = 1e-3;
+  const PushResult none = run_push_study(o, loose);
   ASSERT_TRUE(none.robust);
   EXPECT_EQ(none.robust->screened.size(), 1u);
   EXPECT_EQ(none.robust->chosen, -1);
