@@ -333,8 +333,9 @@ std::string robust_paragraph(const PushResult& p) {
   const RobustChoice& c = *p.robust;
   std::string s = fmt::format(
       "Because the cheapest configuration keeps less than most of the margin, the least change toward the reference "
-      "that keeps it was looked for along a path from the cheapest: its update ratio down to 1, then its control "
-      "frequency up to the reference's at r = 1 (gains ∝ f², every other field the cheapest's; {} points), by "
+      "that keeps it was looked for along a path from the cheapest: the reference's solver settings (iteration limit, "
+      "tolerances), then its update ratio down to 1, then its control frequency up to the reference's at r = 1 "
+      "(gains ∝ f², every other field the cheapest's; {} points), by "
       "bisection (the last point first), each point screened by its unpushed run against the budget and one push "
       "per direction at {:.0f} % of the reference's limit force:\n\n"
       "| configuration | meets the budget unpushed |",
@@ -354,8 +355,8 @@ std::string robust_paragraph(const PushResult& p) {
   s += "\n";
   const PushCase* robust = p.find("robust");
   if (c.chosen < 0 || !robust) {
-    return s + "Not even the path's last point passed: the cheapest's other levers (warm start, tolerances, model "
-               "terms) give up the margin by themselves.\n\n";
+    return s + "Not even the path's last point passed: the cheapest's other levers (warm start, model terms, its "
+               "gains) give up the margin by themselves.\n\n";
   }
   const std::vector<double> ratios = p.margin_ratios("robust");
   std::vector<std::string> cells;

@@ -541,14 +541,20 @@ RobustScreen screen_robust(const StudyOptions& o, PushResult& r, const RunConfig
   return screen;
 }
 
-// The path from the cheapest toward the reference (RobustChoice): its update ratio down to 1 at its own
-// frequency, then its frequency up to the reference's at r = 1; bisection along it, the last first.
+// The path from the cheapest toward the reference (RobustChoice): the reference's solver settings, then the
+// update ratio down to 1 at the cheapest's frequency, then the frequency up to the reference's at r = 1;
+// bisection along it, the last first.
 RobustChoice choose_robust(const StudyOptions& o, PushResult& r, const RunConfig& cheapest) {
   RobustChoice choice;
   const RunConfig reference = reference_config(o);
   const double f0 = cheapest.controller.control_frequency_hz, f1 = reference.controller.control_frequency_hz;
+  // First the reference's solver settings: an iteration limit or a tolerance that never binds unpushed
+  // can fail the QPs of a pushed robot, and restoring them costs nothing where they do not bind.
+  RunConfig base = cheapest;
+  base.controller.qp = reference.controller.qp;
+  if (to_json(base) != to_json(cheapest)) choice.path.push_back(base);
   for (int ratio = cheapest.controller.update_ratio - 1; ratio >= 1; --ratio) {
-    RunConfig c = cheapest;
+    RunConfig c = base;
     c.controller.update_ratio = ratio;
     choice.path.push_back(c);
   }
@@ -561,8 +567,8 @@ RobustChoice choose_robust(const StudyOptions& o, PushResult& r, const RunConfig
       const double f = std::round(f0 * std::pow(f1 / f0, static_cast<double>(i) / steps));
       if (f <= last) continue;
       last = f;
-      RunConfig c = cheapest;
-      frequency.apply(c, f, cheapest);
+      RunConfig c = base;
+      frequency.apply(c, f, base);
       c.controller.update_ratio = 1;
       choice.path.push_back(c);
     }

@@ -93,9 +93,10 @@ struct PushCase {
 };
 
 // When the cheapest configuration keeps less than most of the reference's limit impulse in some direction:
-// the least change toward the reference that keeps it, along a path from the cheapest — its update ratio
-// down to 1 at its own frequency, then its control frequency up to the reference's at r = 1 (gains ∝ f² as
-// the tuner's frequency lever scales them), every other field the cheapest's. A point passes when its unpushed
+// the least change toward the reference that keeps it, along a path from the cheapest — the reference's
+// solver settings (iteration limit, tolerances), then its update ratio down to 1 at its own frequency, then
+// its control frequency up to the reference's at r = 1 (gains ∝ f² as the tuner's frequency lever scales
+// them), every other field the cheapest's. A point passes when its unpushed
 // run meets the accuracy budget and it survives one push per direction at kMostOfTheMargin × the reference's
 // limit force (a necessary condition for keeping most of the margin). Bisection along the path (its last
 // point first), assuming that a point further along resists at least as much; the chosen configuration is then

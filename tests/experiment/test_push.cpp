@@ -415,25 +415,44 @@ TEST(PushStudy, ACheapestThatGivesUpTheMarginIsFollowedByTheFrequencyThatKeepsIt
   for (const auto& row : limits)
     if (row.at("role") == "robust") EXPECT_NEAR(std::stod(row.at("cheapest_over_reference")), 0.8, 0.02);
 
-  // Weak with a loose feasibility tolerance, a field the whole path keeps: its last point fails, nothing is chosen.
+  // Weak with warm start, a field the whole path keeps: its last point fails, nothing is chosen.
   const fs::path dir2 = dir.string() + "-weak";
   o.out_dir = dir2.string();
   o.run = [&fake](const RunConfig& c, const std::string& d) {
     RunConfig felt = c;
-    if (felt.push && felt.controller.qp.feasibility_tol > 1e-6) felt.push->force_world_N *= 3;
+    if (felt.push && felt.controller.warm_start) felt.push->force_world_N *= 3;
     return fake(felt, d);
   };
-  RunConfig loose = cheap;
-  loose.controller.qp.feasibility_tol = 1e-3;
-  const PushResult none = run_push_study(o, loose);
+  RunConfig warm = cheap;
+  warm.controller.warm_start = true;
+  const PushResult none = run_push_study(o, warm);
   ASSERT_TRUE(none.robust);
   EXPECT_EQ(none.robust->screened.size(), 1u);
   EXPECT_EQ(none.robust->chosen, -1);
   EXPECT_EQ(none.find("robust"), nullptr);
   EXPECT_FALSE(none.robust->effort);
+
+  // Weak with a loose feasibility tolerance: the path's first point, the reference's solver settings, is chosen.
+  const fs::path dir3 = dir.string() + "-loose";
+  o.out_dir = dir3.string();
+  o.run = [&fake](const RunConfig& c, const std::string& d) {
+    RunConfig felt = c;
+    if (felt.push && felt.controller.qp.feasibility_tol > 1e-6) felt.push->force_world_N *= 3;
+    return fake(felt, d);
+  };
+  RunConfig loose = frugal::testing::standing_at(reference, 100, 3);
+  loose.controller.qp.feasibility_tol = 1e-3;
+  const PushResult restored = run_push_study(o, loose);
+  ASSERT_TRUE(restored.robust);
+  ASSERT_GE(restored.robust->chosen, 0);
+  RunConfig expected = loose;
+  expected.controller.qp = reference.controller.qp;
+  EXPECT_EQ(to_json(restored.robust->path.front()), to_json(expected));
+  EXPECT_EQ(to_json(restored.robust->screened[static_cast<std::size_t>(restored.robust->chosen)].config), to_json(expected));
   // A cheapest that keeps the margin needs no robust choice.
   o.run = frugal::testing::weak_below(fake, 40);
   EXPECT_FALSE(run_push_study(o, frugal::testing::standing_at(reference, 100, 3)).robust);
   fs::remove_all(dir);
   fs::remove_all(dir2);
+  fs::remove_all(dir3);
 }
