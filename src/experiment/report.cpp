@@ -326,6 +326,18 @@ std::string push_constraints_table(const PushResult& p) {
   return s + "\n";
 }
 
+// The solver settings of c that are not the defaults (what describe() leaves out), e.g. ", solver: at most 20
+// active-set changes": the levers that never bind unpushed and may under a push.
+std::string solver_note(const RunConfig& c) {
+  const qp::Settings d;
+  const qp::Settings& q = c.controller.qp;
+  std::vector<std::string> parts;
+  if (q.max_iterations != d.max_iterations) parts.push_back(fmt::format("at most {} active-set changes", q.max_iterations));
+  if (q.feasibility_tol != d.feasibility_tol) parts.push_back(fmt::format("feasibility tolerance {:g}", q.feasibility_tol));
+  if (parts.empty()) return "";
+  return fmt::format(", solver: {}", fmt::join(parts, ", "));
+}
+
 // The robust choice of the push study (RobustChoice): what was screened, what was chosen, its limits and its
 // effort, measured sequentially against the reference.
 std::string robust_paragraph(const PushResult& p) {
@@ -349,7 +361,8 @@ std::string robust_paragraph(const PushResult& p) {
     for (std::size_t d = 0; d < x.survived.size(); ++d)
       cells.push_back(x.survived[d] ? (x.qp_failures[d] ? fmt::format("survived ({} QP failures)", x.qp_failures[d]) : "survived")
                                     : "not survived");
-    s += fmt::format("| {} | {} | {} |\n", describe(x.config), x.meets_budget ? "yes" : "no: " + x.failure,
+    s += fmt::format("| {}{} | {} | {} |\n", describe(x.config), solver_note(x.config),
+                     x.meets_budget ? "yes" : "no: " + x.failure,
                      fmt::join(cells, " | "));
   }
   s += "\n";
@@ -362,9 +375,10 @@ std::string robust_paragraph(const PushResult& p) {
   std::vector<std::string> cells;
   for (std::size_t d = 0; d < p.directions.size(); ++d)
     cells.push_back(fmt::format("{} {} ({})", p.directions[d].label, limit_cell(robust, d), or_dash(ratios[d], "{:.2f}")));
-  s += fmt::format("The first point of the path that passed, **{}**, searched in full: limit impulses [N·s] (over the "
-                   "reference's) {}; it keeps at least {:.0f} % of the reference's limit impulse in every direction: {}.\n\n",
-                   describe(robust->config), fmt::join(cells, ", "), 100 * p.smallest_margin_ratio("robust"),
+  s += fmt::format("The first point of the path that passed, **{}{}**, searched in full: limit impulses [N·s] (over "
+                   "the reference's) {}; it keeps at least {:.0f} % of the reference's limit impulse in every direction: "
+                   "{}.\n\n",
+                   describe(robust->config), solver_note(robust->config), fmt::join(cells, ", "), 100 * p.smallest_margin_ratio("robust"),
                    p.smallest_margin_ratio("robust") >= PushResult::kMostOfTheMargin ? "most of its margin"
                                                                                     : "NOT most of its margin");
   if (c.effort && !c.effort->candidates.empty()) {
@@ -435,7 +449,7 @@ std::string push_section(const PushResult& p) {
   }
   s += "\n";
   for (const PushCase* c : {ref, cheap})
-    if (c) s += fmt::format("- {}: {}\n", c->role, describe(c->config));
+    if (c) s += fmt::format("- {}: {}{}\n", c->role, describe(c->config), solver_note(c->config));
   if (!cheap) s += "- cheapest: none (no configuration met Table I)\n";
   for (const PushCase* c : {ref, cheap})
     if (c && !c->searched())
