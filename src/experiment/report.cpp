@@ -421,6 +421,77 @@ std::string push_constraints_table(const PushResult& p) {
   return s + "\n";
 }
 
+// The solver settings of c that are not the defaults (what describe() leaves out), e.g. ", solver: at most 20
+// active-set changes": the levers that never bind unpushed and may under a push.
+std::string solver_note(const RunConfig& c) {
+  const qp::Settings d;
+  const qp::Settings& q = c.controller.qp;
+  std::vector<std::string> parts;
+  if (q.max_iterations != d.max_iterations) parts.push_back(fmt::format("at most {} active-set changes", q.max_iterations));
+  if (q.feasibility_tol != d.feasibility_tol) parts.push_back(fmt::format("feasibility tolerance {:g}", q.feasibility_tol));
+  if (parts.empty()) return "";
+  return fmt::format(", solver: {}", fmt::join(parts, ", "));
+}
+
+// The robust choice of the push study (RobustChoice): what was screened, what was chosen, its limits and its
+// effort, measured sequentially against the reference.
+std::string robust_paragraph(const PushResult& p) {
+  if (!p.robust) return "";
+  const RobustChoice& c = *p.robust;
+  std::string s = fmt::format(
+      "Because the cheapest configuration keeps less than most of the margin, the least change toward the reference "
+      "that keeps it was looked for along a path from the cheapest: the reference's solver settings (iteration limit, "
+      "tolerances), then its update ratio down to 1, then its control frequency up to the reference's at r = 1 "
+      "(gains ∝ f², every other field the cheapest's; {} points), by "
+      "bisection (the last point first), each point screened by its unpushed run against the budget and one push "
+      "per direction at {:.0f} % of the reference's limit force:\n\n"
+      "| configuration | meets the budget unpushed |",
+      c.path.size(), 100 * PushResult::kMostOfTheMargin);
+  for (const PushDirection& d : p.directions) s += fmt::format(" {} |", d.label);
+  s += "\n|---|---|";
+  for (std::size_t d = 0; d < p.directions.size(); ++d) s += "---|";
+  s += "\n";
+  for (const RobustScreen& x : c.screened) {
+    std::vector<std::string> cells;
+    for (std::size_t d = 0; d < x.survived.size(); ++d)
+      cells.push_back(x.survived[d] ? (x.qp_failures[d] ? fmt::format("survived ({} QP failures)", x.qp_failures[d]) : "survived")
+                                    : "not survived");
+    s += fmt::format("| {}{} | {} | {} |\n", describe(x.config), solver_note(x.config),
+                     x.meets_budget ? "yes" : "no: " + x.failure,
+                     fmt::join(cells, " | "));
+  }
+  s += "\n";
+  const PushCase* robust = p.find("robust");
+  if (c.chosen < 0 || !robust) {
+    return s + "Not even the path's last point passed: the cheapest's other levers (warm start, model terms, its "
+               "gains) give up the margin by themselves.\n\n";
+  }
+  const std::vector<double> ratios = p.margin_ratios("robust");
+  std::vector<std::string> cells;
+  for (std::size_t d = 0; d < p.directions.size(); ++d)
+    cells.push_back(fmt::format("{} {} ({})", p.directions[d].label, limit_cell(robust, d), or_dash(ratios[d], "{:.2f}")));
+  s += fmt::format("The first point of the path that passed, **{}{}**, searched in full: limit impulses [N·s] (over "
+                   "the reference's) {}; it keeps at least {:.0f} % of the reference's limit impulse in every direction: "
+                   "{}.\n\n",
+                   describe(robust->config), solver_note(robust->config), fmt::join(cells, ", "), 100 * p.smallest_margin_ratio("robust"),
+                   p.smallest_margin_ratio("robust") >= PushResult::kMostOfTheMargin ? "most of its margin"
+                                                                                    : "NOT most of its margin");
+  if (c.effort && !c.effort->candidates.empty()) {
+    const HeadlineResult& h = *c.effort;
+    const TimedConfig& t = h.candidates.front();
+    const Spread qr = h.qp_ratio(), cr = h.controller_ratio();
+    s += fmt::format("Its effort, re-measured as the headline is ({} sequential interleaved repetitions against the "
+                     "reference): QP {:.3g} ({:.3g}–{:.3g}) ms and whole controller {:.3g} ({:.3g}–{:.3g}) ms per second "
+                     "of motion, against the reference's {:.3g} and {:.3g}: reductions of {:.1f}× (per repetition "
+                     "{:.1f}–{:.1f}×) on the QP and {:.1f}× ({:.1f}–{:.1f}×) on the whole controller{}.\n\n",
+                     h.repetitions, t.qp().median, t.qp().min, t.qp().max, t.controller().median, t.controller().min,
+                     t.controller().max, h.reference.qp().median, h.reference.controller().median, h.effort_reduction(),
+                     qr.min, qr.max, h.controller_effort_reduction(), cr.min, cr.max,
+                     h.cheapest() ? "" : " (it missed the budget in a repetition)");
+  }
+  return s;
+}
+
 std::string push_section(const PushResult& p) {
   const PushStudyOptions& o = p.options;
   const StandingGeometry& g = p.geometry;
@@ -473,8 +544,10 @@ std::string push_section(const PushResult& p) {
   }
   s += "\n";
   for (const PushCase* c : {ref, cheap})
-    if (c) s += fmt::format("- {}: {}\n", c->role, describe(c->config));
-  if (!cheap) s += fmt::format("- cheapest: none (no configuration met {})\n", walk ? "the walking thresholds" : "Table I");
+    if (c) s += fmt::format("- {}: {}{}
+", c->role, describe(c->config), solver_note(c->config));
+  if (!cheap) s += fmt::format("- cheapest: none (no configuration met {})
+", walk ? "the walking thresholds" : "Table I");
   for (const PushCase* c : {ref, cheap})
     if (c && !c->searched())
       s += fmt::format("- the {} did not stay at rest without a push: not searched\n", c->role);
@@ -490,6 +563,7 @@ std::string push_section(const PushResult& p) {
                      100 * m, p.cheapest_keeps_most_of_the_margin() ? "most of its margin" : "NOT most of its margin",
                      100 * PushResult::kMostOfTheMargin);
   }
+  s += robust_paragraph(p);
   s += push_constraints_table(p);
   s += fmt::format("![CoM and capture point at the limits]({}push/com.png)\n\n", pre);
   return s + fmt::format("Data: `{0}push/limits.csv` (per configuration and direction), `{0}push/trials.csv` (every "

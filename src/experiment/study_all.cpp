@@ -64,6 +64,17 @@ json headline_fields(const json& headline, const HeadlineResult& h) {
           {"method", h.method()}};
 }
 
+// The push study's robust choice in brief (null when the cheapest kept most of the margin).
+json robust_summary(const PushResult& p) {
+  if (!p.robust) return nullptr;
+  const PushCase* robust = p.find("robust");
+  const HeadlineResult* h = p.robust->effort ? &*p.robust->effort : nullptr;
+  return {{"configuration", robust ? json(describe(robust->config)) : json(nullptr)},
+          {"smallest_margin_ratio", nan_to_null(p.smallest_margin_ratio("robust"))},
+          {"qp_effort_reduction", h ? nan_to_null(h->effort_reduction()) : json(nullptr)},
+          {"controller_effort_reduction", h ? nan_to_null(h->controller_effort_reduction()) : json(nullptr)}};
+}
+
 }  // namespace
 
 json to_json(const ScenarioStudies& r) {
@@ -77,7 +88,8 @@ json to_json(const ScenarioStudies& r) {
           {"gait", r.gait ? to_json(*r.gait) : json(nullptr)},
           {"push", r.push ? json{{"summary", s + "/push/summary.json"},
                                  {"smallest_margin_ratio", nan_to_null(r.push->smallest_margin_ratio())},
-                                 {"cheapest_keeps_most_of_the_margin", r.push->cheapest_keeps_most_of_the_margin()}}
+                                 {"cheapest_keeps_most_of_the_margin", r.push->cheapest_keeps_most_of_the_margin()},
+                                 {"robust", robust_summary(*r.push)}}
                           : json(nullptr)},
           {"headline", headline_fields(headline, r.headline())},
           {"meets_accuracy", r.meets_accuracy()},
@@ -117,6 +129,7 @@ AllResult run_all_studies(const StudyOptions& o) {
   return r;
 }
 
+
 json to_json(const AllResult& r) {
   const json headline = to_json(r.headline);
   const StudyOptions& o = r.options;
@@ -149,6 +162,7 @@ json to_json(const AllResult& r) {
             {"push",
              {{"smallest_margin_ratio", nan_to_null(r.push.smallest_margin_ratio())},
               {"cheapest_keeps_most_of_the_margin", r.push.cheapest_keeps_most_of_the_margin()},
+              {"robust", robust_summary(r.push)},
               {"summary", "push/summary.json"}}}}}});
   j["balance"] = to_json(r.balance);
   if (r.walk) j["scenarios"]["walk"] = to_json(*r.walk);

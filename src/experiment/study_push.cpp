@@ -244,9 +244,9 @@ const PushCase* PushResult::find(const std::string& role) const {
   return nullptr;
 }
 
-std::vector<double> PushResult::margin_ratios() const {
+std::vector<double> PushResult::margin_ratios(const std::string& role) const {
   std::vector<double> out(directions.size(), kNaN);
-  const PushCase *ref = find("reference"), *cheap = find("cheapest");
+  const PushCase *ref = find("reference"), *cheap = find(role);
   if (!ref || !cheap || !ref->searched() || !cheap->searched()) return out;
   for (std::size_t i = 0; i < out.size(); ++i) {
     const double a = ref->limits[i].limit_impulse_Ns(), b = cheap->limits[i].limit_impulse_Ns();
@@ -255,8 +255,8 @@ std::vector<double> PushResult::margin_ratios() const {
   return out;
 }
 
-double PushResult::smallest_margin_ratio() const {
-  const std::vector<double> m = margin_ratios();
+double PushResult::smallest_margin_ratio(const std::string& role) const {
+  const std::vector<double> m = margin_ratios(role);
   double smallest = kNaN;
   for (const double x : m) {
     if (std::isnan(x)) return kNaN;
@@ -266,6 +266,26 @@ double PushResult::smallest_margin_ratio() const {
 }
 
 bool PushResult::cheapest_keeps_most_of_the_margin() const { return smallest_margin_ratio() >= kMostOfTheMargin; }
+
+bool RobustScreen::all() const {
+  return meets_budget && !survived.empty() && std::all_of(survived.begin(), survived.end(), [](bool b) { return b; });
+}
+
+namespace {
+
+// The push study's runs go through its own store (the push runs share no configuration with the other
+// studies), counted in r.
+std::vector<RunSummary> execute_push_runs(const StudyOptions& o, const std::vector<RunJob>& jobs, const std::string& label,
+                                          PushResult& r) {
+  const RunStore store((fs::path(study_dir(o, "push")) / "runs").string());
+  BatchStats stats;
+  std::vector<RunSummary> out = run_batch(jobs, store, runner(o), batch_options(o, label), &stats);
+  r.runs_total += static_cast<int>(jobs.size());
+  r.runs_executed += stats.executed;
+  return out;
+}
+
+}  // namespace
 
 PushResult measure_push(const StudyOptions& o, const std::vector<std::pair<std::string, RunConfig>>& cases) {
   validate(o);
@@ -284,15 +304,8 @@ PushResult measure_push(const StudyOptions& o, const std::vector<std::pair<std::
     r.bounds.push_back(push_bound(r.geometry, r.directions.back(), o.push.duration_s));
   }
   const double omega0 = r.geometry.pendulum().omega0();
-  // Own store: the push runs share no configuration with the other studies.
-  const RunStore store((fs::path(study_dir(o, "push")) / "runs").string());
-  const RunFunction run = runner(o);
   const auto execute = [&](const std::vector<RunJob>& jobs, const std::string& label) {
-    BatchStats stats;
-    std::vector<RunSummary> out = run_batch(jobs, store, run, batch_options(o, label), &stats);
-    r.runs_total += static_cast<int>(jobs.size());
-    r.runs_executed += stats.executed;
-    return out;
+    return execute_push_runs(o, jobs, label, r);
   };
 
   // Without a push first: a configuration that falls by itself has no push limit to search.
@@ -375,7 +388,7 @@ void write_push(const StudyOptions& o, const PushResult& r) {
                 "cheapest_over_reference", "unpushed_active_inequality_share", "limit_active_inequality_share",
                 "limit_active_inequalities_max", "limit_qp_iterations_max", "above_N", "above_fell",
                 "above_qp_failures", "above_active_inequality_share"});
-  const std::vector<double> ratios = r.margin_ratios();
+  const std::vector<double> ratios = r.margin_ratios(), robust_ratios = r.margin_ratios("robust");
   for (const auto& pc : r.cases)
     for (std::size_t d = 0; d < pc.limits.size(); ++d) {
       const PushLimit& l = pc.limits[d];
@@ -401,6 +414,7 @@ void write_push(const StudyOptions& o, const PushResult& r) {
       else limits.add_empty();
       limits.add(l.search.limit_without_qp_failure_N()).add(with_failures).add(static_cast<int>(l.runs.size()));
       if (pc.role == "cheapest") limits.add(ratios[d]);
+      else if (pc.role == "robust") limits.add(robust_ratios[d]);
       else limits.add_empty();
       limits.add(active_inequality_share(pc.unpushed.run));
       if (const RunRecord* a = run_of(l, at)) {
@@ -502,9 +516,91 @@ void write_push(const StudyOptions& o, const PushResult& r) {
   write_summary(dir, "push", to_json(r));
 }
 
+namespace {
+
+// Per grid point: its configuration, the unpushed run judged against the budget, one push per direction.
+RobustScreen screen_robust(const StudyOptions& o, PushResult& r, const RunConfig& config) {
+  const PushCase* ref = r.find("reference");
+  const double omega0 = r.geometry.pendulum().omega0();
+  std::vector<RunJob> jobs{RunJob{config, "", "", true}};
+  for (std::size_t d = 0; d < r.directions.size(); ++d) {
+    const double force = PushResult::kMostOfTheMargin * ref->limits[d].search.limit_N();
+    jobs.push_back(RunJob{push_run_config(config, o.push, r.directions[d], force), "", "", true});
+  }
+  const std::vector<RunSummary> runs = execute_push_runs(
+      o, jobs, fmt::format("push: screening {} for the margin", describe(config)), r);
+  RobustScreen screen;
+  screen.config = config;
+  const Judgement j = judge(default_budget(o.base.scenario), runs[0]);
+  screen.meets_budget = j.meets;
+  screen.failure = j.failure;
+  for (std::size_t d = 0; d < r.directions.size(); ++d) {
+    screen.survived.push_back(push_survived(runs[d + 1], omega0));
+    screen.qp_failures.push_back(runs[d + 1].qp_failures);
+  }
+  return screen;
+}
+
+// The path from the cheapest toward the reference (RobustChoice): the reference's solver settings, then the
+// update ratio down to 1 at the cheapest's frequency, then the frequency up to the reference's at r = 1;
+// bisection along it, the last first.
+RobustChoice choose_robust(const StudyOptions& o, PushResult& r, const RunConfig& cheapest) {
+  RobustChoice choice;
+  const RunConfig reference = reference_config(o);
+  const double f0 = cheapest.controller.control_frequency_hz, f1 = reference.controller.control_frequency_hz;
+  // First the reference's solver settings: an iteration limit or a tolerance that never binds unpushed
+  // can fail the QPs of a pushed robot, and restoring them costs nothing where they do not bind.
+  RunConfig base = cheapest;
+  base.controller.qp = reference.controller.qp;
+  if (to_json(base) != to_json(cheapest)) choice.path.push_back(base);
+  for (int ratio = cheapest.controller.update_ratio - 1; ratio >= 1; --ratio) {
+    RunConfig c = base;
+    c.controller.update_ratio = ratio;
+    choice.path.push_back(c);
+  }
+  if (f1 > f0) {
+    // The tuner's own frequency lever sets f and scales the gains ∝ f² from the cheapest's.
+    const Lever frequency = default_levers(cheapest, false, 1).front();
+    const int steps = std::max(2, static_cast<int>(std::ceil(4 * std::log2(f1 / f0))));  // 4 per octave
+    double last = f0;
+    for (int i = 1; i <= steps; ++i) {
+      const double f = std::round(f0 * std::pow(f1 / f0, static_cast<double>(i) / steps));
+      if (f <= last) continue;
+      last = f;
+      RunConfig c = base;
+      frequency.apply(c, f, base);
+      c.controller.update_ratio = 1;
+      choice.path.push_back(c);
+    }
+  }
+  if (choice.path.empty()) return choice;
+  // Index 0 of the bisection is the cheapest itself (known not to keep the margin), i the path's i − 1.
+  std::size_t lo = 0, hi = choice.path.size();
+  const auto screen = [&](std::size_t i) {
+    choice.screened.push_back(screen_robust(o, r, choice.path[i - 1]));
+    return choice.screened.back().all();
+  };
+  if (!screen(hi)) return choice;
+  int best = 0;
+  while (hi - lo > 1) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (screen(mid)) {
+      hi = mid;
+      best = static_cast<int>(choice.screened.size()) - 1;
+    } else {
+      lo = mid;
+    }
+  }
+  choice.chosen = best;
+  return choice;
+}
+
+}  // namespace
+
 PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheapest) {
   validate(o);
   validate(o.push);
+  const qp::Stopwatch wall;
   std::string source = "given";
   // The walk's cheapest configuration comes from the tuner (issue 20): pushed only when given.
   if (!cheapest && o.base.scenario == Scenario::walk) source = "none";
@@ -512,10 +608,76 @@ PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheape
   std::vector<std::pair<std::string, RunConfig>> cases = {{"reference", reference_config(o)}};
   if (cheapest) cases.emplace_back("cheapest", *cheapest);
   PushResult r = measure_push(o, cases);
+  const PushCase *ref = r.find("reference"), *cheap = r.find("cheapest");
+  if (ref && ref->searched() && cheap && cheap->searched() && !r.cheapest_keeps_most_of_the_margin()) {
+    log_line(o, fmt::format("frugal: push study: the cheapest keeps {:.0f} % of the reference's margin; looking for "
+                            "the least change toward the reference that keeps most of it",
+                            100 * r.smallest_margin_ratio()));
+    const int searched_total = r.runs_total;
+    RobustChoice choice = choose_robust(o, r, *cheapest);
+    if (choice.chosen >= 0) {
+      const RunConfig robust = choice.screened[static_cast<std::size_t>(choice.chosen)].config;
+      cases.emplace_back("robust", robust);
+      // The reference's and the cheapest's runs come from the store: counted once, executed once.
+      PushResult with_robust = measure_push(o, cases);
+      with_robust.runs_total += r.runs_total - searched_total;
+      with_robust.runs_executed += r.runs_executed;
+      r = std::move(with_robust);
+      choice.effort = measure_headline(o, {robust});
+    }
+    r.robust = std::move(choice);
+    r.wall_time_s = wall.elapsed_s();
+  }
   r.cheapest_source = source;
   write_push(o, r);
   return r;
 }
+
+namespace {
+
+json robust_json(const PushResult& r) {
+  const RobustChoice& c = *r.robust;
+  json screened = json::array();
+  for (const RobustScreen& x : c.screened) {
+    json survived = json::object(), failures = json::object();
+    for (std::size_t d = 0; d < r.directions.size(); ++d) {
+      survived[r.directions[d].name] = static_cast<bool>(x.survived[d]);
+      failures[r.directions[d].name] = x.qp_failures[d];
+    }
+    screened.push_back({{"configuration", describe(x.config)},
+                        {"control_frequency_hz", x.config.controller.control_frequency_hz},
+                        {"update_ratio", x.config.controller.update_ratio},
+                        {"meets_budget", x.meets_budget},
+                        {"failure", x.failure},
+                        {"survived", survived},
+                        {"qp_failures", failures}});
+  }
+  json path = json::array();
+  for (const RunConfig& x : c.path) path.push_back(describe(x));
+  json j = {{"path", path}, {"screened", screened}, {"chosen", c.chosen >= 0},
+            {"margin_ratios", json::array()},
+            {"smallest_margin_ratio", nan_to_null(r.smallest_margin_ratio("robust"))}, {"effort", nullptr}};
+  for (const double m : r.margin_ratios("robust")) j["margin_ratios"].push_back(nan_to_null(m));
+  j["keeps_most_of_the_margin"] = r.smallest_margin_ratio("robust") >= PushResult::kMostOfTheMargin;
+  if (c.chosen >= 0) j["configuration"] = describe(c.screened[static_cast<std::size_t>(c.chosen)].config);
+  if (c.effort) {
+    const HeadlineResult& h = *c.effort;
+    const TimedConfig* robust = h.cheapest();
+    j["effort"] = {{"repetitions", h.repetitions},
+                   {"meets_accuracy", robust != nullptr},
+                   {"reference_qp_ms_per_s", to_json(h.reference.qp())},
+                   {"reference_controller_ms_per_s", to_json(h.reference.controller())},
+                   {"qp_ms_per_s", h.candidates.empty() ? json(nullptr) : to_json(h.candidates.front().qp())},
+                   {"controller_ms_per_s", h.candidates.empty() ? json(nullptr) : to_json(h.candidates.front().controller())},
+                   {"qp_effort_reduction", nan_to_null(h.effort_reduction())},
+                   {"controller_effort_reduction", nan_to_null(h.controller_effort_reduction())},
+                   {"qp_ratio", to_json(h.qp_ratio())},
+                   {"controller_ratio", to_json(h.controller_ratio())}};
+  }
+  return j;
+}
+
+}  // namespace
 
 json to_json(const PushResult& r) {
   const StandingGeometry& g = r.geometry;
@@ -612,6 +774,7 @@ json to_json(const PushResult& r) {
           {"smallest_margin_ratio", nan_to_null(r.smallest_margin_ratio())},
           {"cheapest_keeps_most_of_the_margin", r.cheapest_keeps_most_of_the_margin()},
           {"most_of_the_margin", PushResult::kMostOfTheMargin},
+          {"robust", r.robust ? robust_json(r) : json(nullptr)},
           {"runs", {{"total", r.runs_total}, {"executed", r.runs_executed}}},
           {"wall_time_s", r.wall_time_s},
           {"figures", figures}};

@@ -26,6 +26,7 @@
 #include "experiment/capture_point.hpp"
 #include "experiment/push_search.hpp"
 #include "experiment/study_common.hpp"
+#include "experiment/study_headline.hpp"
 
 namespace frugal::experiment {
 
@@ -91,6 +92,31 @@ struct PushCase {
   bool searched() const { return !limits.empty(); }
 };
 
+// When the cheapest configuration keeps less than most of the reference's limit impulse in some direction:
+// the least change toward the reference that keeps it, along a path from the cheapest — the reference's
+// solver settings (iteration limit, tolerances), then its update ratio down to 1 at its own frequency, then
+// its control frequency up to the reference's at r = 1 (gains ∝ f² as the tuner's frequency lever scales
+// them), every other field the cheapest's. A point passes when its unpushed
+// run meets the accuracy budget and it survives one push per direction at kMostOfTheMargin × the reference's
+// limit force (a necessary condition for keeping most of the margin). Bisection along the path (its last
+// point first), assuming that a point further along resists at least as much; the chosen configuration is then
+// searched in full as the case "robust" (its limits say whether it really keeps the margin), and its effort
+// is re-measured sequentially against the reference, as the headline is.
+struct RobustScreen {
+  RunConfig config;
+  bool meets_budget = false;            // the unpushed run of the study's duration
+  std::string failure;                  // why not, when it does not
+  std::vector<bool> survived;           // per direction
+  std::vector<int> qp_failures;         // per direction, in that run
+  bool all() const;
+};
+struct RobustChoice {
+  std::vector<RunConfig> path;          // from the cheapest (excluded) toward the reference
+  std::vector<RobustScreen> screened;   // in the order screened
+  int chosen = -1;                      // index into screened; -1: none passed
+  std::optional<HeadlineResult> effort; // the reference and the chosen configuration, sequential
+};
+
 struct PushResult {
   PushStudyOptions options;
   bool quick = false;
@@ -99,13 +125,15 @@ struct PushResult {
   std::vector<PushBound> bounds;        // per direction
   std::vector<PushCase> cases;          // the reference first, then the cheapest when there is one
   std::string cheapest_source;          // where the cheapest configuration came from
+  std::optional<RobustChoice> robust;   // tried when the cheapest keeps less than most of the margin
   int runs_total = 0, runs_executed = 0;   // runs of this invocation (stored ones are not executed again)
   double wall_time_s = 0;
 
   const PushCase* find(const std::string& role) const;
-  // Per direction, the cheapest's limit impulse over the reference's; NaN where either is missing.
-  std::vector<double> margin_ratios() const;
-  double smallest_margin_ratio() const;    // NaN without a cheapest case
+  // Per direction, the cheapest's (or the named case's) limit impulse over the reference's; NaN where
+  // either is missing.
+  std::vector<double> margin_ratios(const std::string& role = "cheapest") const;
+  double smallest_margin_ratio(const std::string& role = "cheapest") const;    // NaN without that case
   // Every direction keeps at least kMostOfTheMargin of the reference's limit impulse.
   bool cheapest_keeps_most_of_the_margin() const;
   static constexpr double kMostOfTheMargin = 0.5;
@@ -118,7 +146,8 @@ RunConfig push_run_config(const RunConfig& base, const PushStudyOptions& p, cons
 // The searches for the given cases (role, configuration), with o.push's settings and o.robot's geometry.
 PushResult measure_push(const StudyOptions& o, const std::vector<std::pair<std::string, RunConfig>>& cases);
 void write_push(const StudyOptions& o, const PushResult& r);
-// The reference and the given cheapest configuration; without one, find_cheapest_config's.
+// The reference and the given cheapest configuration; without one, find_cheapest_config's. A cheapest that
+// keeps less than most of the margin is followed by the robust choice (RobustChoice).
 PushResult run_push_study(const StudyOptions& o, std::optional<RunConfig> cheapest = std::nullopt);
 
 }  // namespace frugal::experiment

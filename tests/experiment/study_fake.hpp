@@ -140,4 +140,23 @@ inline experiment::StudyOptions quick_options(const std::string& dir, FakeLoop& 
   return o;
 }
 
+// The fake loop with a controller slower than slow_below_hz resisting 1/weakness of the impulse it would
+// (0.8 / weakness of the reference's below 200 Hz): a cheapest configuration there gives up the push margin.
+inline experiment::RunFunction weak_below(FakeLoop& fake, double slow_below_hz, double weakness = 2) {
+  return [&fake, slow_below_hz, weakness](const experiment::RunConfig& c, const std::string& d) {
+    experiment::RunConfig felt = c;
+    if (felt.push && felt.controller.control_frequency_hz < slow_below_hz) felt.push->force_world_N *= weakness;
+    return fake(felt, d);
+  };
+}
+
+// A configuration at f_hz where the fake stands and meets Table I (its optimal gain), refreshed every r.
+inline experiment::RunConfig standing_at(const experiment::RunConfig& reference, double f_hz, int r) {
+  experiment::RunConfig c = reference;
+  c.controller.control_frequency_hz = f_hz;
+  c.controller.update_ratio = r;
+  c.controller.hand.gain = FakeLoop::k_opt(f_hz);
+  return c;
+}
+
 }  // namespace frugal::testing
