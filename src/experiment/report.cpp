@@ -544,10 +544,8 @@ std::string push_section(const PushResult& p) {
   }
   s += "\n";
   for (const PushCase* c : {ref, cheap})
-    if (c) s += fmt::format("- {}: {}{}
-", c->role, describe(c->config), solver_note(c->config));
-  if (!cheap) s += fmt::format("- cheapest: none (no configuration met {})
-", walk ? "the walking thresholds" : "Table I");
+    if (c) s += fmt::format("- {}: {}{}\n", c->role, describe(c->config), solver_note(c->config));
+  if (!cheap) s += fmt::format("- cheapest: none (no configuration met {})\n", walk ? "the walking thresholds" : "Table I");
   for (const PushCase* c : {ref, cheap})
     if (c && !c->searched())
       s += fmt::format("- the {} did not stay at rest without a push: not searched\n", c->role);
