@@ -120,6 +120,8 @@ foreach(b ${bsrcs})
   target_compile_definitions(${bname} PRIVATE FRUGAL_BENCHDATA_DIR="${CMAKE_SOURCE_DIR}/bench/data")
   set_target_properties(${bname} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endforeach()
+# bench_control's LoopPeriod runs the controller inside the closed loop (scenario and simulator).
+target_link_libraries(bench_control PRIVATE frugal_experiment)
 # Measurements (the benchmarks, the solver A/B, the benchmark survey) run from `make bench`
 # (scripts/bench.sh), not from ctest: `make test` checks features. One tool test checks a feature:
 # scripts/bench_ab.py reads Google Benchmark's counters with their units (a fake benchmark binary).

@@ -19,6 +19,24 @@ double microseconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::micro>(b - a).count();
 }
 
+// Laps of the steady clock into the fields of StageTimes when stage timing is on; a branch otherwise.
+class StageClock {
+ public:
+  StageClock(bool on, Clock::time_point start) : on_(on), last_(start) {}
+  void lap(double& into) {
+    if (on_) lap_at(Clock::now(), into);
+  }
+  void lap_at(Clock::time_point now, double& into) {
+    if (!on_) return;
+    into = microseconds(last_, now);
+    last_ = now;
+  }
+
+ private:
+  bool on_;
+  Clock::time_point last_;
+};
+
 [[noreturn]] void invalid(const std::string& message) { throw std::invalid_argument("frugal::control: " + message); }
 
 const ControllerConfig& validated(const ControllerConfig& config, const model::Model& model) {
@@ -74,6 +92,7 @@ struct ControllerImpl {
   std::vector<qp::ActiveConstraint> warm;
   bool have_warm = false;
   bool force_refresh = true;
+  bool stage_timing = false;
 
   // Levers (docs/levers.md). The solver's settings with the iteration cap applied; the state trigger's
   // reference: the configuration, M and the contacts' activity at the last refresh.
@@ -247,20 +266,25 @@ struct ControllerImpl {
   }
 
   // Vector part of every task and constraint: a, l, u, xl, xu from the current state and targets,
-  // consistent with the (possibly frozen) R, weights and C.
-  void assemble_vectors(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v) {
-    const int nv = layout.nv;
+  // consistent with the (possibly frozen) R, weights and C. In three parts (step() times them
+  // apart): the tasks' targets, a, the constraints' bounds.
+  void update_task_targets(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v) {
     for (const FrameTask& t : frame_tasks) t.update_targets(model, data, segment(s, t.rows()));
     com.update_targets(data, v, segment(s, com.rows()));
     posture.update_targets(model, q, v, segment(s_diag, posture.variables()));
     forces.update_targets(contacts, segment(s_diag, forces.variables()));
+  }
 
+  void update_objective_vector() {
+    const int nv = layout.nv;
     Ws = W.cwiseProduct(s);
     qp.a.head(nv).noalias() = -R.transpose() * Ws;
     qp.a.tail(layout.n - nv).setZero();
     for (Slot slot : {posture.variables(), forces.variables()})
       segment(qp.a, slot) -= segment(w_diag, slot).cwiseProduct(segment(s_diag, slot));
+  }
 
+  void update_bounds(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v) {
     if (!coordinates.identity()) coordinates.to_reduced_vector(data.h, h_reduced);
     dynamics.update_bounds(h_qp(), segment(qp.l, dynamics.rows()), segment(qp.u, dynamics.rows()));
     mimic.update_bounds(segment(qp.l, mimic.rows()), segment(qp.u, mimic.rows()));
@@ -335,25 +359,36 @@ struct ControllerImpl {
 
   const StepOutput& step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v) {
     const Clock::time_point t0 = Clock::now();
+    StageClock clock(stage_timing, t0);
+    StageTimes& stages = out.stages;
     check_state(q, v);
     const int nv = layout.nv, nj = layout.nj;
     const bool refresh = refresh_due(q);
+    clock.lap(stages.refresh_check);
     // M enters only G and C; h the bounds (docs/levers.md).
     const model::TermSelection parts{refresh || config.model_terms == ModelTerms::EveryPeriod,
                                      refresh || out.period % config.bias_update_ratio == 0};
     model::compute_terms(model, data, q, v, parts);
+    clock.lap(stages.model_terms);
     const std::vector<int>& variable_joints = coordinates.variable_joints();
 
     if (refresh) {
       assemble_matrices();
       remember_refresh(q);
     }
-    assemble_vectors(q, v);
+    clock.lap(stages.matrices);
+    update_task_targets(q, v);
+    clock.lap(stages.task_targets);
+    update_objective_vector();
+    clock.lap(stages.objective);
+    update_bounds(q, v);
 
     // Solve (timed: the factorization when refreshed, and the solve).
     const Clock::time_point ts = Clock::now();
+    clock.lap_at(ts, stages.bounds);
     const QpOutcome qp_out = solve_qp(refresh, config.warm_start && have_warm ? &warm : nullptr);
     const Clock::time_point te = Clock::now();
+    clock.lap_at(te, stages.solve);
     force_refresh = !qp_out.factorized;
 
     out.status = qp_out.status;
@@ -385,6 +420,7 @@ struct ControllerImpl {
       for (int i = 0; i < out.x.size(); ++i) out.x[i] += noise(rng);
     }
     coordinates.to_model(out.x.head(nv), out.qdd);
+    clock.lap(stages.result);
 
     // Feed-forward torque from eq. (12), with the same (possibly frozen) rows the QP bounded; none
     // for mimic followers (they have no motor).
@@ -400,7 +436,9 @@ struct ControllerImpl {
       if (out.qp_failed) out.servo.tau_ff = tau_good;
       else tau_good = out.servo.tau_ff;
     }
+    clock.lap(stages.torque);
     servo.integrate(q, v, out.qdd.tail(model.nj()), out.servo);
+    clock.lap(stages.servo);
     ++out.period;
     out.qp_solve_us = microseconds(ts, te);
     out.controller_us = microseconds(t0, Clock::now());
@@ -447,6 +485,10 @@ void WholeBodyController::set_contact_active(int k, bool active) {
   ControllerImpl::at(impl_->contacts, k, "contact").set_active(active);
 }
 void WholeBodyController::request_refresh() { impl_->force_refresh = true; }
+void WholeBodyController::set_stage_timing(bool on) {
+  impl_->stage_timing = on;
+  impl_->out.stages = StageTimes{};
+}
 const ContactAcceleration& WholeBodyController::contact_acceleration(int k) const {
   return ControllerImpl::at(impl_->contact_acceleration, k, "contact");
 }

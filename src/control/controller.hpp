@@ -39,6 +39,22 @@
 
 namespace frugal::control {
 
+// Where one period went, stage by stage [µs, steady clock], when WholeBodyController::
+// set_stage_timing(true) asked for it (all zero otherwise). The stages follow step()'s order; their
+// sum is controller_us less the clock reads between them.
+struct StageTimes {
+  double refresh_check = 0;  // the state check and whether G and C are refreshed
+  double model_terms = 0;    // model::compute_terms (kinematics, h; M only when refreshed)
+  double matrices = 0;       // refreshed periods only: R, W, G, the Jacobians, C
+  double task_targets = 0;   // the tasks' targets s (frame tasks, CoM, posture, forces)
+  double objective = 0;      // a = −RᵀW s − w_diag ∘ s_diag
+  double bounds = 0;         // l, u, xl, xu of every constraint
+  double solve = 0;          // the factorization when refreshed, and the solve (= qp_solve_us)
+  double result = 0;         // x, the warm set (or the fallback), noise, v̇ in the model's coordinates
+  double torque = 0;         // the feed-forward torque from the torque rows
+  double servo = 0;          // the double integration into the servo reference
+};
+
 struct StepOutput {
   model::ServoReference servo;  // what the joint servos follow over the coming period
   Eigen::VectorXd qdd;          // the model's nv: the (possibly noisy) v̇ that was integrated
@@ -56,6 +72,7 @@ struct StepOutput {
   int qp_capped_count = 0;      // capped periods since reset()
   long refreshes = 0;           // periods that refreshed G and C since reset()
   long period = 0;              // control period index since reset()
+  StageTimes stages;            // set_stage_timing(true) only
 };
 
 struct ControllerImpl;
@@ -91,6 +108,9 @@ class WholeBodyController {
   // Makes the next step refresh G, C and the factorization whatever the update ratio says (e.g. at a
   // contact switch, if the frozen matrices should not outlive it).
   void request_refresh();
+  // Times every stage of step() into StepOutput::stages (a few clock reads more per period); off by
+  // default.
+  void set_stage_timing(bool on);
   const ContactAcceleration& contact_acceleration(int k) const;
   void set_contact_target(int k, const FrameReference& target);  // the pose its acceleration rows hold
   const FrictionPyramids& friction_pyramids(int k) const;
