@@ -75,6 +75,9 @@ struct ControllerImpl {
   JointAccelerationLimits joint_limits;
   TorqueLimits torque_limits;
   Layout layout;
+  // The frames compute_terms places (model::TermSelection::frames): every period the frame tasks'
+  // and the contacts' (their PD targets), at a refresh also the contact points (the wrench maps).
+  std::vector<model::FrameId> period_frames, refresh_frames;
 
   // The QP and the objective's terms it is stacked from. R and the weights are frozen with C
   // between refreshes; the targets follow the state.
@@ -129,6 +132,7 @@ struct ControllerImpl {
       friction.emplace_back(c.friction);
     }
     place();
+    list_frames();
     const int n = layout.n, rows = layout.m;
     qp.resize(n, rows);
     R = Eigen::MatrixXd::Zero(layout.dense_rows, layout.nv);
@@ -189,6 +193,19 @@ struct ControllerImpl {
     }
     com.place({dense, ComTask::kRows});
     layout.dense_rows = dense + ComTask::kRows;
+  }
+
+  void list_frames() {
+    const auto add = [](std::vector<model::FrameId>& list, model::FrameId f) {
+      if (std::find(list.begin(), list.end(), f) == list.end()) list.push_back(f);
+    };
+    for (const FrameTask& t : frame_tasks) add(period_frames, t.frame());
+    for (const Contact& c : contacts) add(period_frames, c.frame());
+    refresh_frames = period_frames;
+    for (const Contact& c : contacts)
+      for (model::FrameId p : c.points()) add(refresh_frames, p);
+    std::sort(period_frames.begin(), period_frames.end());
+    std::sort(refresh_frames.begin(), refresh_frames.end());
   }
 
   void check_state(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v) const {
@@ -367,7 +384,8 @@ struct ControllerImpl {
     clock.lap(stages.refresh_check);
     // M enters only G and C; h the bounds (docs/levers.md).
     const model::TermSelection parts{refresh || config.model_terms == ModelTerms::EveryPeriod,
-                                     refresh || out.period % config.bias_update_ratio == 0};
+                                     refresh || out.period % config.bias_update_ratio == 0,
+                                     refresh ? &refresh_frames : &period_frames};
     model::compute_terms(model, data, q, v, parts);
     clock.lap(stages.model_terms);
     const std::vector<int>& variable_joints = coordinates.variable_joints();

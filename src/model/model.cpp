@@ -1,8 +1,8 @@
 // frugal::model on top of MuJoCo 2.2.2. See model.hpp for the conventions.
 //
 // compute_terms() runs only the smooth-dynamics stages the controller needs (no collision, no
-// constraints, no actuation): mj_kinematics, mj_comPos, mj_crb (+ mj_fullM), mj_comVel,
-// mj_passive and mj_rne(flg_acc = 0). On top of MuJoCo's com-based quantities it computes, in
+// constraints, no actuation): mj_kinematics (bodies only: no geom is placed, and only the sites
+// asked for), mj_comPos, mj_crb (+ mj_fullM), mj_comVel, mj_passive and mj_rne(flg_acc = 0). On top of MuJoCo's com-based quantities it computes, in
 // O(nbody + nv):
 //   - the CoM Jacobian from subtree masses (a dof moves its whole subtree rigidly), and
 //   - the spatial accelerations of all bodies at v̇ = 0 without gravity (one forward pass over
@@ -120,6 +120,9 @@ Model Model::load(const std::string& robot_description_path) {
   // equalities and joint friction (all constraints of MuJoCo's solver) belong to the simulator.
   // Disabling them also keeps mj_inverse (used by the tests) to the smooth dynamics.
   m->opt.disableflags |= mjDSBL_CONTACT | mjDSBL_ACTUATION | mjDSBL_EQUALITY | mjDSBL_FRICTIONLOSS;
+  impl->bodies_only = *m;
+  impl->bodies_only.ngeom = 0;
+  impl->bodies_only.nsite = 0;
   impl->joints = std::move(built.joints);
   impl->joint_mj_id = std::move(built.joint_mj_id);
   impl->servoed = std::move(built.servoed);
@@ -246,11 +249,23 @@ void compute_terms(const Model& model, Data& data, const Eigen::Ref<const Eigen:
   if (!q.allFinite() || !v.allFinite())
     throw std::invalid_argument("frugal::model::compute_terms: q or v is not finite");
   check_quaternion(q, "compute_terms");
+  if (parts.frames)
+    for (FrameId i : *parts.frames) check_frame(mi, i);
 
   Eigen::Map<Eigen::VectorXd>(d->qpos, m->nq) = q;
   Eigen::Map<Eigen::VectorXd>(d->qvel, nv) = v;
 
-  mj_kinematics(m, d);  // xpos, xmat, xipos, site poses, xanchor
+  // xpos, xmat, xipos, xanchor, xaxis; then the sites' poses as mj_kinematics would place them.
+  mj_kinematics(&mi.bodies_only, d);
+  const auto place_site = [&](int i) {
+    mj_local2Global(d, d->site_xpos + 3 * i, d->site_xmat + 9 * i, m->site_pos + 3 * i, m->site_quat + 4 * i,
+                    m->site_bodyid[i], m->site_sameframe[i]);
+  };
+  if (parts.frames) {
+    for (FrameId i : *parts.frames) place_site(i);
+  } else {
+    for (int i = 0; i < m->nsite; ++i) place_site(i);
+  }
   mj_comPos(m, d);      // subtree_com, cinert, cdof
   if (parts.mass_matrix) {
     mj_crb(m, d);       // qM (with armature)

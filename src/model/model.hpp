@@ -133,13 +133,18 @@ void compute_terms(const Model& model, Data& data, const Eigen::Ref<const Eigen:
                    const Eigen::Ref<const Eigen::VectorXd>& v);
 
 // The parts of compute_terms that may be skipped: a skipped part keeps the value of the last call
-// that computed it (for another state). Whatever the selection, the kinematics (frame poses and
-// velocities, what frame_jacobian reads), the CoM with its Jacobian and the drifts are computed:
-// they are the cheap part. A controller whose G and C are frozen needs M only when it refreshes
-// them, and may hold h for a few periods (docs/levers.md).
+// that computed it (for another state). Whatever the selection, the bodies' kinematics (what the
+// frames' velocities, drifts and Jacobians read), the CoM with its Jacobian and the drifts are
+// computed: they are the cheap part. A controller whose G and C are frozen needs M only when it
+// refreshes them, may hold h for a few periods (docs/levers.md), and reads the poses of a few
+// frames only.
 struct TermSelection {
   bool mass_matrix = true;  // M: MuJoCo's composite rigid body pass and its dense copy
   bool bias_forces = true;  // h: the passive forces and the recursive Newton–Euler pass
+  // The frames to place (frame_pose, and the origin of every frame_* and point_* function); null:
+  // every frame. A frame left out keeps its pose of the last call that placed it, for another
+  // state: read none of its functions. Throws std::invalid_argument for an id out of range.
+  const std::vector<FrameId>* frames = nullptr;
 };
 void compute_terms(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
                    const Eigen::Ref<const Eigen::VectorXd>& v, TermSelection parts);

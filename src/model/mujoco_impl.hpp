@@ -15,6 +15,10 @@ namespace frugal::model {
 struct ModelImpl {
   MjModelPtr owned;                  // controller's copy (model/robot_build.hpp): constraints disabled
   mjModel* m = nullptr;              // = owned.get()
+  // *m with no geoms and no sites, for mj_kinematics only: a shallow copy (the same arrays) that
+  // makes it place the bodies, their inertial frames and the joints' axes, and skip the geoms
+  // (which nothing of the controller reads) and the sites (compute_terms places the ones asked for).
+  mjModel bodies_only{};
   RobotDescription description;
   std::vector<Joint> joints;         // every hinge, in model order
   std::vector<int> joint_mj_id;      // MuJoCo joint id of joints[j]

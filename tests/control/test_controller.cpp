@@ -221,6 +221,43 @@ TEST(Controller, FrozenPeriodUsesFrozenRowsWithCurrentTargets) {
   expect_objective_from_terms(controller);
 }
 
+// The controller places only the frames it reads (model::TermSelection::frames): in frozen and in
+// refreshed periods, every frame task's targets and every contact's acceleration bounds are those
+// of a full model pass at the same state, bit for bit.
+TEST(Controller, PeriodsReadTheirFramesFresh) {
+  const model::Model& model = humanoid();
+  ControllerConfig config;
+  config.update_ratio = 3;
+  config.model_terms = ModelTerms::AtRefresh;
+  config.frame_tasks.push_back(FrameTaskConfig{"right_hand", 400, 2000, 5000});
+  WholeBodyController controller(model, config);
+  Sequence seq(model, 21);
+  controller.reset(seq.q, Eigen::VectorXd::Zero(model.nv()));
+  controller.set_frame_target(0, testing::hand_reference_near(model, seq.q, seq.v, Eigen::Vector3d(0, 0.01, 0)));
+  model::Data full(model);
+  int frozen = 0;
+  for (int i = 0; i < 7; ++i) {
+    const StepOutput& out = controller.step(seq.q, seq.v);
+    frozen += out.refactorized ? 0 : 1;
+    model::compute_terms(model, full, seq.q, seq.v);
+    for (int t = 0; t < controller.frame_task_count(); ++t) {
+      const FrameTask& task = controller.frame_task(t);
+      Eigen::VectorXd s(FrameTask::kRows);
+      task.update_targets(model, full, s);
+      EXPECT_EQ(s, controller.dense_task_targets().segment(task.rows().offset, task.rows().size)) << "period " << i << ", task " << t;
+    }
+    for (int k = 0; k < controller.contact_count(); ++k) {
+      const Slot rows = controller.contact_acceleration(k).rows();
+      Eigen::VectorXd l(rows.size), u(rows.size);
+      controller.contact_acceleration(k).update_bounds(model, full, controller.contact(k), l, u);
+      EXPECT_EQ(l, controller.l().segment(rows.offset, rows.size)) << "period " << i << ", contact " << k;
+      EXPECT_EQ(u, controller.u().segment(rows.offset, rows.size)) << "period " << i << ", contact " << k;
+    }
+    seq.advance(0.02);
+  }
+  EXPECT_GE(frozen, 4);
+}
+
 // A contact switched off and on by vectors alone: with G and C frozen, the switch needs no refresh,
 // the inactive contact's forces are zero and its rows relaxed, and the QP stays optimal.
 TEST(Controller, ContactActivityChangesVectorsOnly) {

@@ -133,6 +133,55 @@ TEST_P(ModelTest, PosesMatchMujocoForward) {
   }
 }
 
+// The frames asked for are placed as by the full pass, bit for bit, and so are all the other
+// terms; a frame left out keeps its pose of the last call that placed it (TermSelection::frames).
+TEST_P(ModelTest, SelectedFramesAreThoseOfTheFullPass) {
+  const Model& model = this->model();
+  Data full(model), some(model);
+  std::mt19937 rng(3);
+  std::vector<FrameId> frames;
+  for (FrameId f : all_frames(model))
+    if (f >= 0) frames.push_back(f);
+  const std::vector<FrameId> chosen = {frames.front(), frames.back()};
+  const FrameId left_out = frames[frames.size() / 2];
+  Matrix6X J_full(6, model.nv()), J_some(6, model.nv());
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::VectorXd q = random_q(model, rng), v = random_v(model, rng);
+    const Pose before = frame_pose(model, some, left_out);
+    compute_terms(model, full, q, v);
+    TermSelection parts;
+    parts.frames = &chosen;
+    compute_terms(model, some, q, v, parts);
+    EXPECT_EQ(full.M, some.M);
+    EXPECT_EQ(full.h, some.h);
+    EXPECT_EQ(full.com, some.com);
+    EXPECT_EQ(full.J_com, some.J_com);
+    EXPECT_EQ(full.com_drift, some.com_drift);
+    for (FrameId f : chosen) {
+      EXPECT_EQ(frame_pose(model, full, f).p, frame_pose(model, some, f).p);
+      EXPECT_EQ(frame_pose(model, full, f).R, frame_pose(model, some, f).R);
+      EXPECT_EQ(frame_velocity(model, full, f), frame_velocity(model, some, f));
+      EXPECT_EQ(frame_drift(model, full, f), frame_drift(model, some, f));
+      frame_jacobian(model, full, f, J_full);
+      frame_jacobian(model, some, f, J_some);
+      EXPECT_EQ(J_full, J_some);
+    }
+    if (left_out != chosen.front() && left_out != chosen.back()) {
+      EXPECT_EQ(frame_pose(model, some, left_out).p, before.p);
+      EXPECT_NE(frame_pose(model, full, left_out).p, before.p);
+    }
+    Matrix3X anchors_full(3, model.nj()), anchors_some(3, model.nj());
+    joint_positions(model, full, anchors_full);
+    joint_positions(model, some, anchors_some);
+    EXPECT_EQ(anchors_full, anchors_some);
+  }
+  const std::vector<FrameId> bad = {100000};
+  TermSelection parts;
+  parts.frames = &bad;
+  const Eigen::VectorXd q = model.nominal_q();
+  EXPECT_THROW(compute_terms(model, some, q, Eigen::VectorXd::Zero(model.nv()), parts), std::invalid_argument);
+}
+
 TEST_P(ModelTest, FrameJacobiansVsMujocoAndFd) {
   const Model& model = this->model();
   const int nv = model.nv();
