@@ -2,11 +2,13 @@
 //   BM_AllControllerTerms: one state's worth of everything the whole-body controller reads —
 //     compute_terms (kinematics, M, h, CoM + Jacobian + drift) + left-hand pose/Jacobian/drift
 //     + both feet pose/Jacobian/drift + the 8 sole-corner point Jacobians and drifts.
-//   BM_ComputeTerms: compute_terms alone; BM_ComputeTermsParts: with M and/or h skipped.
+//   BM_ComputeTerms: compute_terms alone; BM_ComputeTermsParts: with M and/or h skipped, every
+//     frame placed or only the controller's.
 // Each runs 10 repetitions and reports mean/median/stddev; the target is ≤ 25 µs median (Release).
 #include <benchmark/benchmark.h>
 
 #include <random>
+#include <vector>
 
 #include "model/model.hpp"
 #include "model/mujoco_impl.hpp"
@@ -83,10 +85,12 @@ void BM_ComputeTerms(benchmark::State& state) {
 }
 BENCHMARK(BM_ComputeTerms)->Unit(benchmark::kMicrosecond)->Repetitions(10)->ReportAggregatesOnly(true);
 
-// compute_terms with parts skipped (docs/levers.md, stale model terms): args (M, h), 1 = computed.
+// compute_terms with parts skipped (docs/levers.md, stale model terms): args (M, h), 1 = computed;
+// frames 0: every frame placed, 1: the controller's of a frozen period (left hand, both feet).
 void BM_ComputeTermsParts(benchmark::State& state) {
   Fixture& f = fixture();
-  const TermSelection parts{state.range(0) != 0, state.range(1) != 0};
+  static const std::vector<FrameId> controller_frames = {f.model.left_hand(), f.model.left_foot(), f.model.right_foot()};
+  const TermSelection parts{state.range(0) != 0, state.range(1) != 0, state.range(2) != 0 ? &controller_frames : nullptr};
   for (auto _ : state) {
     compute_terms(f.model, f.data, f.q, f.v, parts);
     benchmark::DoNotOptimize(f.data.M.data());
@@ -95,10 +99,12 @@ void BM_ComputeTermsParts(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ComputeTermsParts)
-    ->ArgNames({"M", "h"})
-    ->Args({1, 1})
-    ->Args({0, 1})
-    ->Args({0, 0})
+    ->ArgNames({"M", "h", "frames"})
+    ->Args({1, 1, 0})
+    ->Args({0, 1, 0})
+    ->Args({0, 0, 0})
+    ->Args({1, 1, 1})
+    ->Args({0, 1, 1})
     ->Unit(benchmark::kMicrosecond)
     ->Repetitions(10)
     ->ReportAggregatesOnly(true);
@@ -121,7 +127,8 @@ void BM_MujocoStage(benchmark::State& state) {
   const mjModel* m = f.model.impl().m;
   mjData* d = f.data.impl().d;
   const int stage = static_cast<int>(state.range(0));
-  static const char* names[] = {"mj_kinematics", "mj_comPos", "mj_crb", "mj_fullM", "mj_comVel", "mj_passive", "mj_rne"};
+  static const char* names[] = {"mj_kinematics",  "mj_comPos",  "mj_crb", "mj_fullM",
+                                "mj_comVel", "mj_passive", "mj_rne", "mj_kinematics of the bodies only (compute_terms)"};
   state.SetLabel(names[stage]);
   for (auto _ : state) {
     switch (stage) {
@@ -132,11 +139,12 @@ void BM_MujocoStage(benchmark::State& state) {
       case 4: mj_comVel(m, d); break;
       case 5: mj_passive(m, d); break;
       case 6: mj_rne(m, d, 0, f.data.h.data()); break;
+      case 7: mj_kinematics(&f.model.impl().bodies_only, d); break;
     }
     benchmark::ClobberMemory();
   }
 }
-BENCHMARK(BM_MujocoStage)->DenseRange(0, 6)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MujocoStage)->DenseRange(0, 7)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
