@@ -21,12 +21,37 @@ inline void subtract_abt(Block& acc, const double* X, Eigen::Index ldx, const do
   }
 }
 
+// The same for columns c < cols of acc only (the real rows of a partial last block): one column
+// in a register at a time, two partial sums breaking the FMA chain, the k terms in the same order.
+inline void subtract_abt_cols(Block& acc, const double* X, Eigen::Index ldx, const double* Y, Eigen::Index ldy,
+                              int cols) {
+  for (int c = 0; c < cols; ++c) {
+    Column s0 = acc.col(c), s1 = Column::Zero();
+    for (int k = 0; k < kB; k += 2) {
+      s0 -= Eigen::Map<const Column>(X + k * ldx) * Y[c + k * ldy];
+      s1 -= Eigen::Map<const Column>(X + (k + 1) * ldx) * Y[c + (k + 1) * ldy];
+    }
+    acc.col(c) = s0 + s1;
+  }
+}
+
 // out = X·Y for blocks held in registers.
 inline void store_product(double* out, Eigen::Index ldo, const Block& X, const Block& Y) {
   Block r = Block::Zero();
   for (int k = 0; k < kB; ++k)
     for (int c = 0; c < kB; ++c) r.col(c) += X.col(k) * Y(k, c);
   for (int c = 0; c < kB; ++c) Eigen::Map<Column>(out + c * ldo) = r.col(c);
+}
+
+// out = X·Y where only the leading cols×cols corner of Y is not the identity's and X's columns from
+// cols on are zero (a partial last block): out's columns from cols on are zero.
+inline void store_product_cols(double* out, Eigen::Index ldo, const Block& X, const Block& Y, int cols) {
+  for (int c = 0; c < cols; ++c) {
+    Column r = Column::Zero();
+    for (int k = 0; k < cols; ++k) r += X.col(k) * Y(k, c);
+    Eigen::Map<Column>(out + c * ldo) = r;
+  }
+  for (int c = cols; c < kB; ++c) Eigen::Map<Column>(out + c * ldo).setZero();
 }
 
 // X = T·L⁻ᵀ by substitution (X Lᵀ = T, one column at a time), stored at out. Substitution rather
@@ -42,27 +67,32 @@ inline void store_solve_lt(double* out, Eigen::Index ldo, Block T, const Block& 
 
 // The diagonal block: S = L·Lᵀ (right-looking, one column at a time) and Y = L⁻ᵀ. Only S's lower
 // triangle matters; the upper one is carried along in the column operations and masked at the end.
-inline bool factor_diagonal_block(Block S, Block& L, Block& Y) {
-  for (int c = 0; c < kB; ++c) {
+// With cols < kB (a partial last block) only the leading cols×cols corner is factorized: S's rows
+// from cols on must be zero in its first cols columns (the pad's), and L and Y get the identity's
+// pad.
+inline bool factor_diagonal_block(Block S, Block& L, Block& Y, int cols = kB) {
+  L.setIdentity();
+  for (int c = 0; c < cols; ++c) {
     const double p = S(c, c);
     if (!(p > 0)) return false;
     L.col(c) = S.col(c) * (1.0 / std::sqrt(p));
-    for (int cc = c + 1; cc < kB; ++cc) S.col(cc) -= L(cc, c) * L.col(c);
+    for (int cc = c + 1; cc < cols; ++cc) S.col(cc) -= L(cc, c) * L.col(c);
   }
   L = L.triangularView<Eigen::Lower>();
   // Y = L⁻ᵀ column by column: Y.col(i) = (e_i − Σ_{k<i} L(i,k) Y.col(k)) / L(i,i), with the sums
   // accumulated as soon as Y.col(k) is known (a dependency chain of one FMA per column).
   Y.setIdentity();
-  for (int k = 0; k < kB; ++k) {
+  for (int k = 0; k < cols; ++k) {
     Y.col(k) *= 1.0 / L(k, k);
-    for (int i = k + 1; i < kB; ++i) Y.col(i) -= L(i, k) * Y.col(k);
+    for (int i = k + 1; i < cols; ++i) Y.col(i) -= L(i, k) * Y.col(k);
   }
   return true;
 }
 
 }  // namespace
 
-bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> U, Eigen::Ref<Eigen::MatrixXd> X) {
+bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> U, Eigen::Ref<Eigen::MatrixXd> X,
+                           int size) {
   const Eigen::Index k = A.rows();
   const bool want_x = X.size() > 0;
   if (want_x && (X.rows() != k || X.cols() != k))
@@ -72,41 +102,67 @@ bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::Matr
                                 "a multiple of " + std::to_string(kB) + "; got " + std::to_string(A.rows()) + "×" +
                                 std::to_string(A.cols()) + " and " + std::to_string(U.rows()) + "×" +
                                 std::to_string(U.cols()));
+  if (size < 0) size = static_cast<int>(k);
+  if (cholesky_padded(size) != k)
+    throw std::invalid_argument("frugal::qp::cholesky_with_inverse: size " + std::to_string(size) +
+                                " does not pad to the matrices' " + std::to_string(k));
   const Eigen::Index nb = k / kB, lda = A.outerStride(), ldu = U.outerStride();
+  // The real rows and columns of the last block (kB unless size is not a multiple of kB).
+  const int tail = size - kB * static_cast<int>(nb - 1);
   auto a = [&](Eigen::Index i, Eigen::Index j) { return A.data() + kB * (i + j * lda); };  // block (i, j)
   auto u = [&](Eigen::Index i, Eigen::Index j) { return U.data() + kB * (i + j * ldu); };
-    // Left-looking by block columns: S_ij = A_ij − Σ_{c<j} L_ic L_jcᵀ, then L_jj from S_jj and
-  // L_ij = S_ij L_jj⁻ᵀ.
+  using BlockMap = Eigen::Map<Block, 0, Eigen::OuterStride<>>;
+  using ConstBlockMap = Eigen::Map<const Block, 0, Eigen::OuterStride<>>;
+  // Left-looking by block columns: S_ij = A_ij − Σ_{c<j} L_ic L_jcᵀ, then L_jj from S_jj and
+  // L_ij = S_ij L_jj⁻ᵀ. A partial last block row is accumulated transposed, (S_ij)ᵀ = A_ijᵀ −
+  // Σ_c L_jc L_icᵀ, whose columns are its real rows: only those get the O(k³) work (the pad rows of
+  // L are zero and stay so).
   for (Eigen::Index j = 0; j < nb; ++j) {
-    Block S = Eigen::Map<const Block, 0, Eigen::OuterStride<>>(a(j, j), Eigen::OuterStride<>(lda));
-    for (Eigen::Index c = 0; c < j; ++c) subtract_abt(S, a(j, c), lda, a(j, c), lda);
+    const int cols = j == nb - 1 ? tail : kB;
+    Block S = ConstBlockMap(a(j, j), Eigen::OuterStride<>(lda));
+    if (cols == kB)
+      for (Eigen::Index c = 0; c < j; ++c) subtract_abt(S, a(j, c), lda, a(j, c), lda);
+    else
+      for (Eigen::Index c = 0; c < j; ++c) subtract_abt_cols(S, a(j, c), lda, a(j, c), lda, cols);
     Block Ljj, Ujj;
-    if (!factor_diagonal_block(S, Ljj, Ujj)) return false;
-    Eigen::Map<Block, 0, Eigen::OuterStride<>>(a(j, j), Eigen::OuterStride<>(lda)) = Ljj;
-    Eigen::Map<Block, 0, Eigen::OuterStride<>>(u(j, j), Eigen::OuterStride<>(ldu)) = Ujj;
+    if (!factor_diagonal_block(S, Ljj, Ujj, cols)) return false;
+    BlockMap(a(j, j), Eigen::OuterStride<>(lda)) = Ljj;
+    BlockMap(u(j, j), Eigen::OuterStride<>(ldu)) = Ujj;
     for (Eigen::Index i = j + 1; i < nb; ++i) {
-      Block T = Eigen::Map<const Block, 0, Eigen::OuterStride<>>(a(i, j), Eigen::OuterStride<>(lda));
-      for (Eigen::Index c = 0; c < j; ++c) subtract_abt(T, a(i, c), lda, a(j, c), lda);
+      Block T = ConstBlockMap(a(i, j), Eigen::OuterStride<>(lda));
+      if (i < nb - 1 || tail == kB) {
+        for (Eigen::Index c = 0; c < j; ++c) subtract_abt(T, a(i, c), lda, a(j, c), lda);
+      } else if (j > 0) {
+        Block Tt = T.transpose();
+        for (Eigen::Index c = 0; c < j; ++c) subtract_abt_cols(Tt, a(j, c), lda, a(i, c), lda, tail);
+        T = Tt.transpose();
+      }
       store_solve_lt(a(i, j), lda, T, Ljj);
     }
   }
   // L⁻¹ = X with X_ij = −X_ii Σ_{c=j}^{i−1} L_ic X_cj (i > j); transposed, for U = Xᵀ:
-  // U_ji = −(Σ_{c=j}^{i−1} U_jc L_icᵀ) U_ii.
+  // U_ji = −(Σ_{c=j}^{i−1} U_jc L_icᵀ) U_ii. For a partial last block (i = nb − 1) only U_ji's real
+  // columns are accumulated; its pad columns are zero.
   for (Eigen::Index i = 1; i < nb; ++i) {
-    const Block Uii = Eigen::Map<const Block, 0, Eigen::OuterStride<>>(u(i, i), Eigen::OuterStride<>(ldu));
+    const Block Uii = ConstBlockMap(u(i, i), Eigen::OuterStride<>(ldu));
+    const int cols = i == nb - 1 ? tail : kB;
     for (Eigen::Index j = 0; j < i; ++j) {
       Block acc = Block::Zero();
-      for (Eigen::Index c = j; c < i; ++c) subtract_abt(acc, u(j, c), ldu, a(i, c), lda);
-      store_product(u(j, i), ldu, acc, Uii);  // acc holds −Σ already
+      if (cols == kB) {
+        for (Eigen::Index c = j; c < i; ++c) subtract_abt(acc, u(j, c), ldu, a(i, c), lda);
+        store_product(u(j, i), ldu, acc, Uii);  // acc holds −Σ already
+      } else {
+        for (Eigen::Index c = j; c < i; ++c) subtract_abt_cols(acc, u(j, c), ldu, a(i, c), lda, cols);
+        store_product_cols(u(j, i), ldu, acc, Uii, cols);
+      }
     }
   }
   if (want_x) {  // X = Uᵀ block by block (register transposes)
     const Eigen::Index ldx = X.outerStride();
     for (Eigen::Index i = 0; i < nb; ++i)
       for (Eigen::Index j = 0; j <= i; ++j) {
-        const Block Uji = Eigen::Map<const Block, 0, Eigen::OuterStride<>>(u(j, i), Eigen::OuterStride<>(ldu));
-        Eigen::Map<Block, 0, Eigen::OuterStride<>>(X.data() + kB * (i + j * ldx), Eigen::OuterStride<>(ldx)) =
-            Uji.transpose();
+        const Block Uji = ConstBlockMap(u(j, i), Eigen::OuterStride<>(ldu));
+        BlockMap(X.data() + kB * (i + j * ldx), Eigen::OuterStride<>(ldx)) = Uji.transpose();
       }
   }
   return true;

@@ -23,6 +23,11 @@ constexpr int cholesky_padded(int k) { return (k + kCholeskyBlock - 1) / kCholes
 // with exact zeros off the diagonal of the pad.
 // With a non-empty X (of A's size), X's lower triangle also receives L⁻¹ = Uᵀ (its strictly upper
 // blocks are not written, like U's strictly lower ones).
-bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> U, Eigen::Ref<Eigen::MatrixXd> X);
+// size (default: k) is the size of M when A is [M 0; 0 I] padded to k = cholesky_padded(size): the
+// kernel then does the work of M only (the last block row and column by their real rows and
+// columns) and returns the same [L 0; 0 I] and [L⁻ᵀ 0; 0 I]. Of the pad it reads only A's pad rows
+// in M's columns, which must be zero.
+bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> U, Eigen::Ref<Eigen::MatrixXd> X,
+                           int size = -1);
 
 }  // namespace frugal::qp

@@ -104,7 +104,7 @@ bool GFactor::factorize(const Eigen::Ref<const Eigen::MatrixXd>& G, double epsil
       A.diagonal().tail(kp - k).setOnes();
     }
     // In place on preallocated storage: no allocation after setup.
-    if (!cholesky_with_inverse(A, J0_.topLeftCorner(kp, kp), L_inverse_.topLeftCorner(kp, kp))) return false;
+    if (!cholesky_with_inverse(A, J0_.topLeftCorner(kp, kp), L_inverse_.topLeftCorner(kp, kp), k)) return false;
     dmin = A.diagonal().head(k).minCoeff();
     dmax = A.diagonal().head(k).maxCoeff();
     if (!kernels::all_finite(J0_.topLeftCorner(k, k))) return false;

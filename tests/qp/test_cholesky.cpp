@@ -61,6 +61,63 @@ TEST(Cholesky, IdentityPadGivesExactZeros) {
                Eigen::MatrixXd::Identity(kp - k, kp - k).array()).all());
 }
 
+// Every size, padded as the solver pads it, the kernel told the real size (a partial last block for
+// sizes that are not multiples of 8): L against Eigen's LLT, U = L⁻ᵀ against the inverse of Eigen's
+// factor, X = Uᵀ, and the pad exactly the identity's, whatever the pad's storage held before in the
+// entries the kernel is not to read.
+TEST(Cholesky, EverySizeMatchesEigenWithAnExactPad) {
+  std::mt19937 rng(8);
+  for (int k = 1; k <= 96; ++k) {
+    const int kp = cholesky_padded(k);
+    const Eigen::MatrixXd G = random_spd(k, 4.0, rng);
+    Eigen::MatrixXd A = Eigen::MatrixXd::Constant(kp, kp, 7.0);  // 7: entries the kernel must not need
+    A.topLeftCorner(k, k) = G;
+    A.bottomLeftCorner(kp - k, k).setZero();  // (the pad rows in M's columns, which it reads)
+    Eigen::MatrixXd U = Eigen::MatrixXd::Constant(kp, kp, 7.0), X = U;
+    ASSERT_TRUE(cholesky_with_inverse(A, U, X, k)) << k;
+    const Eigen::MatrixXd Leig = Eigen::LLT<Eigen::MatrixXd>(G).matrixL().toDenseMatrix();
+    const Eigen::MatrixXd L = A.topLeftCorner(k, k).triangularView<Eigen::Lower>();
+    EXPECT_LE((L - Leig).norm(), 1e-12 * Leig.norm()) << k;
+    const Eigen::MatrixXd Linv = Leig.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(k, k));
+    const Eigen::MatrixXd Ut = U.topLeftCorner(k, k).triangularView<Eigen::Upper>();
+    EXPECT_LE((Ut - Linv.transpose()).norm(), 1e-10 * Linv.norm()) << k;
+    EXPECT_LE((Ut.transpose() * L - Eigen::MatrixXd::Identity(k, k)).norm(), 1e-10) << k;
+    // The pad: A's rows and U's columns past k zero in M's part, the identity in the corner.
+    EXPECT_TRUE((A.bottomLeftCorner(kp - k, k).array() == 0.0).all()) << k;
+    EXPECT_TRUE((U.topRightCorner(k, kp - k).array() == 0.0).all()) << k;
+    const Eigen::MatrixXd corner = Eigen::MatrixXd::Identity(kp - k, kp - k);
+    EXPECT_TRUE((A.bottomRightCorner(kp - k, kp - k).triangularView<Eigen::Lower>().toDenseMatrix().array() ==
+                 corner.array()).all()) << k;
+    EXPECT_TRUE((U.bottomRightCorner(kp - k, kp - k).triangularView<Eigen::Upper>().toDenseMatrix().array() ==
+                 corner.array()).all()) << k;
+    // U's upper triangle and X's lower one are each other's transposes, the pad included; the rest of a
+    // diagonal block is zero, the strictly lower blocks of U (upper of X) untouched.
+    const Eigen::MatrixXd Uu = U.triangularView<Eigen::Upper>(), Xl = X.triangularView<Eigen::Lower>();
+    EXPECT_EQ((Xl - Uu.transpose()).norm(), 0.0) << k;
+    for (int j = 0; j < kp; ++j)
+      for (int i = j + 1; i < kp; ++i) {
+        const double expected = i / kCholeskyBlock == j / kCholeskyBlock ? 0.0 : 7.0;
+        ASSERT_EQ(U(i, j), expected) << k << " " << i << " " << j;
+        ASSERT_EQ(X(j, i), expected) << k << " " << i << " " << j;
+      }
+  }
+}
+
+TEST(Cholesky, PartialLastBlockRejectsIndefinite) {
+  std::mt19937 rng(9);
+  for (int bad_at : {48, 49, 52}) {  // in the partial last block of a 53-variable matrix
+    Eigen::MatrixXd G = random_spd(53, 2.0, rng);
+    G(bad_at, bad_at) = -50.0;
+    Eigen::MatrixXd A = Eigen::MatrixXd::Identity(56, 56), U = Eigen::MatrixXd::Zero(56, 56), X = U;
+    A.topLeftCorner(53, 53) = G;
+    EXPECT_FALSE(cholesky_with_inverse(A, U, X, 53)) << bad_at;
+  }
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(16, 16), U = A, X = A;
+  EXPECT_THROW(cholesky_with_inverse(A, U, X, 8), std::invalid_argument);   // pads to 8, not 16
+  EXPECT_THROW(cholesky_with_inverse(A, U, X, 17), std::invalid_argument);
+  EXPECT_NO_THROW(cholesky_with_inverse(A, U, X, 9));
+}
+
 TEST(Cholesky, RejectsIndefiniteAndBadSizes) {
   std::mt19937 rng(7);
   for (int bad_at : {0, 5, 13, 30}) {  // a negative eigen-direction, found in whichever block it hits
