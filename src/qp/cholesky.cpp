@@ -67,10 +67,27 @@ inline void store_solve_lt(double* out, Eigen::Index ldo, Block T, const Block& 
 
 // The diagonal block: S = L·Lᵀ (right-looking, one column at a time) and Y = L⁻ᵀ. Only S's lower
 // triangle matters; the upper one is carried along in the column operations and masked at the end.
-// With cols < kB (a partial last block) only the leading cols×cols corner is factorized: S's rows
-// from cols on must be zero in its first cols columns (the pad's), and L and Y get the identity's
-// pad.
-inline bool factor_diagonal_block(Block S, Block& L, Block& Y, int cols = kB) {
+inline bool factor_diagonal_block(Block S, Block& L, Block& Y) {
+  for (int c = 0; c < kB; ++c) {
+    const double p = S(c, c);
+    if (!(p > 0)) return false;
+    L.col(c) = S.col(c) * (1.0 / std::sqrt(p));
+    for (int cc = c + 1; cc < kB; ++cc) S.col(cc) -= L(cc, c) * L.col(c);
+  }
+  L = L.triangularView<Eigen::Lower>();
+  // Y = L⁻ᵀ column by column: Y.col(i) = (e_i − Σ_{k<i} L(i,k) Y.col(k)) / L(i,i), with the sums
+  // accumulated as soon as Y.col(k) is known (a dependency chain of one FMA per column).
+  Y.setIdentity();
+  for (int k = 0; k < kB; ++k) {
+    Y.col(k) *= 1.0 / L(k, k);
+    for (int i = k + 1; i < kB; ++i) Y.col(i) -= L(i, k) * Y.col(k);
+  }
+  return true;
+}
+
+// The same for a partial last block: only the leading cols×cols corner is factorized (S's rows from
+// cols on must be zero in its first cols columns, the pad's), and L and Y get the identity's pad.
+inline bool factor_partial_diagonal_block(Block S, Block& L, Block& Y, int cols) {
   L.setIdentity();
   for (int c = 0; c < cols; ++c) {
     const double p = S(c, c);
@@ -79,8 +96,6 @@ inline bool factor_diagonal_block(Block S, Block& L, Block& Y, int cols = kB) {
     for (int cc = c + 1; cc < cols; ++cc) S.col(cc) -= L(cc, c) * L.col(c);
   }
   L = L.triangularView<Eigen::Lower>();
-  // Y = L⁻ᵀ column by column: Y.col(i) = (e_i − Σ_{k<i} L(i,k) Y.col(k)) / L(i,i), with the sums
-  // accumulated as soon as Y.col(k) is known (a dependency chain of one FMA per column).
   Y.setIdentity();
   for (int k = 0; k < cols; ++k) {
     Y.col(k) *= 1.0 / L(k, k);
@@ -125,7 +140,8 @@ bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::Matr
     else
       for (Eigen::Index c = 0; c < j; ++c) subtract_abt_cols(S, a(j, c), lda, a(j, c), lda, cols);
     Block Ljj, Ujj;
-    if (!factor_diagonal_block(S, Ljj, Ujj, cols)) return false;
+    if (!(cols == kB ? factor_diagonal_block(S, Ljj, Ujj) : factor_partial_diagonal_block(S, Ljj, Ujj, cols)))
+      return false;
     BlockMap(a(j, j), Eigen::OuterStride<>(lda)) = Ljj;
     BlockMap(u(j, j), Eigen::OuterStride<>(ldu)) = Ujj;
     for (Eigen::Index i = j + 1; i < nb; ++i) {

@@ -29,6 +29,21 @@ int step_rows(Eigen::MatrixXd& J, int n, int q, int nq, const double* d2, const 
   return i0;
 }
 
+// The rows [i0, n) left over (fewer than 8, i0 a multiple of 8) as one 8-row block that runs into
+// J's pad rows: J is zero there, so z is and the reflection leaves them as they are, and only x's
+// real rows are written. (Row by row, each row's z was a chain of nq dependent FMAs.)
+void step_tail(Eigen::MatrixXd& J, int n, int q, int nq, const double* d2, const double* v, double t, double alpha,
+               double beta, double* x, int i0) {
+  using Block = Eigen::Matrix<double, 8, 1>;
+  if (i0 >= n) return;
+  Block zb = Block::Zero();
+  for (int j = 0; j < nq; ++j) zb += d2[j] * J.col(q + j).segment<8>(i0);
+  for (int i = i0; i < n; ++i) x[i] += t * zb[i - i0];
+  if (beta == 0.0) return;
+  const Block wb = beta * (zb - alpha * J.col(q).segment<8>(i0));
+  for (int j = 0; j < nq; ++j) J.col(q + j).segment<8>(i0) -= v[j] * wb;
+}
+
 }  // namespace
 
 double GIUpdates::bytes(int n) {
@@ -125,10 +140,11 @@ void GIUpdates::step_and_reflect(int q, double t, double alpha, double beta, dou
   const double* v = reflector_.data();
   // 24 rows (three AVX-512 registers) per block: enough independent sums to hide the FMA latency
   // of the z accumulation, few enough to stay in registers; the rows left over by blocks of 8,
-  // then one by one (n not a multiple of 8), so that every n stays on fixed-size code.
+  // then a last block over the pad rows (n not a multiple of 8), so that every n stays on
+  // fixed-size code.
   int i0 = step_rows<24>(J_, n_, q, nq, d2, v, t, alpha, beta, x, 0);
   i0 = step_rows<8>(J_, n_, q, nq, d2, v, t, alpha, beta, x, i0);
-  step_rows<1>(J_, n_, q, nq, d2, v, t, alpha, beta, x, i0);
+  step_tail(J_, n_, q, nq, d2, v, t, alpha, beta, x, i0);
 }
 
 void GIUpdates::step(int q, double t, Eigen::VectorXd& x) {
