@@ -104,26 +104,13 @@ inline bool factor_partial_diagonal_block(Block S, Block& L, Block& Y, int cols)
   return true;
 }
 
-}  // namespace
-
-bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> U, Eigen::Ref<Eigen::MatrixXd> X,
-                           int size) {
+// The kernel after validation; Partial: the last block has only tail real rows and columns (the
+// whole-block instance is the plain blocked algorithm, fixed-size throughout).
+template <bool Partial>
+bool factor_and_invert(Eigen::Ref<Eigen::MatrixXd>& A, Eigen::Ref<Eigen::MatrixXd>& U, Eigen::Ref<Eigen::MatrixXd>& X,
+                       bool want_x, int tail) {
   const Eigen::Index k = A.rows();
-  const bool want_x = X.size() > 0;
-  if (want_x && (X.rows() != k || X.cols() != k))
-    throw std::invalid_argument("frugal::qp::cholesky_with_inverse: X must be empty or of A's size");
-  if (A.cols() != k || U.rows() != k || U.cols() != k || k % kB != 0)
-    throw std::invalid_argument("frugal::qp::cholesky_with_inverse: A and U must be square, of the same size, "
-                                "a multiple of " + std::to_string(kB) + "; got " + std::to_string(A.rows()) + "×" +
-                                std::to_string(A.cols()) + " and " + std::to_string(U.rows()) + "×" +
-                                std::to_string(U.cols()));
-  if (size < 0) size = static_cast<int>(k);
-  if (cholesky_padded(size) != k)
-    throw std::invalid_argument("frugal::qp::cholesky_with_inverse: size " + std::to_string(size) +
-                                " does not pad to the matrices' " + std::to_string(k));
   const Eigen::Index nb = k / kB, lda = A.outerStride(), ldu = U.outerStride();
-  // The real rows and columns of the last block (kB unless size is not a multiple of kB).
-  const int tail = size - kB * static_cast<int>(nb - 1);
   auto a = [&](Eigen::Index i, Eigen::Index j) { return A.data() + kB * (i + j * lda); };  // block (i, j)
   auto u = [&](Eigen::Index i, Eigen::Index j) { return U.data() + kB * (i + j * ldu); };
   using BlockMap = Eigen::Map<Block, 0, Eigen::OuterStride<>>;
@@ -133,7 +120,7 @@ bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::Matr
   // Σ_c L_jc L_icᵀ, whose columns are its real rows: only those get the O(k³) work (the pad rows of
   // L are zero and stay so).
   for (Eigen::Index j = 0; j < nb; ++j) {
-    const int cols = j == nb - 1 ? tail : kB;
+    const int cols = Partial && j == nb - 1 ? tail : kB;
     Block S = ConstBlockMap(a(j, j), Eigen::OuterStride<>(lda));
     if (cols == kB)
       for (Eigen::Index c = 0; c < j; ++c) subtract_abt(S, a(j, c), lda, a(j, c), lda);
@@ -146,7 +133,7 @@ bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::Matr
     BlockMap(u(j, j), Eigen::OuterStride<>(ldu)) = Ujj;
     for (Eigen::Index i = j + 1; i < nb; ++i) {
       Block T = ConstBlockMap(a(i, j), Eigen::OuterStride<>(lda));
-      if (i < nb - 1 || tail == kB) {
+      if (!Partial || i < nb - 1) {
         for (Eigen::Index c = 0; c < j; ++c) subtract_abt(T, a(i, c), lda, a(j, c), lda);
       } else if (j > 0) {
         Block Tt = T.transpose();
@@ -161,7 +148,7 @@ bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::Matr
   // columns are accumulated; its pad columns are zero.
   for (Eigen::Index i = 1; i < nb; ++i) {
     const Block Uii = ConstBlockMap(u(i, i), Eigen::OuterStride<>(ldu));
-    const int cols = i == nb - 1 ? tail : kB;
+    const int cols = Partial && i == nb - 1 ? tail : kB;
     for (Eigen::Index j = 0; j < i; ++j) {
       Block acc = Block::Zero();
       if (cols == kB) {
@@ -182,6 +169,36 @@ bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::Matr
       }
   }
   return true;
+}
+
+}  // namespace
+
+bool cholesky_with_inverse(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> U, Eigen::Ref<Eigen::MatrixXd> X,
+                           int size) {
+  const Eigen::Index k = A.rows();
+  const bool want_x = X.size() > 0;
+  if (want_x && (X.rows() != k || X.cols() != k))
+    throw std::invalid_argument("frugal::qp::cholesky_with_inverse: X must be empty or of A's size");
+  if (A.cols() != k || U.rows() != k || U.cols() != k || k % kB != 0)
+    throw std::invalid_argument("frugal::qp::cholesky_with_inverse: A and U must be square, of the same size, "
+                                "a multiple of " + std::to_string(kB) + "; got " + std::to_string(A.rows()) + "×" +
+                                std::to_string(A.cols()) + " and " + std::to_string(U.rows()) + "×" +
+                                std::to_string(U.cols()));
+  if (size < 0) size = static_cast<int>(k);
+  if (cholesky_padded(size) != k)
+    throw std::invalid_argument("frugal::qp::cholesky_with_inverse: size " + std::to_string(size) +
+                                " does not pad to the matrices' " + std::to_string(k));
+  const int tail = size - kB * static_cast<int>(k / kB - 1);  // the last block's real rows and columns
+  // A last block with more than kMaxTrimmedTail real rows runs as a whole one (the trimmed loops'
+  // savings then no longer pay for their shorter vectorized runs; docs/benchmarks.md), on the pad
+  // made the identity's in the last diagonal block's pad columns, the only ones of the pad it reads.
+  constexpr int kMaxTrimmedTail = 3;
+  if (tail > kMaxTrimmedTail) {
+    A.bottomRightCorner(kB, k - size).setZero();
+    A.bottomRightCorner(k - size, k - size).diagonal().setOnes();
+    return factor_and_invert<false>(A, U, X, want_x, tail);
+  }
+  return factor_and_invert<true>(A, U, X, want_x, tail);
 }
 
 }  // namespace frugal::qp
