@@ -17,6 +17,11 @@ bool AllResult::meets_accuracy() const {
   return c && c->meets_accuracy() && headline.reference.meets_accuracy();
 }
 
+bool ScenarioStudies::meets_accuracy() const {
+  const TimedConfig* c = headline().cheapest();
+  return c && c->meets_accuracy() && headline().reference.meets_accuracy();
+}
+
 StudyOptions scenario_study_options(const StudyOptions& o, Scenario scenario) {
   StudyOptions s = scenario_options(o, scenario);
   // A walk run is longer than a square's (9.2 s and more contacts): fewer seeds keep `make run` short.
@@ -32,29 +37,71 @@ ScenarioStudies run_scenario_studies(const StudyOptions& o, Scenario scenario) {
   r.noise = run_noise_study(r.options);
   r.ratio = run_ratio_study(r.options);
   r.frequency = run_frequency_study(r.options);
+  r.cheapest = run_cheapest_search(r.options);  // the tuner; its sequential re-measurement is the headline
+  const TimedConfig* cheapest = r.headline().cheapest();
+  if (!cheapest)
+    log_line(o, fmt::format("frugal: no configuration met {}; the headline of {} has no cheapest case",
+                            study_scenario(scenario).thresholds_name, study_scenario(scenario).title));
   if (scenario == Scenario::walk && !o.run) r.gait = run_gait_study(r.options);
-  if (scenario == Scenario::walk) r.push = run_push_study(r.options);
+  if (scenario == Scenario::walk)
+    r.push = run_push_study(r.options, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
   r.wall_time_s = wall.elapsed_s();
   return r;
 }
 
+namespace {
+
+// The headline's figures as summary.json carries them (the square's at its top level, a scenario's
+// under its "headline").
+json headline_fields(const json& headline, const HeadlineResult& h) {
+  return {{"effort_reduction", headline.at("effort_reduction")},
+          {"controller_effort_reduction", headline.at("controller_effort_reduction")},
+          {"qp_ratio", headline.at("qp_ratio")},
+          {"controller_ratio", headline.at("controller_ratio")},
+          {"reference", headline.at("reference")},
+          {"cheapest", headline.at("cheapest")},
+          {"cheapest_config", headline.at("cheapest_config")},
+          {"method", h.method()}};
+}
+
+// The push study's robust choice in brief (null when the cheapest kept most of the margin).
+json robust_summary(const PushResult& p) {
+  if (!p.robust) return nullptr;
+  const PushCase* robust = p.find("robust");
+  const HeadlineResult* h = p.robust->effort ? &*p.robust->effort : nullptr;
+  return {{"configuration", robust ? json(describe(robust->config)) : json(nullptr)},
+          {"smallest_margin_ratio", nan_to_null(p.smallest_margin_ratio("robust"))},
+          {"qp_effort_reduction", h ? nan_to_null(h->effort_reduction()) : json(nullptr)},
+          {"controller_effort_reduction", h ? nan_to_null(h->controller_effort_reduction()) : json(nullptr)}};
+}
+
+}  // namespace
+
 json to_json(const ScenarioStudies& r) {
-  const json noise = to_json(r.noise), ratio = to_json(r.ratio);
+  const json noise = to_json(r.noise), ratio = to_json(r.ratio), headline = to_json(r.headline());
+  const std::string s = to_string(r.options.base.scenario);
   return {{"scenario", to_string(r.options.base.scenario)},
           {"duration_s", r.options.duration_s},
           {"noise", noise.at("largest_noise_meeting")},
           {"ratio", {{"r", r.ratio.choice.r}, {"update_frequency_hz", ratio.at("update_frequency_hz")}}},
           {"frequency", to_json(r.frequency).at("table3_markdown")},
           {"gait", r.gait ? to_json(*r.gait) : json(nullptr)},
-          {"push", r.push ? json{{"summary", "walk/push/summary.json"},
-                                 {"smallest_margin_ratio", nan_to_null(r.push->smallest_margin_ratio())}}
+          {"push", r.push ? json{{"summary", s + "/push/summary.json"},
+                                 {"smallest_margin_ratio", nan_to_null(r.push->smallest_margin_ratio())},
+                                 {"cheapest_keeps_most_of_the_margin", r.push->cheapest_keeps_most_of_the_margin()},
+                                 {"robust", robust_summary(*r.push)}}
                           : json(nullptr)},
+          {"headline", headline_fields(headline, r.headline())},
+          {"meets_accuracy", r.meets_accuracy()},
           {"reference_meets_accuracy", r.ratio.at_r1 && r.ratio.at_r1->run.meets_accuracy},
           {"wall_time_s", r.wall_time_s},
+          {"tune_wall_time_s", r.cheapest.wall_s},
           {"summaries",
-           {{"noise", fmt::format("{0}/noise/summary.json", to_string(r.options.base.scenario))},
-            {"ratio", fmt::format("{0}/ratio/summary.json", to_string(r.options.base.scenario))},
-            {"frequency", fmt::format("{0}/frequency/summary.json", to_string(r.options.base.scenario))}}}};
+           {{"noise", s + "/noise/summary.json"},
+            {"ratio", s + "/ratio/summary.json"},
+            {"frequency", s + "/frequency/summary.json"},
+            {"cheapest", s + "/cheapest/summary.json"},
+            {"headline", s + "/headline/summary.json"}}}};
 }
 
 AllResult run_all_studies(const StudyOptions& o) {
@@ -69,6 +116,7 @@ AllResult run_all_studies(const StudyOptions& o) {
   r.headline = r.cheapest.headline;
   if (!r.headline.cheapest())
     log_line(o, "frugal: no configuration met all four Table I thresholds; the headline has no cheapest case");
+  r.balance = check_balance_margin(o, r.headline.reference, r.headline.budget);
   const TimedConfig* cheapest = r.headline.cheapest();
   r.square = run_square_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
   r.push = run_push_study(o, cheapest ? std::optional<RunConfig>(cheapest->config) : std::nullopt);
@@ -81,22 +129,16 @@ AllResult run_all_studies(const StudyOptions& o) {
   return r;
 }
 
+
 json to_json(const AllResult& r) {
   const json headline = to_json(r.headline);
   const StudyOptions& o = r.options;
   const MachineInfo& m = r.machine;
   json largest = to_json(r.noise).at("largest_noise_meeting");
-  json j = {{"effort_reduction", headline.at("effort_reduction")},
-          {"controller_effort_reduction", headline.at("controller_effort_reduction")},
-          {"qp_ratio", headline.at("qp_ratio")},
-          {"controller_ratio", headline.at("controller_ratio")},
-          {"budget", headline.at("budget")},
-          {"reference", headline.at("reference")},
-          {"cheapest", headline.at("cheapest")},
-          {"cheapest_config", headline.at("cheapest_config")},
+  json j = headline_fields(headline, r.headline);
+  j.update(json{{"budget", headline.at("budget")},
           {"meets_accuracy", r.meets_accuracy()},
           {"reference_meets_accuracy", r.headline.reference.meets_accuracy()},
-          {"method", r.headline.method()},
           {"paper",
            {{"reference_qp_ms_per_s", paper::kReferenceQp_ms_per_s},
             {"cheapest_qp_ms_per_s", paper::kCheapestQp_ms_per_s},
@@ -120,7 +162,9 @@ json to_json(const AllResult& r) {
             {"push",
              {{"smallest_margin_ratio", nan_to_null(r.push.smallest_margin_ratio())},
               {"cheapest_keeps_most_of_the_margin", r.push.cheapest_keeps_most_of_the_margin()},
-              {"summary", "push/summary.json"}}}}}};
+              {"robust", robust_summary(r.push)},
+              {"summary", "push/summary.json"}}}}}});
+  j["balance"] = to_json(r.balance);
   if (r.walk) j["scenarios"]["walk"] = to_json(*r.walk);
   return j;
 }

@@ -45,6 +45,27 @@ void rotate_columns(T* __restrict a, T* __restrict b, int rows, double c, double
   }
 }
 
+// The rows [i0, n) left over (fewer than 8, i0 a multiple of 8) as one 8-row block that runs into
+// J's pad rows: J is zero there, so z is and the reflection leaves them as they are, and only x's
+// real rows are written. (Row by row, each row's z was a chain of nq dependent FMAs.)
+template <class T>
+void step_tail(T* J, Eigen::Index ld, int n, int q, int nq, const double* d2, const double* v, double t, double alpha,
+               double beta, double* x, int i0) {
+  using Block = Eigen::Matrix<double, 8, 1>;
+  using Stored = Eigen::Matrix<T, 8, 1>;
+  if (i0 >= n) return;
+  auto column = [&](int j) { return Eigen::Map<Stored>(J + (q + j) * ld + i0); };
+  Block zb = Block::Zero();
+  for (int j = 0; j < nq; ++j) zb += d2[j] * column(j).template cast<double>();
+  for (int i = i0; i < n; ++i) x[i] += t * zb[i - i0];
+  if (beta == 0.0) return;
+  const Block wb = beta * (zb - alpha * column(0).template cast<double>());
+  for (int j = 0; j < nq; ++j) {
+    auto c = column(j);
+    c = (c.template cast<double>() - v[j] * wb).template cast<T>();
+  }
+}
+
 }  // namespace
 
 double GIUpdates::bytes(int n, bool single) {
@@ -160,7 +181,7 @@ void GIUpdates::step_and_reflect(int q, double t, double alpha, double beta, dou
 
 // 24 rows (three AVX-512 registers) per block: enough independent sums to hide the FMA latency
 // of the z accumulation, few enough to stay in registers; the rows left over by blocks of 8,
-// then one by one (n not a multiple of 8), so that every n stays on fixed-size code.
+// then a last block over the pad rows (n not a multiple of 8), so that every n stays on fixed-size code.
 template <class T>
 void GIUpdates::step_rows_all(T* J, Eigen::Index ld, int q, double t, double alpha, double beta, double* x) {
   const int nq = n_ - q;
@@ -168,7 +189,7 @@ void GIUpdates::step_rows_all(T* J, Eigen::Index ld, int q, double t, double alp
   const double* v = reflector_.data();
   int i0 = step_rows<24>(J, ld, n_, q, nq, d2, v, t, alpha, beta, x, 0);
   i0 = step_rows<8>(J, ld, n_, q, nq, d2, v, t, alpha, beta, x, i0);
-  step_rows<1>(J, ld, n_, q, nq, d2, v, t, alpha, beta, x, i0);
+  step_tail(J, ld, n_, q, nq, d2, v, t, alpha, beta, x, i0);
 }
 
 void GIUpdates::step(int q, double t, Eigen::VectorXd& x) {

@@ -342,3 +342,117 @@ TEST(PushStudy, OnAFakeLoopFindsItsLimitsPerDirectionAndResumes) {
   EXPECT_EQ(again.margin_ratios(), r.margin_ratios());
   fs::remove_all(dir);
 }
+
+// A cheapest configuration that gives up most of the reference's margin is followed by the lowest control
+// frequency (gains ∝ f², the rest the cheapest's) that keeps it: found by bisection, searched in full, its
+// effort re-measured against the reference.
+TEST(PushStudy, ACheapestThatGivesUpTheMarginIsFollowedByTheFrequencyThatKeepsIt) {
+  const fs::path dir = fs::temp_directory_path() / ("frugal-test-push-robust-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  frugal::testing::FakeLoop fake;
+  StudyOptions o;
+  o.out_dir = dir.string();
+  o.jobs = 2;
+  o.progress = false;
+  o.push.resolution = 0.01;
+  o.run = frugal::testing::weak_below(fake, 40);  // below 40 Hz: 0.4 of the reference's impulse
+  const RunConfig reference = detail::reference_config(o);
+  const RunConfig cheap = frugal::testing::standing_at(reference, 25, 3);
+  const PushResult r = run_push_study(o, cheap);
+
+  EXPECT_FALSE(r.cheapest_keeps_most_of_the_margin());
+  EXPECT_NEAR(r.smallest_margin_ratio(), 0.4, 0.02);
+  ASSERT_TRUE(r.robust);
+  const RobustChoice& c = *r.robust;
+  // The path: r = 2, 1 at 25 Hz, then 25 Hz → 200 Hz at r = 1, gains ∝ f².
+  ASSERT_GE(c.path.size(), 4u);
+  EXPECT_EQ(c.path[0].controller.update_ratio, 2);
+  EXPECT_EQ(c.path[0].controller.control_frequency_hz, 25);
+  EXPECT_EQ(c.path[1].controller.update_ratio, 1);
+  EXPECT_EQ(c.path.back().controller.control_frequency_hz, 200);
+  for (std::size_t i = 2; i < c.path.size(); ++i) {
+    const RunConfig& x = c.path[i];
+    EXPECT_EQ(x.controller.update_ratio, 1);
+    EXPECT_GT(x.controller.control_frequency_hz, c.path[i - 1].controller.control_frequency_hz);
+    EXPECT_NEAR(x.controller.hand.gain, cheap.controller.hand.gain * std::pow(x.controller.control_frequency_hz / 25, 2),
+                0.01 * x.controller.hand.gain);
+  }
+  // The last point first; a bisection over the rest: about log2 of the path's length more.
+  ASSERT_GE(c.screened.size(), 3u);
+  EXPECT_LE(c.screened.size(), 2 + static_cast<std::size_t>(std::ceil(std::log2(c.path.size() + 1))));
+  EXPECT_EQ(c.screened.front().config.controller.control_frequency_hz, 200);
+  EXPECT_TRUE(c.screened.front().all());
+  ASSERT_GE(c.chosen, 0);
+  const RunConfig& chosen = c.screened[static_cast<std::size_t>(c.chosen)].config;
+  // The first point at or above 40 Hz.
+  const auto first = std::find_if(c.path.begin(), c.path.end(),
+                                  [](const RunConfig& x) { return x.controller.control_frequency_hz >= 40; });
+  ASSERT_NE(first, c.path.end());
+  EXPECT_EQ(to_json(chosen), to_json(*first));
+  for (const RobustScreen& x : c.screened) {
+    const double f = x.config.controller.control_frequency_hz;
+    EXPECT_EQ(x.all(), f >= 40) << f;
+    if (f >= 40) EXPECT_TRUE(x.meets_budget) << f;
+  }
+  const PushCase* robust = r.find("robust");
+  ASSERT_TRUE(robust && robust->searched());
+  for (const double m : r.margin_ratios("robust")) EXPECT_NEAR(m, 0.8, 0.02);
+  EXPECT_NEAR(r.margin_ratios().front(), 0.4, 0.02);  // the cheapest's own ratios are unchanged
+  ASSERT_TRUE(c.effort);
+  ASSERT_EQ(c.effort->candidates.size(), 1u);
+  EXPECT_EQ(to_json(c.effort->candidates.front().config), to_json(*first));
+  EXPECT_EQ(static_cast<int>(c.effort->candidates.front().repetitions.size()), o.timing_repetitions);
+
+  const json s = json::parse(read_file((dir / "push/summary.json").string()));
+  EXPECT_EQ(s.at("cases").size(), 3u);
+  const json& j = s.at("robust");
+  EXPECT_TRUE(j.at("chosen").get<bool>());
+  EXPECT_TRUE(j.at("keeps_most_of_the_margin").get<bool>());
+  EXPECT_EQ(j.at("screened").size(), c.screened.size());
+  EXPECT_FALSE(j.at("effort").is_null());
+  const auto limits = read_csv((dir / "push/limits.csv").string());
+  ASSERT_EQ(limits.size(), 12u);
+  for (const auto& row : limits)
+    if (row.at("role") == "robust") EXPECT_NEAR(std::stod(row.at("cheapest_over_reference")), 0.8, 0.02);
+
+  // Weak with warm start, a field the whole path keeps: its last point fails, nothing is chosen.
+  const fs::path dir2 = dir.string() + "-weak";
+  o.out_dir = dir2.string();
+  o.run = [&fake](const RunConfig& c, const std::string& d) {
+    RunConfig felt = c;
+    if (felt.push && felt.controller.warm_start) felt.push->force_world_N *= 3;
+    return fake(felt, d);
+  };
+  RunConfig warm = cheap;
+  warm.controller.warm_start = true;
+  const PushResult none = run_push_study(o, warm);
+  ASSERT_TRUE(none.robust);
+  EXPECT_EQ(none.robust->screened.size(), 1u);
+  EXPECT_EQ(none.robust->chosen, -1);
+  EXPECT_EQ(none.find("robust"), nullptr);
+  EXPECT_FALSE(none.robust->effort);
+
+  // Weak with a loose feasibility tolerance: the path's first point, the reference's solver settings, is chosen.
+  const fs::path dir3 = dir.string() + "-loose";
+  o.out_dir = dir3.string();
+  o.run = [&fake](const RunConfig& c, const std::string& d) {
+    RunConfig felt = c;
+    if (felt.push && felt.controller.qp.feasibility_tol > 1e-6) felt.push->force_world_N *= 3;
+    return fake(felt, d);
+  };
+  RunConfig loose = frugal::testing::standing_at(reference, 100, 3);
+  loose.controller.qp.feasibility_tol = 1e-3;
+  const PushResult restored = run_push_study(o, loose);
+  ASSERT_TRUE(restored.robust);
+  ASSERT_GE(restored.robust->chosen, 0);
+  RunConfig expected = loose;
+  expected.controller.qp = reference.controller.qp;
+  EXPECT_EQ(to_json(restored.robust->path.front()), to_json(expected));
+  EXPECT_EQ(to_json(restored.robust->screened[static_cast<std::size_t>(restored.robust->chosen)].config), to_json(expected));
+  // A cheapest that keeps the margin needs no robust choice.
+  o.run = frugal::testing::weak_below(fake, 40);
+  EXPECT_FALSE(run_push_study(o, frugal::testing::standing_at(reference, 100, 3)).robust);
+  fs::remove_all(dir);
+  fs::remove_all(dir2);
+  fs::remove_all(dir3);
+}
