@@ -343,10 +343,10 @@ TEST(PushStudy, OnAFakeLoopFindsItsLimitsPerDirectionAndResumes) {
   fs::remove_all(dir);
 }
 
-// A cheapest configuration that gives up most of the reference's margin is followed by the lowest control
-// frequency (gains ∝ f², the rest the cheapest's) that keeps it: found by bisection, searched in full, its
-// effort re-measured against the reference.
-TEST(PushStudy, ACheapestThatGivesUpTheMarginIsFollowedByTheFrequencyThatKeepsIt) {
+// A cheapest configuration that gives up most of the reference's margin is followed by the least change toward
+// the reference that keeps it (solver settings, then r down to 1, then f up with gains ∝ f²): found by
+// bisection along that path, searched in full, its effort re-measured against the reference.
+TEST(PushStudy, ACheapestThatGivesUpTheMarginIsFollowedByTheLeastChangeThatKeepsIt) {
   const fs::path dir = fs::temp_directory_path() / ("frugal-test-push-robust-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   frugal::testing::FakeLoop fake;
