@@ -16,7 +16,7 @@
 # whose `frugal study all` renders the report's pictures) therefore run
 # in a second pass with the driver preloaded, so that it stays mapped and its globals still hold
 # that memory; nothing else is hidden. scripts/lsan.supp names the only modules whose leaks may be
-# suppressed (Mesa's), and LSan prints every suppression it uses.
+# suppressed (Mesa's), and LSan prints every suppression it uses. cli.kid renders too (`frugal render`).
 # Environment: JOBS (default nproc).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -47,6 +47,6 @@ driver=$(ls /usr/lib/*/dri/swrast_dri.so 2>/dev/null | head -1 || true)
 [ -n "$driver" ] || { echo "sanitize: Mesa's swrast_dri.so not found (scripts/deps.sh installs libgl1-mesa-dri)"; exit 1; }
 echo "sanitize: ASan + UBSan suite in $BUILD ($(echo $targets | wc -w) targets)"
 cd "$BUILD"
-ctest --output-on-failure -j "$JOBS" -E '^(tools|install|python|Render|StudyAll)\.'
+ctest --output-on-failure -j "$JOBS" -E '^(tools|install|python|Render|StudyAll|cli)\.'
 echo "sanitize: the rendering tests, with $driver kept loaded"
-LD_PRELOAD="$driver" ctest --output-on-failure -j "$JOBS" -R '^(Render|StudyAll)\.'
+LD_PRELOAD="$driver" ctest --output-on-failure -j "$JOBS" -R '^(Render|StudyAll|cli)\.'
